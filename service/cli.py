@@ -1,0 +1,81 @@
+"""``curveplan``: the command line.
+
+Every failure a user can cause ends in one line on stderr that names the field and the reason,
+and a non-zero exit status; a traceback means a bug in curveplan.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from service.pipeline import make_plan
+from service.problems import validation_messages
+from service.schemas import PAPER_EXAMPLE, PlanRequest
+
+EXIT_USAGE = 2  # bad input: the request, a file, an argument
+
+
+class UsageError(Exception):
+    """A failure the user can fix; its message is printed as it is."""
+
+
+def read_request(path: str) -> PlanRequest:
+    """Parse and validate a request file ("-" reads standard input)."""
+    try:
+        text = sys.stdin.read() if path == "-" else Path(path).read_text()
+    except OSError as exc:
+        raise UsageError(f"{path}: cannot read: {exc.strerror}") from exc
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise UsageError(f"{path}: malformed JSON at line {exc.lineno} column {exc.colno}: "
+                         f"{exc.msg}") from exc
+    try:
+        return PlanRequest.model_validate(data)
+    except ValidationError as exc:
+        field, reason = validation_messages(exc)[0]
+        raise UsageError(f"{field}: {reason}") from exc
+
+
+def cmd_plan(args: argparse.Namespace) -> None:
+    document = make_plan(read_request(args.request))
+    print(json.dumps(document, indent=2 if args.pretty else None))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="curveplan", description="Plan drone missions on weighted grids and fly them."
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    plan = commands.add_parser("plan", help="plan a request and print the plan document")
+    plan.add_argument(
+        "request",
+        nargs="?",
+        default=str(PAPER_EXAMPLE),
+        help="request JSON file, or - for stdin (default: the paper's 4x4 example)",
+    )
+    plan.add_argument("--pretty", action="store_true", help="indent the JSON")
+    plan.set_defaults(run=cmd_plan)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        args.run(args)
+    except (UsageError, ValueError) as exc:
+        # planner/ and mavlink/ raise ValueError subclasses whose messages name the field.
+        print(f"curveplan {args.command}: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

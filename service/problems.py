@@ -1,0 +1,37 @@
+"""Turning every failure a user can cause into one line that names the field and the reason.
+
+The CLI prints these lines; the REST API wraps the same field and reason in a problem document.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from pydantic import ValidationError
+
+
+def field_path(loc: Sequence[str | int]) -> str:
+    """``("weights", "edges", 3, "cost")`` -> ``"weights.edges[3].cost"``."""
+    text = ""
+    for part in loc:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
+    return text
+
+
+def validation_messages(exc: ValidationError) -> list[tuple[str, str]]:
+    """Each pydantic error as ``(field, reason)``, with union branches and wrappers left out."""
+    messages = []
+    for error in exc.errors(include_url=False):
+        # pydantic names the union branch it tried ("str", "WeightedObjective", "function-after");
+        # the user never wrote those, so they are dropped from the path.
+        loc = [p for p in error["loc"] if not (isinstance(p, str) and _is_branch_name(p))]
+        reason = error["msg"].removeprefix("Value error, ")
+        messages.append((field_path(loc) or "request", reason))
+    return messages
+
+
+_TYPE_NAMES = {"str", "int", "float", "bool", "list", "dict", "none", "WeightedObjective"}
+
+
+def _is_branch_name(part: str) -> bool:
+    return part in _TYPE_NAMES or "[" in part
