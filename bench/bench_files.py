@@ -1,0 +1,129 @@
+"""Mission export: geo-referencing, building and mission files, against named baselines.
+
+    python bench/bench_files.py
+
+Each line prints curveplan's time beside its baseline measured in the same run, and the ratio
+(baseline / curveplan: above 1 means curveplan is faster):
+
+- geo-referencing n waypoints: ``mavlink.geo.enu_to_geodetic`` (one vectorised pymap3d call)
+  against the same pymap3d transform called once per point;
+- ``build_mission`` of a Pixhawk-sized mission (724 items) against that per-point baseline plus
+  nothing else: the floor any builder pays for geo-referencing point by point;
+- WPL 110 write + read against pymavlink's ``MAVWPLoader.save`` + ``load`` of the same items
+  (which keep only 6 decimals; ours are exact);
+- ``.plan`` write + read against bare ``json.dumps`` + ``json.loads`` of the same document, the
+  floor for any JSON reader (ours validates every field on the way in).
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MAVLINK20", "1")
+
+import json
+import tempfile
+import timeit
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pymap3d
+from pymavlink import mavwp
+from pymavlink.dialects.v20 import common as mavlink2
+
+from mavlink.files import dumps_plan, dumps_waypoints, loads_plan, loads_waypoints, plan_document
+from mavlink.geo import Origin, enu_to_geodetic
+from mavlink.mission import build_mission
+
+ORIGIN = Origin(47.3977507, 8.5456074, 488.0)
+PIXHAWK_ITEMS = 724  # home + takeoff + 721 waypoints + RTL
+
+
+def best_of(function: Callable[[], object], repeat: int = 5) -> float:
+    """The fastest of ``repeat`` runs, in seconds (the least disturbed by the shared machine)."""
+    number = max(1, int(0.05 / max(timeit.timeit(function, number=1), 1e-6)))
+    return min(timeit.repeat(function, number=number, repeat=repeat)) / number
+
+
+def row(name: str, ours: float, baseline_name: str, baseline: float) -> None:
+    print(
+        f"{name:<34} curveplan {ours * 1e3:9.3f} ms   {baseline_name:<26} "
+        f"{baseline * 1e3:9.3f} ms   ratio {baseline / ours:6.1f}x"
+    )
+
+
+def per_point_geodetic(points: np.ndarray) -> list[tuple[float, float]]:
+    return [
+        pymap3d.enu2geodetic(e, n, 0.0, ORIGIN.lat, ORIGIN.lon, ORIGIN.alt_m)[:2] for e, n in points
+    ]
+
+
+def main() -> None:
+    rng = np.random.default_rng(7)
+    for n in (100, 1_000, 10_000):
+        points = rng.uniform(-20_000, 20_000, (n, 2))
+        row(
+            f"geo-reference {n} points",
+            best_of(lambda p=points: enu_to_geodetic(p, ORIGIN)),
+            "pymap3d point by point",
+            best_of(lambda p=points: per_point_geodetic(p), repeat=3),
+        )
+
+    waypoints = np.column_stack(
+        (np.linspace(0, -5_000, PIXHAWK_ITEMS - 3), np.zeros(PIXHAWK_ITEMS - 3))
+    )
+    row(
+        f"build_mission, {PIXHAWK_ITEMS} items",
+        best_of(lambda: build_mission(waypoints, ORIGIN, altitude_m=40.0)),
+        "pymap3d point by point",
+        best_of(lambda: per_point_geodetic(waypoints), repeat=3),
+    )
+
+    mission = build_mission(waypoints, ORIGIN, altitude_m=40.0, speed_mps=8.0)
+    with tempfile.TemporaryDirectory() as folder:
+        path = str(Path(folder) / "mavwp.waypoints")
+        loader = mavwp.MAVWPLoader()
+        for item in mission.items:
+            loader.add(
+                mavlink2.MAVLink_mission_item_message(
+                    1,
+                    1,
+                    item.seq,
+                    item.frame,
+                    item.command,
+                    item.current,
+                    item.autocontinue,
+                    item.param1,
+                    item.param2,
+                    item.param3,
+                    item.param4,
+                    item.lat_deg,
+                    item.lon_deg,
+                    item.z,
+                    0,
+                )
+            )
+
+        def mavwp_round_trip() -> None:
+            loader.save(path)
+            mavwp.MAVWPLoader().load(path)
+
+        row(
+            f"WPL 110 write + read, {len(mission.items)}",
+            best_of(lambda: loads_waypoints(dumps_waypoints(mission))),
+            "pymavlink MAVWPLoader",
+            best_of(mavwp_round_trip),
+        )
+
+    document = plan_document(mission)
+    row(
+        f".plan write + read, {len(mission.items)}",
+        best_of(lambda: loads_plan(dumps_plan(mission))),
+        "bare json.dumps + loads",
+        best_of(lambda: json.loads(json.dumps(document, indent=4, sort_keys=True))),
+    )
+
+
+if __name__ == "__main__":
+    main()
