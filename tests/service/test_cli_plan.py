@@ -88,6 +88,7 @@ BAD_REQUESTS = {
         lambda r: r.update(
             grid={"rows": 16, "cols": 16},
             weights={"random": {"seed": 1}},
+            goal=256,
             method="permutation",
         ),
         "method",
@@ -117,7 +118,9 @@ def test_plan_names_the_count_and_suggests_dp_when_permutations_exceed_the_limit
 
 
 def test_plan_rejects_a_nan_weight(tmp_path, capsys):
-    text = json.dumps(paper_example()).replace('"distance": 5, "time": 5', '"distance": NaN, "time": 5', 1)
+    text = json.dumps(paper_example()).replace(
+        '"distance": 5, "time": 5', '"distance": NaN, "time": 5', 1
+    )
     status, _, err = run_plan(tmp_path, capsys, text)
     assert status == 2
     assert "weights.edges[2].cost" in err

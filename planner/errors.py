@@ -1,0 +1,40 @@
+"""The planner's exception tree.
+
+Every error the planner raises is a :class:`ValueError`, so a caller that does not care which
+input was wrong can catch one type::
+
+    ValueError
+     └── PlannerError            bad solver arguments: objective, method, moves, start, goal, caps
+          ├── GridError          bad grid, weights or blocked nodes
+          ├── UnreachableError   no path from start to goal with the chosen moves
+          └── TooManyPathsError  the permutation method would examine more paths than allowed
+
+Every message starts with the field it is about, named as in the request JSON the service
+accepts (``weights.edges[3].cost.time: must be finite and >= 0, got nan``), then says why.
+"""
+
+from __future__ import annotations
+
+
+class PlannerError(ValueError):
+    """Base of every planner error; the message names the field and the reason."""
+
+
+class GridError(PlannerError):
+    """The grid, its weights or its blocked nodes are invalid."""
+
+
+class UnreachableError(PlannerError):
+    """The goal cannot be reached from the start with the chosen move set."""
+
+
+class TooManyPathsError(PlannerError):
+    """The permutation method would examine more complete paths than the configured limit.
+
+    ``count`` is the exact number of paths it would examine and ``limit`` the configured cap.
+    """
+
+    def __init__(self, message: str, *, count: int, limit: int) -> None:
+        super().__init__(message)
+        self.count = count
+        self.limit = limit

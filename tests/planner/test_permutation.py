@@ -1,0 +1,164 @@
+"""The paper's permutation method: distinct arrangements, every path costed, the guard."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from planner import Grid, TooManyPathsError, UnreachableError, arrangements, permutation, solve
+
+ALL_ONES = {"distance": 1, "time": 1}
+
+
+def uniform_grid(rows: int, cols: int, blocked: tuple[int, ...] = ()) -> Grid:
+    ones = np.ones((rows, cols))
+    return Grid.from_arrays(rows, cols, {"distance": {"N": ones, "W": ones},
+                                         "time": {"N": ones, "W": ones}}, blocked=blocked)
+
+
+def brute_force(grid: Grid, objective: str) -> tuple[float, list[str]]:
+    """Cheapest total and every cheapest move string, over all 2**L move strings."""
+    rows, cols = grid.rows, grid.cols
+    totals = {}
+    for moves in itertools.product("NW", repeat=rows + cols - 2):
+        if moves.count("N") != rows - 1:
+            continue
+        node, total = 1, 0.0
+        for move in moves:
+            following = node + (cols if move == "N" else 1)
+            cost = grid.edge_cost(node, following)
+            total += sum(cost.values()) if objective == "combined" else cost[objective]
+            node = following
+        totals["".join(moves)] = total
+    best = min(totals.values())
+    return best, sorted(m for m, t in totals.items() if t == best)
+
+
+# ----------------------------------------------------------------------------- arrangements
+
+def test_the_papers_multiset_has_twenty_distinct_arrangements_in_order() -> None:
+    listed = list(arrangements(3, 3))
+    assert len(listed) == 20 == math.comb(6, 3)
+    assert listed == sorted(listed)
+    assert len(set(listed)) == 20
+    # The naive way the paper describes: permute {n,n,n,w,w,w} and drop the duplicates.
+    assert set(listed) == {"".join(p) for p in itertools.permutations("NNNWWW")}
+    assert listed[0] == "NNNWWW"
+    assert listed[-1] == "WWWNNN"
+
+
+@pytest.mark.parametrize(("n_north", "n_west", "expected"), [
+    (0, 0, [""]), (2, 0, ["NN"]), (0, 3, ["WWW"]), (1, 2, ["NWW", "WNW", "WWN"]),
+])
+def test_arrangements_of_degenerate_multisets(n_north: int, n_west: int, expected: list) -> None:
+    assert list(arrangements(n_north, n_west)) == expected
+
+
+def test_arrangements_reject_negative_counts() -> None:
+    with pytest.raises(ValueError, match=r"^n_west: must be an integer >= 0, got -1$"):
+        list(arrangements(2, -1))
+
+
+# ----------------------------------------------------------------------------- the paper's case
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+@pytest.mark.parametrize("objective", ["distance", "time", "combined"])
+def test_paper_4x4_examines_20_paths_and_finds_the_brute_force_optimum(seed: int,
+                                                                      objective: str) -> None:
+    grid = Grid.random(4, 4, seed=seed)
+    solution = solve(grid, objective, "permutation", tie_cap=20)
+    best, optimal_moves = brute_force(grid, objective)
+    assert solution.paths_examined == 20
+    assert solution.method == "permutation"
+    assert solution.path.scalar == best
+    assert [p.moves for p in solution.ties] == optimal_moves
+    assert solution.tie_count == len(optimal_moves)
+    assert solution.path.nodes[0] == 1
+    assert solution.path.nodes[-1] == 16
+
+
+def test_uniform_weights_make_every_path_a_tie_and_the_list_is_capped() -> None:
+    solution = solve(uniform_grid(4, 4), "combined", "permutation")
+    assert solution.tie_count == 20
+    assert len(solution.ties) == 16
+    assert solution.ties_capped
+    assert [p.moves for p in solution.ties] == list(arrangements(3, 3))[:16]
+    assert all(p.scalar == 12 and p.costs == {"distance": 6, "time": 6} for p in solution.ties)
+    everything = solve(uniform_grid(4, 4), "combined", "permutation", tie_cap=25)
+    assert len(everything.ties) == 20
+    assert not everything.ties_capped
+
+
+def test_one_cheap_corridor_is_the_unique_optimum() -> None:
+    north, west = np.full((4, 4), 5.0), np.full((4, 4), 5.0)
+    west[0, :] = 1.0      # along the south row ...
+    north[:, 3] = 1.0     # ... then up the west column: WWWNNN
+    grid = Grid.from_arrays(4, 4, {"time": {"N": north, "W": west}})
+    solution = solve(grid, "time", "permutation")
+    assert solution.path.moves == "WWWNNN"
+    assert solution.path.nodes == (1, 2, 3, 4, 8, 12, 16)
+    assert solution.path.costs == {"time": 6.0}
+    assert solution.tie_count == 1
+    assert solution.ties == (solution.path,)
+
+
+def test_a_window_examines_exactly_its_binomial_count_of_paths() -> None:
+    grid = Grid.random(7, 9, seed=5)
+    start, goal = grid.node_id(1, 2), grid.node_id(5, 7)
+    solution = solve(grid, "distance", "permutation", start=start, goal=goal)
+    assert solution.paths_examined == math.comb(4 + 5, 4)
+    assert solution.path.nodes[0] == start
+    assert solution.path.nodes[-1] == goal
+    exact = solve(grid, "distance", "dp", start=start, goal=goal)
+    assert solution.path == exact.path
+    assert solution.tie_count == exact.tie_count
+
+
+def test_paths_through_blocked_nodes_are_still_examined() -> None:
+    grid = uniform_grid(4, 4, blocked=(6, 7, 10, 11))
+    solution = solve(grid, "combined", "permutation", tie_cap=20)
+    assert solution.paths_examined == 20
+    # Only the paths that skirt the blocked 2 x 2 centre remain: along the rims.
+    assert {p.moves for p in solution.ties} == {"NNNWWW", "WWWNNN"}
+    assert solution.tie_count == 2
+
+
+def test_every_path_blocked_is_unreachable() -> None:
+    with pytest.raises(UnreachableError,
+                       match=r"^goal: node 16 is unreachable from start node 1 with moves 'NW'$"):
+        solve(uniform_grid(4, 4, blocked=(4, 7, 10, 13)), "combined", "permutation")
+
+
+def test_small_blocks_give_the_same_answer_as_one_block(monkeypatch: pytest.MonkeyPatch) -> None:
+    grid = Grid.random(6, 7, seed=11, low=1, high=3)
+    whole = solve(grid, "combined", "permutation", tie_cap=50)
+    monkeypatch.setattr(permutation, "BLOCK_LEAVES", 7)
+    blocked = solve(grid, "combined", "permutation", tie_cap=50)
+    assert blocked == whole
+    assert blocked.paths_examined == math.comb(11, 5)
+    assert blocked.tie_count == solve(grid, "combined", "dp").tie_count
+
+
+# ----------------------------------------------------------------------------- the guard
+
+def test_the_guard_refuses_too_many_paths_stating_the_count_and_suggesting_dp() -> None:
+    grid = Grid.random(15, 15)
+    with pytest.raises(TooManyPathsError) as caught:
+        solve(grid, "combined", "permutation")
+    assert caught.value.count == 40_116_600 == math.comb(28, 14)
+    assert caught.value.limit == 5_000_000
+    assert str(caught.value) == (
+        "method: the permutation method would examine 40116600 paths (C(28, 14) = 28! / (14! 14!)),"
+        " more than max_permutation_paths = 5000000; use method=\"dp\", which finds the same "
+        "optimum exactly in linear time, or raise max_permutation_paths"
+    )
+
+
+def test_the_guard_limit_is_inclusive_and_configurable() -> None:
+    grid = Grid.random(6, 6)  # C(10, 5) = 252 paths
+    with pytest.raises(TooManyPathsError, match=r"would examine 252 paths"):
+        solve(grid, "combined", "permutation", max_permutation_paths=251)
+    assert solve(grid, "combined", "permutation", max_permutation_paths=252).paths_examined == 252
