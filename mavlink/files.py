@@ -270,7 +270,7 @@ def _wpl_home(item: MissionItem, error: Callable[[str], MissionFileError]) -> Or
 
 def write_waypoints(path: str | os.PathLike[str], mission: Mission) -> None:
     """Write :func:`dumps_waypoints` to ``path`` atomically."""
-    _write_atomically(Path(path), dumps_waypoints(mission))
+    write_atomically(Path(path), dumps_waypoints(mission))
 
 
 def read_waypoints(path: str | os.PathLike[str], *, flavour: str = "ardupilot") -> Mission:
@@ -544,7 +544,7 @@ def _nan_if_null(value: float | None) -> float:
 
 def write_plan(path: str | os.PathLike[str], mission: Mission) -> None:
     """Write :func:`dumps_plan` to ``path`` atomically."""
-    _write_atomically(Path(path), dumps_plan(mission))
+    write_atomically(Path(path), dumps_plan(mission))
 
 
 def read_plan(path: str | os.PathLike[str], *, flavour: str | None = None) -> Mission:
@@ -647,7 +647,7 @@ def dumps_geojson(mission: Mission, **curve: Any) -> str:
 
 def write_geojson(path: str | os.PathLike[str], mission: Mission, **curve: Any) -> None:
     """Write :func:`dumps_geojson` to ``path`` atomically."""
-    _write_atomically(Path(path), dumps_geojson(mission, **curve))
+    write_atomically(Path(path), dumps_geojson(mission, **curve))
 
 
 # --- by extension, and the file system ----------------------------------------------------------
@@ -690,7 +690,7 @@ def _read_text(path: Path) -> str:
         raise MissionFileError(str(path), "", f"not UTF-8 text (byte {exc.start})") from exc
 
 
-def _write_atomically(path: Path, text: str) -> None:
+def write_atomically(path: Path, text: str) -> None:
     """Write ``text`` to a new file beside ``path``, flush it to disk, then ``os.replace`` it over
     ``path``: readers see the old file or the new one, never a part. The temporary file is
     created with mode 0o666 so the umask applies, as for any new file."""

@@ -14,7 +14,8 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
-from service.pipeline import make_plan
+from mavlink.files import write_atomically
+from service.pipeline import MISSION_FILES, make_plan, mission_file
 from service.problems import validation_messages
 from service.schemas import PAPER_EXAMPLE, PlanRequest
 
@@ -43,9 +44,31 @@ def read_request(path: str) -> PlanRequest:
         raise UsageError(f"{field}: {reason}") from exc
 
 
+def write_outputs(document: dict, out_dir: Path) -> list[Path]:
+    """``plan.json`` and the mission files into ``out_dir``, each replaced whole or not at all."""
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--out: cannot create {out_dir}: {exc.strerror}") from exc
+    texts = {"plan.json": json.dumps(document, indent=2)}
+    for fmt in MISSION_FILES:
+        text = mission_file(document, fmt)
+        if text is not None:
+            texts[f"mission.{fmt}"] = text
+    written = []
+    for name, text in texts.items():
+        write_atomically(out_dir / name, text)
+        written.append(out_dir / name)
+    return written
+
+
 def cmd_plan(args: argparse.Namespace) -> None:
     document = make_plan(read_request(args.request))
-    print(json.dumps(document, indent=2 if args.pretty else None))
+    if args.out is None:
+        print(json.dumps(document, indent=2 if args.pretty else None))
+        return
+    for path in write_outputs(document, Path(args.out)):
+        print(path)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -62,6 +85,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="request JSON file, or - for stdin (default: the paper's 4x4 example)",
     )
     plan.add_argument("--pretty", action="store_true", help="indent the JSON")
+    plan.add_argument(
+        "--out",
+        metavar="DIR",
+        help="write plan.json and mission.waypoints/.plan/.geojson into DIR instead of printing",
+    )
     plan.set_defaults(run=cmd_plan)
     return parser
 

@@ -12,7 +12,14 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 import planner
+from mavlink.files import dumps_geojson, dumps_plan, dumps_waypoints
+from mavlink.geo import Origin
+from mavlink.mission import Mission, build_mission, mission_from_dict, mission_to_dict
+from planner.arclength import Waypoints
+from planner.tiebreak import rank_by_curvature
 from service.schemas import PlanRequest, WeightedObjective
 
 
@@ -22,6 +29,7 @@ class Limits:
 
     max_grid_nodes: int = 4_000_000
     max_permutation_paths: int = 5_000_000
+    max_waypoints: int = 100_000
 
 
 def build_grid(request: PlanRequest) -> planner.Grid:
@@ -52,6 +60,24 @@ def planner_objective(objective: str | WeightedObjective) -> str | Mapping[str, 
 
 def path_document(path: planner.Path) -> dict[str, Any]:
     return {"nodes": list(path.nodes), "moves": path.moves, "costs": dict(path.costs)}
+
+
+def build_request_mission(request: PlanRequest, waypoints: Waypoints) -> Mission | None:
+    """The MAVLink mission that flies ``waypoints``, or None when the request has no origin."""
+    if request.origin is None:
+        return None
+    spec = request.mission
+    return build_mission(
+        waypoints.position,
+        Origin(request.origin.lat, request.origin.lon, request.origin.alt_m),
+        altitude_m=spec.altitude_m,
+        rotation_deg=request.rotation_deg,
+        takeoff=spec.takeoff,
+        speed_mps=spec.speed_mps,
+        end=spec.end,
+        acceptance_radius_m=spec.acceptance_radius_m,
+        flavour=spec.flavour,
+    )
 
 
 class _Stopwatch:
@@ -90,9 +116,40 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
             tie_cap=request.tie_cap,
             max_permutation_paths=limits.max_permutation_paths,
         )
+    with watch.stage("curve"):
+        # The paper's section 4.2: equally cheap paths are told apart by their curves.
+        tie_break = rank_by_curvature(
+            [grid.positions(path.nodes) for path in solution.ties],
+            kind=request.curve.kind,
+            cell_size_m=grid.cell_size_m,
+            profile_samples=request.curve.profile_samples,
+        )
+        chosen = tie_break.reports[tie_break.winner]
+        curve = chosen.as_dict()
+        # The flown curve itself, for maps (GeoJSON) and figures: as many points as the profile.
+        curve["points"] = chosen.curve.evaluate(
+            np.linspace(0.0, 1.0, request.curve.profile_samples)
+        ).tolist()
+    with watch.stage("waypoints"):
+        waypoints = chosen.curve.sample(
+            spacing_m=request.waypoints.spacing_m,
+            count=request.waypoints.count,
+            max_waypoints=limits.max_waypoints,
+        )
+    with watch.stage("mission"):
+        mission = build_request_mission(request, waypoints)
+    ties = [
+        path_document(path) | {"curvature": report.summary.as_dict()}
+        for path, report in zip(solution.ties, tie_break.reports, strict=True)
+    ]
     return {
-        "path": path_document(solution.path),
-        "ties": [path_document(p) for p in solution.ties],
+        "path": ties[tie_break.winner],
+        "ties": ties,
+        "tie_break": {
+            "winner": tie_break.winner,
+            "order": list(tie_break.order),
+            "decided_by": tie_break.decided_by,
+        },
         "tie_count": solution.tie_count,
         "ties_capped": solution.ties_capped,
         "pareto": [path_document(p) for p in solution.pareto],
@@ -101,5 +158,41 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
         "method": solution.method,
         "paths_examined": solution.paths_examined,
         "edges_relaxed": solution.edges_relaxed,
+        "curve": curve,
+        "waypoints": waypoints.as_dict(),
+        "waypoint_spacing_m": waypoints.spacing_m,
+        "origin": None if request.origin is None else request.origin.model_dump(),
+        "rotation_deg": request.rotation_deg,
+        "mission": None if mission is None else mission_to_dict(mission),
         "timings_ms": watch.ms,
     }
+
+
+#: The mission files of a plan: extension -> media type.
+MISSION_FILES = {
+    "waypoints": "text/plain; charset=utf-8",
+    "plan": "application/json",
+    "geojson": "application/geo+json",
+}
+
+
+def mission_file(document: Mapping[str, Any], fmt: str) -> str | None:
+    """A plan document's mission as the text of a ``mission.<fmt>`` file (see
+    :data:`MISSION_FILES`), or None when the plan has no mission (its request had no origin).
+    The GeoJSON carries the flown curve as well as the waypoints."""
+    if document.get("mission") is None:
+        return None
+    mission = mission_from_dict(document["mission"])
+    if fmt == "waypoints":
+        return dumps_waypoints(mission)
+    if fmt == "plan":
+        return dumps_plan(mission)
+    if fmt == "geojson":
+        origin = document["origin"]
+        return dumps_geojson(
+            mission,
+            curve_enu=document["curve"]["points"],
+            origin=Origin(origin["lat"], origin["lon"], origin["alt_m"]),
+            rotation_deg=document["rotation_deg"],
+        )
+    raise ValueError(f"format: unknown mission file format {fmt!r}; known: {list(MISSION_FILES)}")

@@ -143,3 +143,24 @@ def test_console_script_runs_the_bundled_example():
     )
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)["tie_count"] == 2
+
+
+def test_plan_out_writes_the_plan_and_mission_files_that_read_back_equal(tmp_path, capsys):
+    from mavlink.files import read_plan, read_waypoints
+    from mavlink.mission import mission_from_dict
+
+    request = tmp_path / "request.json"
+    request.write_text(json.dumps(paper_example()))
+    out = tmp_path / "out"
+    assert main(["plan", str(request), "--out", str(out)]) == 0
+    written = sorted(p.name for p in out.iterdir())
+    assert written == ["mission.geojson", "mission.plan", "mission.waypoints", "plan.json"]
+    document = json.loads((out / "plan.json").read_text())
+    planned = mission_from_dict(document["mission"]).items
+    assert read_waypoints(out / "mission.waypoints").items == planned
+    assert read_plan(out / "mission.plan").items == planned
+    geojson = json.loads((out / "mission.geojson").read_text())
+    kinds = [f["geometry"]["type"] for f in geojson["features"]]
+    assert kinds.count("LineString") == 1
+    # Every waypoint, and ArduPilot's home item at seq 0.
+    assert kinds.count("Point") == len(document["waypoints"]) + 1
