@@ -7,7 +7,8 @@ input was wrong can catch one type::
      └── PlannerError            bad solver arguments: objective, method, moves, start, goal, caps
           ├── GridError          bad grid, weights or blocked nodes
           ├── UnreachableError   no path from start to goal with the chosen moves
-          └── TooManyPathsError  the permutation method would examine more paths than allowed
+          ├── TooManyPathsError  the permutation method would examine more paths than allowed
+          └── CurveError         bad curve or waypoint input (planner.curve)
 
 Every message starts with the field it is about, named as in the request JSON the service
 accepts (``weights.edges[3].cost.time: must be finite and >= 0, got nan``), then says why.

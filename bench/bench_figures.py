@@ -1,0 +1,158 @@
+"""The pictures: all four figures of a plan, cold and cached, against named baselines.
+
+    python bench/bench_figures.py
+
+Two real plans (``service.pipeline.make_plan``), both with objective ``pareto`` so that all four
+figures apply: the paper's 4 x 4 example and a seeded random 100 x 100 grid (20,000 edges).
+Budgets (issue 6): all four figures of the 4 x 4 plan in <= 0.5 s, of the 100 x 100 plan in
+<= 2 s. Every line prints curveplan's time beside a baseline measured in the same run and the
+ratio (baseline / curveplan: above 1 means curveplan is faster):
+
+- cold, per figure and format: draw and encode with no cache, against the floor any
+  matplotlib figure pays (one empty axes with a title and labels, saved the same way);
+- the 100 x 100 grid figure against drawing its 20,000 edges the naive way, one ``plot`` call
+  per edge (what a LineCollection and an image avoid);
+- cached: a repeated request for a figure answered by the per-app :class:`FigureCache`, and
+  through the real HTTP route in-process, against the cold render it saves;
+- once per process, the first figure also pays matplotlib's one-time start (fonts, caches):
+  printed apart, not hidden in the averages.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+from fastapi.testclient import TestClient
+from matplotlib.figure import Figure
+
+from service import figures
+from service.app import create_app
+from service.pipeline import make_plan
+from service.schemas import PlanRequest, paper_example
+from service.settings import Settings
+from service.views import FigureCache
+
+BUDGET_S = {"paper 4 x 4": 0.5, "random 100 x 100": 2.0}
+FORMATS = ("png", "svg")
+
+
+def seconds(function: Callable[[], object], repeat: int) -> float:
+    """The median of ``repeat`` runs (the machine is shared: one run alone says little)."""
+    times = []
+    for _ in range(repeat):
+        started = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - started)
+    return statistics.median(times)
+
+
+def planned(request: dict) -> tuple[dict, dict]:
+    model = PlanRequest.model_validate(request)
+    return make_plan(model), json.loads(model.model_dump_json(by_alias=True))
+
+
+def bare_figure(fmt: str) -> bytes:
+    """The floor: one empty axes with a title and axis labels, saved as curveplan saves."""
+    fig = Figure(figsize=(figures.FIGURE_WIDTH_IN, 6.0), dpi=figures.PNG_DPI)
+    ax = fig.add_subplot()
+    ax.set_title("title")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    return figures.figure_bytes(fig, fmt)
+
+
+def naive_grid(rows: int, cols: int) -> bytes:
+    """The 100 x 100 grid's edges drawn one ``plot`` call each (no labels, no path)."""
+    fig = Figure(figsize=(figures.FIGURE_WIDTH_IN, 6.0), dpi=figures.PNG_DPI)
+    ax = fig.add_subplot()
+    for r in range(rows):
+        for c in range(cols):
+            if r + 1 < rows:
+                ax.plot([-c, -c], [r, r + 1], color="#9a9a9a", linewidth=0.5)
+            if c + 1 < cols:
+                ax.plot([-c, -c - 1], [r, r], color="#9a9a9a", linewidth=0.5)
+    return figures.figure_bytes(fig, "png")
+
+
+def duration(value: float) -> str:
+    """Milliseconds, or microseconds for what a cache answers."""
+    return f"{value * 1e3:9.2f} ms" if value >= 1e-4 else f"{value * 1e6:9.2f} µs"
+
+
+def row(name: str, ours: float, baseline_name: str, baseline: float) -> None:
+    print(f"  {name:<30} curveplan {duration(ours)}   {baseline_name:<32} "
+          f"{duration(baseline)}   ratio {baseline / ours:9.1f}x")
+
+
+def bench_plan(label: str, document: dict, request: dict, repeat: int) -> None:
+    names = figures.applicable_figures(document)
+    print(f"\n{label}: figures {', '.join(names)}")
+    for fmt in FORMATS:
+        floor = seconds(lambda fmt=fmt: bare_figure(fmt), repeat)
+        total = 0.0
+        for name in names:
+            cold = seconds(lambda name=name, fmt=fmt: figures.render(name, document, request, fmt),
+                           repeat)
+            total += cold
+            row(f"{name}.{fmt} cold", cold, "bare one-axes figure", floor)
+        budget = BUDGET_S[label]
+        print(f"  all four .{fmt} cold: {total * 1e3:.0f} ms, budget {budget * 1e3:.0f} ms "
+              f"({total / budget:.0%} of it)")
+    cache = FigureCache()
+    for name in names:
+        cache.get_or_make(("plan", name, "png"),
+                          lambda name=name: figures.render(name, document, request, "png"))
+    cold = seconds(lambda: figures.render("grid", document, request, "png"), repeat)
+    cached = seconds(lambda: cache.get_or_make(("plan", "grid", "png"), bytes), 200)
+    row("grid.png from the cache", cached, "grid.png cold", cold)
+
+
+def bench_route(document_request: dict, repeat: int) -> None:
+    """A figure requested twice through the app, in-process: the second comes from the cache."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder, TestClient(create_app(Settings(
+            database=f"{folder}/plans.sqlite3", autopilot_embedded=False))) as client:
+        plan_id = client.post("/plan", json=document_request).json()["id"]
+        url = f"/plans/{plan_id}/figures/curvature.svg"
+        started = time.perf_counter()
+        assert client.get(url).status_code == 200
+        first = time.perf_counter() - started
+        again = seconds(lambda: client.get(url), repeat * 10)
+    print("\nthrough the HTTP route (in-process), the 100 x 100 plan's curvature.svg")
+    row("GET again (cached)", again, "first GET (drawn)", first)
+
+
+def main() -> None:
+    paper_document, paper_request = planned(paper_example() | {"objective": "pareto"})
+    big = {"grid": {"rows": 100, "cols": 100, "cell_size_m": 10.0},
+           "weights": {"random": {"seed": 11}}, "objective": "pareto",
+           "waypoints": {"spacing_m": 10.0}}
+    big_document, big_request = planned(big)
+
+    started = time.perf_counter()
+    figures.render("grid", paper_document, paper_request, "png")
+    print(f"first figure in this process (matplotlib's one-time start included): "
+          f"{(time.perf_counter() - started) * 1e3:.0f} ms")
+
+    bench_plan("paper 4 x 4", paper_document, paper_request, repeat=5)
+    bench_plan("random 100 x 100", big_document, big_request, repeat=3)
+
+    print("\nthe 100 x 100 grid's edges")
+    ours = seconds(lambda: figures.render("grid", big_document, big_request, "png"), 3)
+    naive = seconds(lambda: naive_grid(100, 100), 1)
+    row("grid.png (image + collections)", ours, "one plot() per edge, no labels", naive)
+
+    bench_route(big, repeat=3)
+    edges = int(np.sum([~np.isnan(v[0]) for v in figures._Plan(
+        big_document, big_request).grid.edge_costs.values()]))
+    print(f"\n(100 x 100 grid: {edges} edges, {len(big_document['pareto'])} Pareto paths, "
+          f"{len(big_document['ties'])} tied paths, {len(big_document['waypoints'])} waypoints)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,408 @@
+r"""Arc length of a curve and waypoints equally spaced along it.
+
+A drone flies waypoints, not parameters: equal steps in ``t`` are unequal steps in metres, so
+curveplan places waypoints at equal *arc length*
+
+.. math::
+
+    s(t) = \int_0^t \lVert z'(\tau) \rVert \, d\tau, \qquad L = s(1).
+
+How: the speed :math:`\lVert z' \rVert` is approximated piece by piece by Chebyshev
+polynomials, each piece split in two until its trailing coefficients fall below
+:data:`CHEBYSHEV_RTOL` of the function's size (:func:`approximate`). Integrating the
+polynomials gives :math:`s(t)` everywhere to about ``1e-13`` relative, and the waypoints' ``t``
+follow from a safeguarded Newton iteration on those polynomials, vectorised over all waypoints,
+so that even 10,000 waypoints need no further evaluation of the curve beyond their positions.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cache
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.polynomial import chebyshev as cheb
+
+from planner.curve import CurveError
+
+if TYPE_CHECKING:
+    from planner.curve import Curve
+
+#: Chebyshev points per piece: a degree-32 polynomial resolves a corner segment in one piece.
+CHEBYSHEV_POINTS = 33
+#: A piece is accepted when its last coefficients are below this fraction of the function's
+#: largest value (plus the rounding noise its samples carry): ~500 units of double rounding.
+CHEBYSHEV_RTOL = 1e-13
+#: Trailing coefficients judged; more than one so a function that is odd or even on a piece
+#: (whose every other coefficient vanishes) is not accepted by accident.
+TAIL_COEFFICIENTS = 3
+#: Rounding units of ``t`` a sample may be off by: a piece whose tail is already within this
+#: noise is as resolved as doubles allow (short pieces of a long piecewise curve reach it).
+PARAMETER_NOISE = 4.0
+#: Pieces narrower than this (in ``t``) are accepted as they are: only a point where the curve
+#: stops (zero speed, unbounded curvature) drives splitting so deep.
+MIN_PIECE_WIDTH = 1e-12
+#: Hard cap on pieces, far above what any planned path needs (2,000 corners use ~5,000).
+MAX_PIECES = 200_000
+#: Up to this many points a Chebyshev series is evaluated as cosines, beyond by Clenshaw.
+TRIGONOMETRIC_MAX_POINTS = 512
+#: The most waypoints one request may produce unless the caller sets another limit.
+DEFAULT_MAX_WAYPOINTS = 100_000
+#: Newton stops when the arc-length residual is below this fraction of the curve's length.
+NEWTON_RTOL = 1e-13
+#: Points per piece in the table of first guesses for the arc-length inversion.
+GUESS_GRID = 17
+#: Newton steps at most; bisection alone would need about 50 from the piece's whole width.
+NEWTON_MAX_STEPS = 60
+#: A ratio L / spacing within this relative amount of an integer counts as that integer, so a
+#: 10 m line at 2 m spacing gives 5 intervals even if its computed length is 10 + 1e-15.
+INTERVAL_RTOL = 1e-10
+
+
+@cache
+def _chebyshev_transform(q: int) -> tuple[np.ndarray, np.ndarray]:
+    """Chebyshev points of the first kind on ``[-1, 1]`` and the matrix from values there to
+    Chebyshev coefficients (a type-II cosine transform), both read-only."""
+    k = np.arange(q)
+    theta = np.pi * (k + 0.5) / q
+    nodes = np.cos(theta)
+    transform = (2.0 / q) * np.cos(np.outer(k, theta))
+    transform[0] *= 0.5
+    nodes.flags.writeable = False
+    transform.flags.writeable = False
+    return nodes, transform
+
+
+def chebyshev_values(x: np.ndarray, coefficients: np.ndarray) -> np.ndarray:
+    r""":math:`\sum_j c_{jk} T_j(x_k)`: ``x`` ``(m,)`` in ``[-1, 1]``, ``coefficients`` ``(q, m)``.
+
+    Few points: :math:`T_j(x) = \cos(j \arccos x)` as one matrix, three array operations in
+    all. Many points: Clenshaw's recurrence, whose ``q`` steps then cost less than ``q m``
+    cosines.
+    """
+    if x.size <= TRIGONOMETRIC_MAX_POINTS:
+        angles = np.arccos(np.clip(x, -1.0, 1.0))
+        return np.einsum("mj,jm->m", np.cos(np.outer(angles, np.arange(len(coefficients)))),
+                         coefficients)
+    return cheb.chebval(x, coefficients, tensor=False)
+
+
+@dataclass(frozen=True)
+class ChebyshevPieces:
+    r"""A piecewise Chebyshev approximation of a vector function on ``[0, 1]``.
+
+    On piece ``p`` (``breaks[p] <= t <= breaks[p + 1]``) component ``c`` is
+    :math:`\sum_j a_{pjc} T_j(x)` with :math:`x = 2 (t - b_p) / (b_{p+1} - b_p) - 1`.
+
+    Attributes:
+        breaks: ``(P + 1,)`` increasing, from 0 to 1.
+        coefficients: ``(P, q, C)``.
+        nodes: ``(P, q)`` the parameters where the function was sampled.
+        values: ``(P, q, C)`` the samples there, NaN where the function is undefined (such
+            samples count as 0 in the coefficients).
+        errors: ``(P, C)`` the largest rounding error of any sample of the piece, as the
+            function bounded it: values within it of 0 are 0 as far as doubles can tell.
+        tolerance: ``(P, C)`` the accuracy each piece was accepted at (its trailing
+            coefficients were below it); the polynomial is good to a small multiple of it.
+        resolved: ``(P,)`` False for pieces accepted only because they reached
+            :data:`MIN_PIECE_WIDTH` (or the piece cap): next to a point where the curve stops,
+            whose curvature is unbounded. Their polynomials are not to be trusted.
+    """
+
+    breaks: np.ndarray
+    coefficients: np.ndarray
+    nodes: np.ndarray
+    values: np.ndarray
+    errors: np.ndarray
+    tolerance: np.ndarray
+    resolved: np.ndarray
+
+    @property
+    def half_widths(self) -> np.ndarray:
+        """``(P,)`` half the width of each piece: ``dt = h dx``."""
+        return 0.5 * np.diff(self.breaks)
+
+    def integrals(self) -> np.ndarray:
+        r"""``(P, C)`` the integral of every component over every piece.
+
+        .. math:: \int_{-1}^{1} T_j = \frac{2}{1 - j^2} \text{ for even } j, \; 0 \text{ odd}.
+        """
+        q = self.coefficients.shape[1]
+        j = np.arange(0, q, 2)
+        weights = 2.0 / (1.0 - j**2)
+        return self.half_widths[:, None] * np.einsum(
+            "pjc,j->pc", self.coefficients[:, ::2], weights
+        )
+
+    def locate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The piece index ``(m,)`` of every parameter and its local coordinate ``x``."""
+        piece = np.clip(np.searchsorted(self.breaks, t, side="right") - 1, 0, len(self.breaks) - 2)
+        x = (t - self.breaks[piece]) / self.half_widths[piece] - 1.0
+        return piece, np.clip(x, -1.0, 1.0)
+
+    def evaluate(self, t: np.ndarray, component: int) -> np.ndarray:
+        """One component of the approximation at parameters ``t`` ``(m,)``."""
+        piece, x = self.locate(t)
+        return chebyshev_values(x, self.coefficients[piece, :, component].T)
+
+
+def approximate(
+    function: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
+    breaks: np.ndarray,
+    *,
+    rtol: float = CHEBYSHEV_RTOL,
+) -> ChebyshevPieces:
+    """Approximate a vector function on ``[0, 1]`` by Chebyshev pieces.
+
+    ``function`` maps parameters ``(m,)`` to values ``(m, C)`` and a bound on their rounding
+    errors ``(m, C)``. Starting from the pieces between ``breaks``, every piece is halved
+    whose trailing coefficients exceed ``rtol`` times the largest magnitude seen for that
+    component and the noise its samples carry (splitting cannot resolve noise), all pieces of
+    a round sampled in one vectorised call.
+    """
+    x, transform = _chebyshev_transform(CHEBYSHEV_POINTS)
+    lo, hi = np.asarray(breaks[:-1], float), np.asarray(breaks[1:], float)
+    done: list[tuple[np.ndarray, ...]] = []
+    scale: np.ndarray | None = None
+    total = 0
+    while lo.size:
+        nodes = 0.5 * (lo + hi)[:, None] + 0.5 * (hi - lo)[:, None] * x
+        values, errors = function(nodes.ravel())
+        values = values.reshape(*nodes.shape, -1)
+        errors = np.nan_to_num(errors.reshape(values.shape), nan=0.0, posinf=0.0)
+        finite = np.isfinite(values)
+        cleaned = np.where(finite, values, 0.0)
+        # The function's size, from samples that are more than rounding noise.
+        magnitude = np.where(np.abs(cleaned) > errors, np.abs(cleaned), 0.0).max(axis=(0, 1))
+        scale = magnitude if scale is None else np.maximum(scale, magnitude)
+        coefficients = np.matmul(transform, cleaned)
+        tail = np.abs(coefficients[:, -TAIL_COEFFICIENTS:]).max(axis=1)
+        # Samples at t carry the rounding of t itself (eps absolute, eps / h in x) times the
+        # slope, bounded by sum j^2 |a_j|; a tail below that noise cannot shrink by splitting.
+        slope = np.tensordot(np.abs(coefficients), np.arange(CHEBYSHEV_POINTS) ** 2.0, ([1], [0]))
+        noise = PARAMETER_NOISE * np.finfo(float).eps / (0.5 * (hi - lo))[:, None] * slope
+        noise += errors.max(axis=1)
+        tolerance = rtol * scale + noise
+        resolved = (tail <= tolerance).all(axis=1) & finite.all(axis=(1, 2))
+        total += lo.size
+        # Splitting isolates a point where the function is undefined, but a piece undefined
+        # throughout (a curve that never moves) has nothing to resolve.
+        undefined = (~finite).all(axis=1).any(axis=1)
+        accept = resolved | undefined | (hi - lo <= MIN_PIECE_WIDTH) | (total >= MAX_PIECES)
+        done.append(
+            (lo[accept], hi[accept], coefficients[accept], nodes[accept], values[accept],
+             errors.max(axis=1)[accept], tolerance[accept], resolved[accept])
+        )
+        mid = 0.5 * (lo + hi)[~accept]
+        lo, hi = np.r_[lo[~accept], mid], np.r_[mid, hi[~accept]]
+    lo, hi, coefficients, nodes, values, errors, tolerance, resolved = (
+        np.concatenate(parts) for parts in zip(*done, strict=True)
+    )
+    order = np.argsort(lo)
+    return ChebyshevPieces(
+        breaks=np.r_[lo[order], hi[order][-1]],
+        coefficients=coefficients[order],
+        nodes=nodes[order],
+        values=values[order],
+        errors=errors[order],
+        tolerance=tolerance[order],
+        resolved=resolved[order],
+    )
+
+
+@cache
+def _integration_matrices(q: int) -> tuple[np.ndarray, np.ndarray]:
+    """For series of ``q`` terms: the matrix ``(q, q + 1)`` taking coefficients to those of the
+    antiderivative from -1, and the matrix ``(q + 1, GUESS_GRID)`` evaluating the latter on an
+    even grid. Read-only."""
+    integrate = cheb.chebint(np.eye(q), axis=1, lbnd=-1)
+    tabulate = cheb.chebvander(np.linspace(-1.0, 1.0, GUESS_GRID), q).T
+    integrate.flags.writeable = False
+    tabulate.flags.writeable = False
+    return integrate, tabulate
+
+
+class ArcLengthTable:
+    """Arc length ``s(t)`` of a curve, as integrated Chebyshev pieces of its speed.
+
+    Built from a :class:`ChebyshevPieces` whose ``component`` is the speed.
+    """
+
+    def __init__(self, pieces: ChebyshevPieces, component: int = 0) -> None:
+        self._breaks = pieces.breaks
+        self._h = pieces.half_widths
+        self._speed = pieces.coefficients[:, :, component]
+        integrate, tabulate = _integration_matrices(self._speed.shape[1])
+        # Antiderivatives from x = -1, in units of x; times h they are metres.
+        self._integral = self._speed @ integrate
+        piece_lengths = self._h * self._integral.sum(axis=1)  # T_j(1) = 1
+        self.cumulative = np.r_[0.0, np.cumsum(piece_lengths)]
+        self.length = float(self.cumulative[-1])
+        # s(t) on a grid of every piece, for first guesses: linear interpolation in it is
+        # within ~1e-3 of a piece, so Newton needs two or three steps from there.
+        grid = np.linspace(-1.0, 1.0, GUESS_GRID)
+        along = self._integral @ tabulate
+        self._guess_t = (self._breaks[:-1, None] + self._h[:, None] * (grid + 1.0)).ravel()
+        self._guess_s = (self.cumulative[:-1, None] + self._h[:, None] * along).ravel()
+
+    def approximate_parameters(self, s: np.ndarray) -> np.ndarray:
+        """Parameters at arc positions ``s`` to about 1e-3 of a piece: enough to place samples
+        evenly, and the first guess of :meth:`parameters`."""
+        return np.interp(s, self._guess_s, self._guess_t)
+
+    def arc_length(self, t: np.ndarray) -> np.ndarray:
+        """``s(t)`` in metres for parameters ``t`` ``(m,)``."""
+        t = np.asarray(t, float)
+        piece = np.clip(np.searchsorted(self._breaks, t, side="right") - 1, 0, self._h.size - 1)
+        x = np.clip((t - self._breaks[piece]) / self._h[piece] - 1.0, -1.0, 1.0)
+        return self.cumulative[piece] + self._h[piece] * chebyshev_values(
+            x, self._integral[piece].T
+        )
+
+    def parameters(self, s: np.ndarray) -> np.ndarray:
+        """The parameters ``t`` ``(m,)`` at arc positions ``s`` ``(m,)``, metres.
+
+        Newton's method on the piece's polynomial ``s(x)``, kept inside a bracket that shrinks
+        every step (bisection whenever Newton would leave it or the speed is not positive).
+        """
+        s = np.clip(np.asarray(s, float), 0.0, self.length)
+        piece = np.clip(
+            np.searchsorted(self.cumulative, s, side="right") - 1, 0, self._h.size - 1
+        )
+        h = self._h[piece]
+        target = (s - self.cumulative[piece]) / h
+        integral, speed = self._integral[piece].T, self._speed[piece].T
+        x = np.clip((self.approximate_parameters(s) - self._breaks[piece]) / h - 1.0, -1.0, 1.0)
+        lo, hi = np.full_like(x, -1.0), np.ones_like(x)
+        tolerance = NEWTON_RTOL * max(self.length, np.finfo(float).tiny)
+        active = np.arange(x.size)
+        for _ in range(NEWTON_MAX_STEPS):
+            xa = x[active]
+            residual = chebyshev_values(xa, integral[:, active]) - target[active]
+            moving = np.abs(residual) * h[active] > tolerance
+            active, xa, residual = active[moving], xa[moving], residual[moving]
+            if not active.size:
+                break
+            hi[active] = np.where(residual > 0, xa, hi[active])
+            lo[active] = np.where(residual < 0, xa, lo[active])
+            slope = chebyshev_values(xa, speed[:, active])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                step = xa - residual / slope
+            inside = (slope > 0) & (step >= lo[active]) & (step <= hi[active])
+            x[active] = np.where(inside, step, 0.5 * (lo[active] + hi[active]))
+        return self._breaks[piece] + (x + 1.0) * h
+
+
+@dataclass(frozen=True)
+class Waypoints:
+    """Waypoints equally spaced along a curve by arc length.
+
+    Attributes:
+        position: ``(m, d)`` east, north[, up] metres; the first and last are the curve's ends.
+        s: ``(m,)`` arc position of each, metres from the start.
+        t: ``(m,)`` curve parameter of each.
+        kappa: ``(m,)`` curvature there, 1/m (NaN where the curve stops, see
+            :func:`planner.curvature.curvature_from_derivatives`).
+        spacing_m: the spacing used, ``L / intervals``: never more than the one asked for.
+        length_m: the curve's length ``L``.
+    """
+
+    position: np.ndarray
+    s: np.ndarray
+    t: np.ndarray
+    kappa: np.ndarray
+    spacing_m: float
+    length_m: float
+
+    def __len__(self) -> int:
+        return int(self.s.size)
+
+    def as_dict(self) -> list[dict[str, Any]]:
+        """The plan document's ``"waypoints"``: ``seq`` from 0, ``up_m`` only in 3D, and
+        ``kappa`` null where the curvature is undefined."""
+        axes = ("east_m", "north_m", "up_m")[: self.position.shape[1]]
+        return [
+            {
+                "seq": seq,
+                **{axis: float(v) for axis, v in zip(axes, point, strict=False)},
+                "s_m": float(s),
+                "kappa": float(k) if math.isfinite(k) else None,
+            }
+            for seq, (point, s, k) in enumerate(
+                zip(self.position, self.s, self.kappa, strict=True)
+            )
+        ]
+
+
+def _intervals(length: float, spacing_m: float | None, count: int | None, limit: int) -> int:
+    """The number of equal intervals the request asks for, checked against ``limit``."""
+    if (spacing_m is None) == (count is None):
+        which = "both" if count is not None else "neither"
+        raise CurveError("waypoints", f"give exactly one of spacing_m or count, got {which}")
+    if count is not None:
+        if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 2:
+            raise CurveError("waypoints.count", f"must be an integer >= 2, got {count!r}")
+        if count > limit:
+            raise CurveError(
+                "waypoints.count", f"asks for {count} waypoints, more than the limit of {limit}"
+            )
+        return int(count) - 1
+    if isinstance(spacing_m, bool) or not isinstance(spacing_m, int | float | np.number):
+        raise CurveError("waypoints.spacing_m", f"expected a number, got {spacing_m!r}")
+    spacing = float(spacing_m)
+    if not (math.isfinite(spacing) and spacing > 0.0):
+        raise CurveError(
+            "waypoints.spacing_m", f"must be a positive finite number, got {spacing!r}"
+        )
+    ratio = length / spacing
+    intervals = max(1, math.ceil(ratio * (1.0 - INTERVAL_RTOL))) if math.isfinite(ratio) else None
+    if intervals is None or intervals + 1 > limit:
+        # A ratio past the largest double is still reported by its order of magnitude.
+        magnitude = round(math.log10(length) - math.log10(spacing))
+        produced = f"{intervals + 1}" if intervals is not None else f"about 1e+{magnitude}"
+        raise CurveError(
+            "waypoints.spacing_m",
+            f"would produce {produced} waypoints, more than the limit of {limit}",
+        )
+    return intervals
+
+
+def sample_by_arclength(
+    curve: Curve,
+    *,
+    spacing_m: float | None = None,
+    count: int | None = None,
+    max_waypoints: int = DEFAULT_MAX_WAYPOINTS,
+) -> Waypoints:
+    r"""Waypoints equally spaced along ``curve`` by arc length; give ``spacing_m`` or ``count``.
+
+    With ``spacing_m`` the spacing used is :math:`L / \lceil L / \text{spacing} \rceil`, so
+    every interval is equal and none is longer than asked. With ``count`` (>= 2) both ends are
+    among the ``count`` waypoints. The first and last waypoints are the curve's ends exactly.
+
+    >>> from planner.bezier import BezierCurve
+    >>> line = BezierCurve([[0.0, 0.0], [0.0, 10.0]])
+    >>> sample_by_arclength(line, spacing_m=3.0).s.round(6).tolist()
+    [0.0, 2.5, 5.0, 7.5, 10.0]
+    """
+    if isinstance(max_waypoints, bool) or not isinstance(max_waypoints, int) or max_waypoints < 2:
+        raise CurveError(
+            "waypoints.max_waypoints", f"must be an integer >= 2, got {max_waypoints!r}"
+        )
+    table = curve.arc_length_table
+    length = table.length
+    intervals = _intervals(length, spacing_m, count, max_waypoints)
+    if not length > 0.0:
+        raise CurveError("curve.control_points", "the curve has zero length, nothing to sample")
+    spacing = length / intervals
+    s = np.arange(intervals + 1) * spacing
+    s[-1] = length
+    t = table.parameters(s)
+    t[0], t[-1] = 0.0, 1.0
+    position, kappa = curve.position_and_curvature(t)
+    return Waypoints(
+        position=position, s=s, t=t, kappa=kappa, spacing_m=spacing, length_m=length
+    )

@@ -1,0 +1,297 @@
+r"""Bézier curves of any degree (the paper's eq. 5-6), sound at degree 2000 and beyond.
+
+.. math::
+
+    z(t) = \sum_{i=0}^{n} P_i B_i^n(t), \qquad
+    B_i^n(t) = \binom{n}{i} t^i (1 - t)^{n - i}, \qquad 0 \le t \le 1.
+
+The textbook product overflows: :math:`\binom{2000}{1000} \approx 10^{600}` does not fit a
+double (the limit is reached near degree 1030) while :math:`t^{1000}` underflows. curveplan
+evaluates every basis function in log space,
+
+.. math::
+
+    \log B_i^n(t) = \log\Gamma(n + 1) - \log\Gamma(i + 1) - \log\Gamma(n - i + 1)
+                    + i \log t + (n - i) \log(1 - t),
+
+which is accurate to about ``1e-12`` relative at degree 2000 (the error of ``gammaln`` near
+:math:`\log\Gamma(2001) \approx 13\,200`), and sets the rows at ``t = 0`` and ``t = 1`` to
+the unit vectors, so the ends interpolate exactly (eq. 9).
+
+Derivatives come from the hodograph :math:`z' = n \sum (P_{i+1} - P_i) B_i^{n-1}`, raised back
+to degree ``n`` (degree elevation, a convex combination, so no accuracy is lost): one basis
+matrix then gives position, first and second derivative in a single matrix product.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache, cached_property
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.special import gammaln
+
+from planner.arclength import (
+    DEFAULT_MAX_WAYPOINTS,
+    ArcLengthTable,
+    Waypoints,
+    sample_by_arclength,
+)
+from planner.curvature import CurveAnalysis, analyse, curvature_from_derivatives
+from planner.curve import as_parameters, as_points, max_deviation
+
+#: Parameters are evaluated in chunks of this many ``degree + 1`` rows' worth of entries, so the
+#: work arrays stay in cache-friendly megabytes whatever the degree and the number of points.
+BASIS_CHUNK_ENTRIES = 1 << 19
+#: The curve counts as stopped where its speed is below this fraction of the largest speed its
+#: hodograph allows: about 500 times the rounding error of the computed speed.
+STATIONARY_RTOL = 1e-13
+#: Initial pieces per square root of the degree for the curve's numerics: a basis function of
+#: degree n is about sqrt(t (1 - t) / n) wide, and Chebyshev-spaced breakpoints follow that
+#: width, so the pieces grow only as sqrt(n).
+PIECES_PER_ROOT_DEGREE = 2.0
+#: Up to this degree the textbook product is used: C(n, i) < 2e8 is exact, t^i (1 - t)^(n - i)
+#: cannot underflow while it still matters, and it is exact at t = 0 and t = 1 (0^0 = 1).
+DIRECT_MAX_DEGREE = 30
+#: Basis entries below exp(-NEGLIGIBLE_LOG) / (n + 1) are left out of the band: their sum is
+#: below 2e-22 of the largest control point, far under double rounding.
+NEGLIGIBLE_LOG = 50.0
+#: Log-basis values below this are set to exactly 0 (e^-700 ~ 1e-304, never visible in a sum
+#: whose terms add up to 1), which also keeps exp() away from slow subnormal results.
+LOG_UNDERFLOW = -700.0
+
+
+@cache
+def _log_binomials(degree: int) -> np.ndarray:
+    """``log C(degree, i)`` for ``i = 0 .. degree``, read-only (cached per degree)."""
+    i = np.arange(degree + 1)
+    logs = gammaln(degree + 1.0) - gammaln(i + 1.0) - gammaln(degree - i + 1.0)
+    logs.flags.writeable = False
+    return logs
+
+
+def _band_half_width(degree: int, t: np.ndarray) -> int:
+    r"""Half the width of the index band holding every basis entry that matters at ``t``.
+
+    The basis at ``t`` is the binomial distribution ``Bin(n, t)``, whose terms ``k`` away from
+    ``n t`` are below :math:`e^{-A}` once :math:`k \ge A / 3 + \sqrt{A^2 / 9 + 2 A \sigma^2}`,
+    :math:`\sigma^2 = n t (1 - t)` (Bernstein's inequality). With
+    :math:`A = 50 + \log(n + 1)` the entries left out sum to below :math:`e^{-50}`.
+    """
+    a = NEGLIGIBLE_LOG + np.log(degree + 1.0)
+    variance = degree * float(np.max(t * (1.0 - t), initial=0.0))
+    return int(np.ceil(a / 3.0 + np.sqrt(a * a / 9.0 + 2.0 * a * variance)))
+
+
+def _bernstein_band(degree: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The band of basis entries that matter at each parameter: ``first`` ``(m,)`` is the
+    index of each row's first entry, ``band`` ``(m, w)`` the entries ``first .. first + w - 1``.
+    """
+    width = min(degree + 1, 2 * _band_half_width(degree, t) + 2)
+    first = np.clip(np.rint(degree * t).astype(np.int64) - width // 2, 0, degree + 1 - width)
+    index = first[:, None] + np.arange(width)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        log_band = (
+            _log_binomials(degree)[index]
+            + np.log(t)[:, None] * index
+            + np.log1p(-t)[:, None] * (degree - index)
+        )
+    # exp() of arguments that give subnormal results is some 30 times slower than a zero.
+    log_band[~(log_band >= LOG_UNDERFLOW)] = -np.inf
+    band = np.exp(log_band)
+    # log(0) * 0 is NaN: the end rows are the unit vectors, exactly.
+    band[t == 0.0] = np.eye(1, width, 0)
+    band[t == 1.0] = np.eye(1, width, width - 1)
+    return first, band
+
+
+def _bernstein_direct(degree: int, t: np.ndarray) -> np.ndarray:
+    """The basis ``(m, degree + 1)`` by the textbook product, for low degrees only, where
+    no factor can overflow or underflow to harm: a few times faster than the log space."""
+    i = np.arange(degree + 1)
+    return _binomials(degree) * t[:, None] ** i * (1.0 - t)[:, None] ** (degree - i)
+
+
+@cache
+def _binomials(degree: int) -> np.ndarray:
+    """``C(degree, i)`` as exact floats (only used up to :data:`DIRECT_MAX_DEGREE`)."""
+    values = np.array([math.comb(degree, i) for i in range(degree + 1)], dtype=np.float64)
+    values.flags.writeable = False
+    return values
+
+
+def bernstein_basis(degree: int, t: ArrayLike) -> np.ndarray:
+    """The Bernstein basis of ``degree`` at parameters ``t``, shape ``(m, degree + 1)``.
+
+    Above :data:`DIRECT_MAX_DEGREE` computed in log space (see the module docstring), so it
+    neither overflows nor underflows to nonsense at any degree; only the band of entries that
+    can matter (:func:`_band_half_width`, about 520 of 2001 at degree 2000) is computed, the
+    rest, and any entry below :data:`LOG_UNDERFLOW`, are exactly 0.
+
+    >>> bernstein_basis(2, [0.0, 0.5, 1.0]).round(12).tolist()
+    [[1.0, 0.0, 0.0], [0.25, 0.5, 0.25], [0.0, 0.0, 1.0]]
+    """
+    t = np.atleast_1d(np.asarray(t, dtype=np.float64))
+    if degree <= DIRECT_MAX_DEGREE:
+        return _bernstein_direct(degree, t)
+    first, band = _bernstein_band(degree, t)
+    basis = np.zeros((t.size, degree + 1))
+    np.put_along_axis(basis, first[:, None] + np.arange(band.shape[1]), band, axis=1)
+    return basis
+
+
+def elevate(nodes: np.ndarray) -> np.ndarray:
+    r"""The same Bézier curve one degree higher: nodes ``(..., m + 1, d)`` to ``(..., m + 2, d)``.
+
+    .. math:: Q_j = \frac{j}{m + 1} P_{j - 1} + \Bigl(1 - \frac{j}{m + 1}\Bigr) P_j
+
+    Leading axes, if any, index separate curves (the segments of a piecewise curve).
+    """
+    m = nodes.shape[-2] - 1
+    w = (np.arange(1, m + 1) / (m + 1))[:, None]
+    raised = np.empty((*nodes.shape[:-2], m + 2, nodes.shape[-1]))
+    raised[..., 0, :] = nodes[..., 0, :]
+    raised[..., -1, :] = nodes[..., -1, :]
+    raised[..., 1:-1, :] = w * nodes[..., :-1, :] + (1.0 - w) * nodes[..., 1:, :]
+    return raised
+
+
+def derivative_nodes(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r"""First and second derivative of the curve as Bézier nodes of the curve's own degree.
+
+    .. math::
+
+        z' = \sum_{i=0}^{n-1} n (P_{i+1} - P_i) B_i^{n-1}, \qquad
+        z'' = \sum_{i=0}^{n-2} n (n - 1) (P_{i+2} - 2 P_{i+1} + P_i) B_i^{n-2},
+
+    each elevated back to degree ``n``. ``nodes`` ``(..., n + 1, d)``; returns two arrays of
+    that shape.
+    """
+    n = nodes.shape[-2] - 1
+    first = elevate(n * np.diff(nodes, axis=-2))
+    if n < 2:
+        return first, np.zeros_like(nodes)
+    return first, elevate(elevate(n * (n - 1) * np.diff(nodes, n=2, axis=-2)))
+
+
+def evaluate_stacked(nodes: np.ndarray, t: np.ndarray) -> np.ndarray:
+    r""":math:`\sum_i N_i B_i^n(t)` for stacked nodes ``(n + 1, k)``: ``(m, k)``.
+
+    Each row multiplies its band of the basis with the matching window of nodes, in chunks so
+    the work arrays stay small (a few MB) at any degree and any number of parameters.
+    """
+    degree = nodes.shape[0] - 1
+    out = np.empty((t.size, nodes.shape[1]))
+    chunk = max(1, BASIS_CHUNK_ENTRIES // (degree + 1))
+    for start in range(0, t.size, chunk):
+        rows = slice(start, start + chunk)
+        if degree <= DIRECT_MAX_DEGREE:
+            out[rows] = _bernstein_direct(degree, t[rows]) @ nodes
+            continue
+        first, band = _bernstein_band(degree, t[rows])
+        windows = np.lib.stride_tricks.sliding_window_view(nodes, band.shape[1], axis=0)
+        out[rows] = np.einsum("mw,mkw->mk", band, windows[first])
+    return out
+
+
+class BezierCurve:
+    """The Bézier curve with control points ``P_0 .. P_n`` (eq. 5), in 2D or 3D.
+
+    Args:
+        control_points: ``(n + 1, 2)`` or ``(n + 1, 3)``, metres; ``n >= 1``. Copied.
+
+    >>> curve = BezierCurve([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]])
+    >>> curve.evaluate([0.0, 0.5, 1.0]).tolist()
+    [[0.0, 0.0], [1.0, 0.5], [2.0, 0.0]]
+    >>> float(curve.curvature(0.5)[0])  # a right (clockwise) turn: negative
+    -1.0
+    """
+
+    kind = "bezier"
+
+    def __init__(self, control_points: ArrayLike) -> None:
+        self._nodes = as_points(control_points)
+        first, second = derivative_nodes(self._nodes)
+        d = self.dimension
+        self._stacked = np.concatenate([self._nodes, first, second], axis=1)
+        self._slices = (slice(0, d), slice(d, 2 * d), slice(2 * d, 3 * d))
+        # Convex hull property of the hodographs: |z'| and |z''| never exceed these.
+        self._bounds = tuple(float(np.linalg.norm(n, axis=1).max()) for n in (first, second))
+        self.stationary_speed = STATIONARY_RTOL * self._bounds[0]
+
+    @property
+    def control_points(self) -> np.ndarray:
+        """``(n + 1, d)`` read-only."""
+        return self._nodes
+
+    @property
+    def degree(self) -> int:
+        return self._nodes.shape[0] - 1
+
+    @property
+    def dimension(self) -> int:
+        return self._nodes.shape[1]
+
+    @cached_property
+    def breakpoints(self) -> np.ndarray:
+        """Chebyshev-spaced: ``(1 - cos(pi j / M)) / 2`` with ``M ~ sqrt(n)``."""
+        pieces = max(1, int(np.ceil(PIECES_PER_ROOT_DEGREE * np.sqrt(self.degree))))
+        breaks = 0.5 * (1.0 - np.cos(np.pi * np.arange(pieces + 1) / pieces))
+        breaks[0], breaks[-1] = 0.0, 1.0
+        return breaks
+
+    def evaluate(self, t: ArrayLike) -> np.ndarray:
+        """Points ``(m, d)`` at parameters ``t`` ``(m,)``."""
+        return evaluate_stacked(self._nodes, as_parameters(t))
+
+    def derivatives(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position, first and second derivative ``(m, d)`` each, from one basis matrix."""
+        values = evaluate_stacked(self._stacked, as_parameters(t))
+        position, first, second = (values[:, s] for s in self._slices)
+        return position, first, second
+
+    def derivative_bounds(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        r"""Bounds on :math:`\lVert z' \rVert` and :math:`\lVert z'' \rVert` near ``t``,
+        ``(m,)`` each: the largest derivative control point (the same for every ``t``)."""
+        m = np.atleast_1d(t).shape[0]
+        return np.full(m, self._bounds[0]), np.full(m, self._bounds[1])
+
+    def curvature(self, t: ArrayLike) -> np.ndarray:
+        """Curvature ``(m,)``, 1/m: signed in 2D, magnitude in 3D, NaN where the curve stops."""
+        _, first, second = self.derivatives(t)
+        return curvature_from_derivatives(first, second, self.stationary_speed)
+
+    def position_and_curvature(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Points ``(m, d)`` and curvature ``(m,)`` at ``t`` from one evaluation."""
+        position, first, second = self.derivatives(t)
+        return position, curvature_from_derivatives(first, second, self.stationary_speed)
+
+    @cached_property
+    def analysis(self) -> CurveAnalysis:
+        return analyse(self)
+
+    @property
+    def arc_length_table(self) -> ArcLengthTable:
+        return self.analysis.arc_length_table
+
+    @property
+    def length(self) -> float:
+        """Arc length, metres."""
+        return self.arc_length_table.length
+
+    def sample(
+        self, *, spacing_m: float | None = None, count: int | None = None,
+        max_waypoints: int = DEFAULT_MAX_WAYPOINTS,
+    ) -> Waypoints:
+        """Waypoints equally spaced by arc length (see :mod:`planner.arclength`)."""
+        return sample_by_arclength(
+            self, spacing_m=spacing_m, count=count, max_waypoints=max_waypoints
+        )
+
+    def max_deviation(self, polyline: ArrayLike) -> float:
+        """Largest distance from the curve to ``polyline`` (:func:`planner.curve.max_deviation`)."""
+        return max_deviation(self, polyline)
+
+    def __repr__(self) -> str:
+        return f"BezierCurve(degree={self.degree}, dimension={self.dimension})"

@@ -1,0 +1,329 @@
+"""What every curve kind of curveplan shares: the error, input checks, the interface, the factory.
+
+A curve turns the planned path (its nodes, east/north[/up] metres) into something a drone can
+fly. Two kinds exist and both satisfy :class:`Curve`:
+
+* ``"bezier"`` (:class:`planner.bezier.BezierCurve`): the paper's single curve with every path
+  node as a control point (eq. 5). It is smooth, but at high degree it drifts away from the
+  planned cells (about three cells at a thousand edges); :meth:`Curve.max_deviation` reports
+  how far.
+* ``"piecewise"`` (:class:`planner.smoothing.PiecewiseCurve`): straight runs joined by rounded
+  corners, within 0.2 cells of the path at any length.
+
+Every bad input raises :class:`CurveError`; its message starts with the field as the plan
+request names it (``waypoints.spacing_m: must be a positive finite number, got -1.0``).
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.spatial import cKDTree
+
+from planner.errors import PlannerError
+
+if TYPE_CHECKING:
+    from planner.arclength import ArcLengthTable, Waypoints
+    from planner.curvature import CurveAnalysis
+
+#: The curve kinds :func:`make_curve` builds, as the request's ``curve.kind`` names them.
+CURVE_KINDS = ("bezier", "piecewise")
+
+
+class CurveError(PlannerError):
+    """A curve, curvature or waypoint input is invalid.
+
+    ``field`` is the request field at fault (``"waypoints.count"``); the message is
+    ``"<field>: <reason>"``.
+    """
+
+    def __init__(self, field: str, reason: str) -> None:
+        super().__init__(f"{field}: {reason}")
+        self.field = field
+        self.reason = reason
+
+
+def as_points(points: ArrayLike, field: str = "curve.control_points") -> np.ndarray:
+    """Validate and copy control points (or path nodes) into a read-only float64 array.
+
+    Args:
+        points: shape ``(n, 2)`` (east, north) or ``(n, 3)`` (east, north, up), metres.
+        field: the request field named in error messages.
+
+    Returns:
+        A new ``(n, d)`` float64 array that nobody can write to; the caller's array is untouched.
+    """
+    try:
+        array = np.array(points, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise CurveError(field, f"expected numbers, got {type(points).__name__}") from exc
+    if array.ndim != 2 or array.shape[1] not in (2, 3):
+        raise CurveError(
+            field, f"expected an array of shape (n, 2) or (n, 3), got shape {array.shape}"
+        )
+    if array.shape[0] < 2:
+        raise CurveError("curve", f"needs at least 2 control points, got {array.shape[0]}")
+    bad_rows = np.flatnonzero(~np.isfinite(array).all(axis=1))
+    if bad_rows.size:
+        row = int(bad_rows[0])
+        raise CurveError(
+            field, f"coordinates must be finite, row {row} is {array[row].tolist()}"
+        )
+    array.flags.writeable = False
+    return array
+
+
+def as_parameters(t: ArrayLike) -> np.ndarray:
+    """Curve parameters as a 1-D float64 array, checked to lie in ``[0, 1]``."""
+    values = np.atleast_1d(np.asarray(t, dtype=np.float64))
+    if values.ndim != 1:
+        raise CurveError("t", f"expected a scalar or a 1-D array, got shape {values.shape}")
+    if not np.all((values >= 0.0) & (values <= 1.0)):
+        raise CurveError("t", "curve parameters must lie in [0, 1]")
+    return values
+
+
+def check_cell_size(cell_size_m: float) -> float:
+    """The grid's cell size in metres, positive and finite."""
+    if isinstance(cell_size_m, bool) or not isinstance(cell_size_m, int | float | np.number):
+        raise CurveError("grid.cell_size_m", f"expected a number, got {cell_size_m!r}")
+    value = float(cell_size_m)
+    if not (np.isfinite(value) and value > 0.0):
+        raise CurveError("grid.cell_size_m", f"must be a positive finite number, got {value!r}")
+    return value
+
+
+@runtime_checkable
+class Curve(Protocol):
+    """The interface both curve kinds share. Parameters ``t`` run over ``[0, 1]``."""
+
+    kind: str
+    #: Speeds at or below this (m per unit ``t``) count as stopped: the curvature is NaN there.
+    stationary_speed: float
+
+    @property
+    def control_points(self) -> np.ndarray:
+        """Read-only control points: ``(n + 1, d)`` for a Bézier, ``(segments, 4, d)`` else."""
+        ...
+
+    @property
+    def dimension(self) -> int:
+        """2 (east, north) or 3 (east, north, up)."""
+        ...
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """Increasing parameters from 0 to 1 between which the curve is one smooth polynomial
+        piece that a few dozen samples resolve; numerics (length, curvature summary, deviation)
+        start from these pieces and refine where needed."""
+        ...
+
+    @property
+    def analysis(self) -> CurveAnalysis:
+        """Speed and curvature resolved piece by piece (:func:`planner.curvature.analyse`),
+        computed once and kept."""
+        ...
+
+    @property
+    def arc_length_table(self) -> ArcLengthTable:
+        """Arc length as a function of ``t`` and back (see :mod:`planner.arclength`)."""
+        ...
+
+    @property
+    def length(self) -> float:
+        """Arc length in metres."""
+        ...
+
+    def evaluate(self, t: ArrayLike) -> np.ndarray:
+        """Points ``(m, d)`` at parameters ``t`` of shape ``(m,)``."""
+        ...
+
+    def derivatives(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position, first and second derivative with respect to ``t``, each ``(m, d)``."""
+        ...
+
+    def curvature(self, t: ArrayLike) -> np.ndarray:
+        """Curvature ``(m,)`` in 1/m: signed in 2D (left turn positive), magnitude in 3D."""
+        ...
+
+    def position_and_curvature(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`evaluate` and :meth:`curvature` together, for the price of one evaluation."""
+        ...
+
+    def derivative_bounds(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Upper bounds ``(m,)`` on the size of the first and second derivative near ``t``, from
+        the control points; they set the rounding error of the computed curvature."""
+        ...
+
+    def sample(
+        self, *, spacing_m: float | None = None, count: int | None = None,
+        max_waypoints: int = ...,
+    ) -> Waypoints:
+        """Waypoints equally spaced by arc length (see :mod:`planner.arclength`)."""
+        ...
+
+    def max_deviation(self, polyline: ArrayLike) -> float:
+        """Largest distance in metres from the curve to ``polyline`` (see :func:`max_deviation`)."""
+        ...
+
+
+def make_curve(points: ArrayLike, kind: str = "bezier", *, cell_size_m: float) -> Curve:
+    """Build the curve of kind ``kind`` through a planned path's node positions.
+
+    Args:
+        points: the path's nodes ``(n, 2)`` or ``(n, 3)``, metres, start first.
+        kind: ``"bezier"`` (every node a control point) or ``"piecewise"`` (rounded corners).
+        cell_size_m: the grid's cell size; the piecewise kind sizes its corners from it.
+
+    >>> path = [[0.0, 0.0], [0.0, 1.0], [-1.0, 1.0]]
+    >>> make_curve(path, "piecewise", cell_size_m=1.0).max_deviation(path) <= 0.2
+    True
+    """
+    # Imported here because both kinds import this module (for CurveError and the checks).
+    from planner.bezier import BezierCurve
+    from planner.smoothing import PiecewiseCurve
+
+    cell = check_cell_size(cell_size_m)
+    if kind == "bezier":
+        return BezierCurve(points)
+    if kind == "piecewise":
+        return PiecewiseCurve.through(points, cell_size_m=cell)
+    raise CurveError("curve.kind", f"unknown kind {kind!r}; expected one of {CURVE_KINDS}")
+
+
+class PolylineDistance:
+    """Exact distance from points to a polyline, with a k-d tree so long paths stay fast.
+
+    The polyline's segments are cut into pieces no longer than ``2 h``; a point's nearest piece
+    then has its midpoint within ``distance + h``, so asking the tree for every midpoint in that
+    radius never misses the nearest piece: the answer is exact, not sampled.
+    """
+
+    #: Nearest midpoints checked first; most queries are settled by them alone.
+    NEIGHBOURS = 8
+    #: Up to this many (point, segment) pairs every pair is measured: no tree to build.
+    BRUTE_FORCE_PAIRS = 1 << 16
+
+    def __init__(self, polyline: np.ndarray) -> None:
+        self._starts, self._ends = polyline[:-1], polyline[1:]
+
+    @cached_property
+    def _pieces(self) -> tuple[np.ndarray, np.ndarray, float, cKDTree]:
+        """The segments cut into pieces ``a -> b``, half the longest piece, and a tree of the
+        pieces' midpoints; built on first use (short polylines never need them)."""
+        starts, ends = self._starts, self._ends
+        lengths = np.linalg.norm(ends - starts, axis=1)
+        piece = max(float(np.median(lengths)), float(lengths.max()) / 64.0, 1e-300)
+        cuts = np.maximum(1, np.ceil(lengths / piece).astype(np.int64))
+        owner = np.repeat(np.arange(len(starts)), cuts)
+        k = np.arange(owner.size) - np.repeat(np.cumsum(cuts) - cuts, cuts)
+        fraction = np.stack([k, k + 1], axis=1) / np.repeat(cuts, cuts)[:, None]
+        direction = (ends - starts)[owner]
+        a = starts[owner] + fraction[:, :1] * direction
+        b = starts[owner] + fraction[:, 1:] * direction
+        half = 0.5 * float(np.linalg.norm(b - a, axis=1).max())
+        return a, b, half, cKDTree(0.5 * (a + b))
+
+    @staticmethod
+    def _to_segments(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Distances from points ``(m, 1, d)`` to segments ``a -> b`` (``(m | 1, k, d)``).
+
+        Coordinate by coordinate: numpy sums over a last axis of 2 or 3 slowly.
+        """
+        dims = range(points.shape[-1])
+        ab = [b[..., i] - a[..., i] for i in dims]
+        ap = [points[..., i] - a[..., i] for i in dims]
+        denom = sum(x * x for x in ab)
+        along = sum(x * y for x, y in zip(ap, ab, strict=True))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = np.where(denom > 0, np.clip(along / denom, 0.0, 1.0), 0.0)
+        return np.sqrt(sum((x - u * y) ** 2 for x, y in zip(ap, ab, strict=True)))
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        """Distance ``(m,)`` from each of ``points`` ``(m, d)`` to the polyline."""
+        if len(points) * len(self._starts) <= self.BRUTE_FORCE_PAIRS:
+            return self._to_segments(
+                points[:, None, :], self._starts[None], self._ends[None]
+            ).min(axis=1)
+        a, b, half, tree = self._pieces
+        k = min(self.NEIGHBOURS, tree.n)
+        mid_dist, pieces = tree.query(points, k=k)
+        pieces = pieces.reshape(len(points), k)
+        mid_dist = mid_dist.reshape(len(points), k)
+        best = self._to_segments(points[:, None, :], a[pieces], b[pieces]).min(axis=1)
+        if k == tree.n:
+            return best
+        # A piece not among the k nearest midpoints is at least (k-th midpoint distance - h)
+        # away; where that could beat `best`, ask the tree for every candidate.
+        for i in np.flatnonzero(mid_dist[:, -1] - half < best):
+            near = np.array(tree.query_ball_point(points[i], best[i] + half))
+            best[i] = self._to_segments(points[i], a[near], b[near]).min()
+        return best
+
+
+#: Deviation samples per polyline segment length of curve: the distance to the polyline
+#: changes character at every node, so sampling follows the nodes' spacing.
+DEVIATION_SAMPLES_PER_SEGMENT = 4
+#: Cap on those samples, for polylines whose segments differ wildly in length.
+DEVIATION_MAX_SAMPLES = 200_000
+#: Local refinement around the worst samples: each round samples the bracket at this many
+#: points and narrows it 32-fold, so two rounds locate a peak to ~1e-3 of the sample spacing
+#: and its value (flat at a peak) to ~1e-7 of it.
+DEVIATION_REFINE_POINTS = 65
+DEVIATION_REFINE_ROUNDS = 2
+#: Local maxima refined: the worst ones by sampled value.
+DEVIATION_CANDIDATES = 16
+
+
+def max_deviation(curve: Curve, polyline: ArrayLike) -> float:
+    r"""The largest distance from the curve to the polyline, in metres.
+
+    .. math::
+
+        \max_{t \in [0, 1]} \; \min_{p \in \text{polyline}} \lVert z(t) - p \rVert
+
+    Distances to the polyline are exact (:class:`PolylineDistance`). The outer maximum samples
+    the curve at equal arc length, :data:`DEVIATION_SAMPLES_PER_SEGMENT` samples per median
+    polyline segment, and at every joint between the curve's pieces; then it resamples a
+    narrowing bracket around each of the worst local maxima. The distance changes by at most
+    the arc length moved, so a peak no refinement visits is under-reported by at most half a
+    sample spacing (an eighth of a cell for a grid path); the refined peaks are exact to
+    rounding.
+    """
+    nodes = as_points(polyline, "path.nodes")
+    if nodes.shape[1] != curve.dimension:
+        raise CurveError(
+            "path.nodes", f"has {nodes.shape[1]} coordinates, the curve has {curve.dimension}"
+        )
+    distance = PolylineDistance(nodes)
+    table = curve.arc_length_table
+    step = float(np.median(np.linalg.norm(np.diff(nodes, axis=0), axis=1)))
+    step = step / DEVIATION_SAMPLES_PER_SEGMENT if step > 0 else table.length
+    count = int(min(np.ceil(table.length / max(step, 1e-300)), DEVIATION_MAX_SAMPLES))
+    along = table.approximate_parameters(np.linspace(0.0, table.length, max(count, 1) + 1))
+    t = np.unique(np.r_[along, curve.breakpoints])
+    d = distance(curve.evaluate(t))
+    worst = float(d.max())
+    if d.size > 2:
+        is_peak = np.r_[True, d[1:-1] >= np.maximum(d[:-2], d[2:]), True]
+    else:
+        is_peak = np.ones(d.size, dtype=bool)
+    # Between samples the distance exceeds the larger neighbour by at most half the arc
+    # between them: only peaks within that of the worst sample can hide a larger value.
+    spacing = table.length / max(count, 1)
+    peaks = np.flatnonzero(is_peak & (d >= worst - 0.5 * spacing))
+    peaks = peaks[np.argsort(d[peaks])[::-1][:DEVIATION_CANDIDATES]]
+    lo = t[np.maximum(peaks - 1, 0)]
+    hi = t[np.minimum(peaks + 1, t.size - 1)]
+    grid = np.linspace(0.0, 1.0, DEVIATION_REFINE_POINTS)
+    for _ in range(DEVIATION_REFINE_ROUNDS):
+        trial = lo[:, None] + (hi - lo)[:, None] * grid
+        dt = distance(curve.evaluate(trial.ravel())).reshape(trial.shape)
+        worst = max(worst, float(dt.max()))
+        centre = trial[np.arange(len(peaks)), dt.argmax(axis=1)]
+        half = (hi - lo) / (DEVIATION_REFINE_POINTS - 1)
+        lo, hi = np.maximum(centre - half, 0.0), np.minimum(centre + half, 1.0)
+    return worst

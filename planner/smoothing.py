@@ -1,0 +1,271 @@
+r"""The ``"piecewise"`` curve: straight runs joined by rounded corners, close to the path.
+
+One Bézier through every node (the paper's curve) is smooth but, at high degree, a weighted
+average of far-away nodes: it drifts several cells from the planned path. The piecewise curve
+keeps the path's straight runs and rounds only its real corners (collinear nodes, as in
+``NNNW``, are no corners), so it stays within 0.2 cells of the path at any length and meets the
+start and goal exactly.
+
+Each corner at node :math:`V`, arriving along unit :math:`u_1` and leaving along :math:`u_2`
+(turn angle :math:`\theta`), is two cubic Bézier segments, mirror images of each other:
+
+.. math::
+
+    B = \bigl(V - d u_1,\; V - \alpha d u_1,\; V - \beta d u_1,\; J\bigr), \quad
+    E = \bigl(J,\; V + \beta d u_2,\; V + \alpha d u_2,\; V + d u_2\bigr), \quad
+    J = V + \tfrac{\beta d}{2} (u_2 - u_1).
+
+Three collinear control points at each end make the curvature 0 where the corner meets the
+straight runs, the symmetry makes the two halves' curvatures equal at :math:`J`, and
+:math:`B_2, J, E_1` are collinear with :math:`J` their midpoint: the curve is :math:`G^2`
+(continuous tangent *and* curvature), so a drone's lateral acceleration never jumps.
+The curve is farthest from the path at :math:`J`, at distance
+:math:`\tfrac{\beta d}{2} \sin\theta` from the legs; :math:`d` is chosen to keep that within
+:data:`CORNER_DEVIATION` cells, and no larger than half of either leg (a whole leg for the first
+and last), so neighbouring corners never overlap.
+"""
+
+from __future__ import annotations
+
+from functools import cache, cached_property
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from planner.arclength import (
+    DEFAULT_MAX_WAYPOINTS,
+    ArcLengthTable,
+    Waypoints,
+    sample_by_arclength,
+)
+from planner.bezier import bernstein_basis, derivative_nodes
+from planner.curvature import CurveAnalysis, analyse, curvature_from_derivatives
+from planner.curve import CurveError, as_parameters, as_points, check_cell_size, max_deviation
+
+#: Corner shape (see the module docstring), from a search over both: a right-angle corner
+#: between one-cell legs then peaks at 2.5 / cell. alpha = 0.9 would lower that to 2.1 but
+#: makes the corner's start so slow that the numerics need twice the pieces; below 0.75 the
+#: peak passes 2.7.
+ALPHA, BETA = 0.8, 0.5
+#: Largest distance, in cells, from a corner's curve to the path: under the 0.2-cell promise
+#: with room for the tolerance of how it is measured.
+CORNER_DEVIATION = 0.15
+#: Directions whose angle has a sine below this are collinear: the node between is no corner.
+COLLINEAR_SINE = 1e-9
+#: Gauss-Legendre points for each cubic's length, which only sets the curve's parameter scale.
+LENGTH_GAUSS_POINTS = 16
+#: The curve counts as stopped below this fraction of its top speed (it never does: every
+#: segment built here moves).
+STATIONARY_RTOL = 1e-13
+
+
+@cache
+def _length_rule() -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre on ``[0, 1]``: the cubic basis at its points ``(g, 4)`` and its weights."""
+    x, w = np.polynomial.legendre.leggauss(LENGTH_GAUSS_POINTS)
+    return bernstein_basis(3, 0.5 * (x + 1.0)), 0.5 * w
+
+
+def _corner_segments(
+    vertices: np.ndarray, directions: np.ndarray, sizes: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The two cubic halves of every corner: ``(c, 4, d)`` each (see the module docstring)."""
+    u1, u2 = directions[:-1], directions[1:]
+    corner = vertices[1:-1, None, :]
+    d = sizes[:, None, None]
+    junction = corner[:, 0] + 0.5 * BETA * sizes[:, None] * (u2 - u1)
+    along_in = np.array([1.0, ALPHA, BETA])[None, :, None]
+    arriving = corner - d * along_in * u1[:, None, :]
+    leaving = corner + d * along_in[:, ::-1] * u2[:, None, :]
+    first_half = np.concatenate([arriving, junction[:, None]], axis=1)
+    second_half = np.concatenate([junction[:, None], leaving], axis=1)
+    return first_half, second_half
+
+
+def _straight_segment(start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """Lines as cubics with evenly spaced control points: ``(k, 4, d)``, constant speed."""
+    lines = start[:, None, :] + (end - start)[:, None, :] * (np.arange(4) / 3.0)[None, :, None]
+    lines[:, -1] = end  # exactly, not start + (end - start)
+    return lines
+
+
+def _corners(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The path's real corners: its vertices ``(k + 1, d)`` with collinear nodes and repeated
+    nodes removed, the unit leg directions ``(k, d)`` and leg lengths ``(k,)``."""
+    steps = np.diff(nodes, axis=0)
+    lengths = np.linalg.norm(steps, axis=1)
+    scale = float(lengths.max())
+    if scale == 0.0:
+        raise CurveError("path.nodes", "the path has no length: all its nodes coincide")
+    keep = lengths > 1e-12 * scale
+    vertices = np.concatenate([nodes[:1], nodes[1:][keep]])
+    units = steps[keep] / lengths[keep, None]
+    dots = np.einsum("kd,kd->k", units[:-1], units[1:])
+    sines = np.linalg.norm(units[1:] - dots[:, None] * units[:-1], axis=1)
+    if np.any((dots < 0) & (sines < COLLINEAR_SINE)):
+        node = int(np.flatnonzero((dots < 0) & (sines < COLLINEAR_SINE))[0]) + 1
+        raise CurveError("path.nodes", f"the path turns back on itself at vertex {node}")
+    turning = np.r_[True, sines >= COLLINEAR_SINE, True]
+    vertices = vertices[turning]
+    steps = np.diff(vertices, axis=0)
+    lengths = np.linalg.norm(steps, axis=1)
+    return vertices, steps / lengths[:, None], lengths
+
+
+class PiecewiseCurve:
+    """A curve of cubic Bézier segments traversed in order; ``t`` in proportion to length.
+
+    Args:
+        segments: ``(s, 4, d)`` control points, each segment's last equal to the next's first.
+
+    Most callers want :meth:`through`, which builds the rounded-corner curve of a path.
+    """
+
+    kind = "piecewise"
+
+    def __init__(self, segments: ArrayLike) -> None:
+        array = np.array(segments, dtype=np.float64)
+        if array.ndim != 3 or array.shape[1] != 4 or array.shape[2] not in (2, 3):
+            raise CurveError(
+                "curve.control_points",
+                f"expected segments of shape (s, 4, 2) or (s, 4, 3), got shape {array.shape}",
+            )
+        as_points(array.reshape(-1, array.shape[2]))  # finiteness, with the usual message
+        array.flags.writeable = False
+        self._segments = array
+        first, second = derivative_nodes(array)
+        self._stacked_rows = np.concatenate([array, first, second], axis=2)
+        d = self.dimension
+        self._slices = (slice(0, d), slice(d, 2 * d), slice(2 * d, 3 * d))
+        lengths = self._segment_lengths(first)
+        self._knots = np.r_[0.0, np.cumsum(lengths)] / lengths.sum()
+        self._knots[-1] = 1.0
+        self._spans = np.diff(self._knots)
+        # Per segment, in the global t: |z'| and |z''| never exceed these (convex hull).
+        self._bounds = (
+            np.linalg.norm(first, axis=2).max(axis=1) / self._spans,
+            np.linalg.norm(second, axis=2).max(axis=1) / self._spans**2,
+        )
+        self.stationary_speed = STATIONARY_RTOL * float(self._bounds[0].max())
+
+    @classmethod
+    def through(cls, nodes: ArrayLike, *, cell_size_m: float) -> PiecewiseCurve:
+        """The rounded-corner curve of the path through ``nodes`` ``(n, 2 | 3)``."""
+        cell = check_cell_size(cell_size_m)
+        vertices, directions, lengths = _corners(as_points(nodes, "path.nodes"))
+        # Each interior leg is shared by two corners, the first and last by one.
+        shares = lengths / 2.0
+        shares[[0, -1]] = lengths[[0, -1]]
+        dots = np.einsum("kd,kd->k", directions[:-1], directions[1:])
+        sines = np.linalg.norm(directions[1:] - dots[:, None] * directions[:-1], axis=1)
+        sizes = np.minimum.reduce(
+            [2.0 * CORNER_DEVIATION * cell / (BETA * sines), shares[:-1], shares[1:]]
+        )
+        first_half, second_half = _corner_segments(vertices, directions, sizes)
+        starts = np.concatenate([vertices[:1], second_half[:, -1]])
+        ends = np.concatenate([first_half[:, 0], vertices[-1:]])
+        straights = _straight_segment(starts, ends)
+        runs = np.linalg.norm(ends - starts, axis=1) > 1e-12 * cell
+        # Where a run is empty its two ends differ only by rounding: make them one point, so
+        # the curve is exactly continuous and starts and ends exactly at the path's ends.
+        empty = np.flatnonzero(~runs)
+        inner = empty[empty < len(sizes)]
+        first_half[inner, 0] = starts[inner]
+        if not runs[-1]:
+            second_half[-1, -1] = vertices[-1]
+        # Order: run 0, corner 1 (two halves), run 1, corner 2, ..., run k; empty runs dropped.
+        corners = len(sizes)
+        pieces = np.empty((3 * corners + 1, 4, vertices.shape[1]))
+        pieces[0::3] = straights
+        pieces[1::3] = first_half
+        pieces[2::3] = second_half
+        keep = np.ones(len(pieces), dtype=bool)
+        keep[0::3] = runs
+        return cls(pieces[keep])
+
+    @staticmethod
+    def _segment_lengths(first: np.ndarray) -> np.ndarray:
+        """Each segment's length ``(s,)`` from its derivative nodes ``(s, 4, d)``."""
+        basis, weights = _length_rule()
+        speed = np.linalg.norm(np.einsum("gj,sjd->sgd", basis, first), axis=2)
+        return speed @ weights
+
+    @property
+    def control_points(self) -> np.ndarray:
+        """``(segments, 4, d)`` read-only: every segment's four control points."""
+        return self._segments
+
+    @property
+    def dimension(self) -> int:
+        return self._segments.shape[2]
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """The joints between segments ``(s + 1,)``."""
+        return self._knots
+
+    def _locate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        t = as_parameters(t)
+        last = self._spans.size - 1
+        segment = np.clip(np.searchsorted(self._knots, t, side="right") - 1, 0, last)
+        u = np.clip((t - self._knots[segment]) / self._spans[segment], 0.0, 1.0)
+        return segment, u
+
+    def evaluate(self, t: ArrayLike) -> np.ndarray:
+        """Points ``(m, d)`` at parameters ``t`` ``(m,)``."""
+        segment, u = self._locate(t)
+        nodes = self._stacked_rows[segment][:, :, : self.dimension]
+        return np.einsum("mj,mjd->md", bernstein_basis(3, u), nodes)
+
+    def derivatives(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position, first and second derivative with respect to the global ``t``."""
+        segment, u = self._locate(t)
+        values = np.einsum("mj,mjk->mk", bernstein_basis(3, u), self._stacked_rows[segment])
+        scale = 1.0 / self._spans[segment][:, None]
+        position, first, second = (values[:, s] for s in self._slices)
+        return position, first * scale, second * scale**2
+
+    def derivative_bounds(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        r"""Bounds ``(m,)`` on :math:`\lVert z' \rVert` and :math:`\lVert z'' \rVert` on the
+        segment of each ``t``."""
+        segment, _ = self._locate(t)
+        return self._bounds[0][segment], self._bounds[1][segment]
+
+    def curvature(self, t: ArrayLike) -> np.ndarray:
+        """Curvature ``(m,)``, 1/m: signed in 2D (left turn positive), magnitude in 3D."""
+        _, first, second = self.derivatives(t)
+        return curvature_from_derivatives(first, second, self.stationary_speed)
+
+    def position_and_curvature(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Points ``(m, d)`` and curvature ``(m,)`` at ``t`` from one evaluation."""
+        position, first, second = self.derivatives(t)
+        return position, curvature_from_derivatives(first, second, self.stationary_speed)
+
+    @cached_property
+    def analysis(self) -> CurveAnalysis:
+        return analyse(self)
+
+    @property
+    def arc_length_table(self) -> ArcLengthTable:
+        return self.analysis.arc_length_table
+
+    @property
+    def length(self) -> float:
+        """Arc length, metres."""
+        return self.arc_length_table.length
+
+    def sample(
+        self, *, spacing_m: float | None = None, count: int | None = None,
+        max_waypoints: int = DEFAULT_MAX_WAYPOINTS,
+    ) -> Waypoints:
+        """Waypoints equally spaced by arc length (see :mod:`planner.arclength`)."""
+        return sample_by_arclength(
+            self, spacing_m=spacing_m, count=count, max_waypoints=max_waypoints
+        )
+
+    def max_deviation(self, polyline: ArrayLike) -> float:
+        """Largest distance from the curve to ``polyline`` (:func:`planner.curve.max_deviation`)."""
+        return max_deviation(self, polyline)
+
+    def __repr__(self) -> str:
+        return f"PiecewiseCurve(segments={len(self._segments)}, dimension={self.dimension})"

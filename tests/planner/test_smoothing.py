@@ -1,0 +1,211 @@
+"""The piecewise curve: close to the planned path at any length, smooth, exact at the ends."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from planner.bezier import BezierCurve
+from planner.curve import CurveError, PolylineDistance, make_curve
+from planner.smoothing import PiecewiseCurve
+
+STEPS_4 = {"N": (1, 0), "S": (-1, 0), "W": (0, 1), "E": (0, -1)}
+STEPS_8 = {**STEPS_4, "NW": (1, 1), "NE": (1, -1), "SW": (-1, 1), "SE": (-1, -1)}
+OPPOSITE = {"N": "S", "S": "N", "W": "E", "E": "W", "NW": "SE", "SE": "NW", "NE": "SW", "SW": "NE"}
+
+
+def nodes_of(moves: list[str], cell: float, steps: dict = STEPS_8) -> np.ndarray:
+    """Node positions: east = -col * cell, north = row * cell."""
+    row = col = 0
+    points = [(0.0, 0.0)]
+    for move in moves:
+        dr, dc = steps[move]
+        row, col = row + dr, col + dc
+        points.append((-col * cell, row * cell))
+    return np.array(points)
+
+
+def monotone_moves(edges: int, seed: int) -> list[str]:
+    return list(np.random.default_rng(seed).choice(["N", "W"], edges))
+
+
+def walk_moves(edges: int, seed: int, moves: tuple[str, ...]) -> list[str]:
+    """A random walk that never steps straight back (a planned path never does), with runs."""
+    rng = np.random.default_rng(seed)
+    walk = [str(rng.choice(moves))]
+    while len(walk) < edges:
+        choices = [m for m in moves if m != OPPOSITE[walk[-1]]]
+        move = walk[-1] if rng.random() < 0.4 else str(rng.choice(choices))
+        walk.append(move)
+    return walk
+
+
+def dense_deviation(curve, nodes: np.ndarray, per_segment: int = 40) -> tuple[float, float]:
+    """Oracle: the curve densely sampled, the polyline as points every 1/1000 of a segment;
+    returns the largest distance and its resolution (half the point spacing)."""
+    breaks = curve.breakpoints
+    u = np.linspace(0.0, 1.0, per_segment, endpoint=False)
+    t = np.append((breaks[:-1, None] + np.diff(breaks)[:, None] * u).ravel(), 1.0)
+    fractions = np.linspace(0.0, 1.0, 1001)
+    polyline = (nodes[:-1, None, :] + (nodes[1:] - nodes[:-1])[:, None, :] * fractions[:, None])
+    distance, _ = cKDTree(polyline.reshape(-1, nodes.shape[1])).query(curve.evaluate(t))
+    step = np.linalg.norm(np.diff(nodes, axis=0), axis=1).max() / 1000
+    return float(distance.max()), step / 2
+
+
+PATHS = {
+    "monotone 1200": (lambda: monotone_moves(1200, seed=1), STEPS_4),
+    "4 moves 1500": (lambda: walk_moves(1500, seed=2, moves=("N", "S", "W", "E")), STEPS_4),
+    "8 moves 1100": (lambda: walk_moves(1100, seed=3, moves=tuple(STEPS_8)), STEPS_8),
+}
+
+
+class TestCloseToThePath:
+    @pytest.mark.parametrize("name", list(PATHS))
+    @pytest.mark.parametrize("cell", [1.0, 7.5])
+    def test_within_a_fifth_of_a_cell_on_long_paths(self, name: str, cell: float) -> None:
+        make_moves, steps = PATHS[name]
+        nodes = nodes_of(make_moves(), cell, steps)
+        curve = make_curve(nodes, "piecewise", cell_size_m=cell)
+        deviation = curve.max_deviation(nodes)
+        assert deviation <= 0.2 * cell
+        oracle, resolution = dense_deviation(curve, nodes)
+        assert deviation == pytest.approx(oracle, abs=resolution + 1e-9 * cell)
+
+    def test_a_single_bezier_drifts_away_as_the_path_grows(self) -> None:
+        drift = []
+        for edges in (10, 100, 1000):
+            nodes = nodes_of(monotone_moves(edges, seed=edges), 1.0, STEPS_4)
+            bezier = make_curve(nodes, "bezier", cell_size_m=1.0)
+            deviation = bezier.max_deviation(nodes)
+            oracle, resolution = dense_deviation(bezier, nodes, per_segment=4)
+            assert deviation >= oracle - resolution - 1e-9
+            drift.append(deviation)
+            assert make_curve(nodes, "piecewise", cell_size_m=1.0).max_deviation(nodes) <= 0.2
+        assert drift[0] < drift[1] < drift[2]
+        assert drift[2] > 1.5  # cells: the trade the piecewise kind avoids
+
+    @pytest.mark.parametrize("dimension", [2, 3])
+    def test_distance_to_a_long_polyline_is_exact(self, dimension: int) -> None:
+        # Against every segment, one point at a time: the k-d tree must never miss the nearest.
+        rng = np.random.default_rng(dimension)
+        polyline = np.cumsum(rng.normal(size=(3000, dimension)), axis=0)
+        points = rng.uniform(polyline.min(axis=0), polyline.max(axis=0), (200, dimension))
+        a, b = polyline[:-1], polyline[1:]
+        expected = []
+        for q in points:
+            ab = b - a
+            u = np.clip(np.einsum("kd,kd->k", q - a, ab) / np.einsum("kd,kd->k", ab, ab), 0, 1)
+            expected.append(np.linalg.norm(a + u[:, None] * ab - q, axis=1).min())
+        np.testing.assert_allclose(PolylineDistance(polyline)(points), expected, rtol=1e-12)
+
+    def test_deviation_of_a_curve_on_its_own_polyline_is_zero(self) -> None:
+        nodes = np.array([[0.0, 0.0], [0.0, 3.0], [0.0, 7.0]])
+        assert make_curve(nodes, "piecewise", cell_size_m=1.0).max_deviation(nodes) < 1e-15
+
+
+class TestSmoothness:
+    @pytest.mark.parametrize("name", list(PATHS))
+    def test_joints_are_continuous_in_position_tangent_and_curvature(self, name: str) -> None:
+        make_moves, steps = PATHS[name]
+        curve = make_curve(nodes_of(make_moves(), 1.0, steps), "piecewise", cell_size_m=1.0)
+        segments = curve.control_points
+        np.testing.assert_array_equal(segments[1:, 0], segments[:-1, -1])
+        outgoing = segments[1:, 1] - segments[1:, 0]
+        incoming = segments[:-1, -1] - segments[:-1, -2]
+        unit = lambda v: v / np.linalg.norm(v, axis=1, keepdims=True)  # noqa: E731
+        np.testing.assert_allclose(unit(outgoing), unit(incoming), atol=1e-12)  # G1
+        # G2: each segment as its own Bézier, curvature at its end and at the next one's start.
+        ends = np.array([BezierCurve(s).curvature(1.0)[0] for s in segments[:-1]])
+        starts = np.array([BezierCurve(s).curvature(0.0)[0] for s in segments[1:]])
+        np.testing.assert_allclose(ends, starts, atol=1e-9)
+
+    def test_straight_runs_have_zero_curvature_and_meet_corners_at_zero(self) -> None:
+        curve = make_curve(nodes_of(list("NNNNWWWW"), 2.0, STEPS_4), "piecewise", cell_size_m=2.0)
+        kappa = curve.curvature(np.linspace(0.0, 1.0, 2001))
+        assert np.count_nonzero(np.abs(kappa) < 1e-12) > 1000
+        assert kappa[0] == 0.0
+        assert kappa[-1] == 0.0
+        assert np.all(kappa >= -1e-12)  # N then W: one left turn
+
+    def test_parameter_runs_in_proportion_to_length(self) -> None:
+        curve = make_curve(nodes_of(list("NNNW"), 1.0, STEPS_4), "piecewise", cell_size_m=1.0)
+        knots = curve.breakpoints
+        lengths = [BezierCurve(s).length for s in curve.control_points]
+        np.testing.assert_allclose(np.diff(knots), np.array(lengths) / sum(lengths), rtol=1e-12)
+
+
+class TestShape:
+    @pytest.mark.parametrize("name", list(PATHS))
+    def test_start_and_goal_are_met_exactly(self, name: str) -> None:
+        make_moves, steps = PATHS[name]
+        nodes = nodes_of(make_moves(), 3.0, steps)
+        ends = make_curve(nodes, "piecewise", cell_size_m=3.0).evaluate([0.0, 1.0])
+        assert np.array_equal(ends[0], nodes[0])
+        assert np.array_equal(ends[1], nodes[-1])
+
+    def test_collinear_nodes_are_no_corners(self) -> None:
+        # N N N W: one corner, so a run, the corner's two halves, a run.
+        curve = make_curve(nodes_of(list("NNNW"), 1.0, STEPS_4), "piecewise", cell_size_m=1.0)
+        assert len(curve.control_points) == 4
+
+    def test_repeated_nodes_are_dropped(self) -> None:
+        nodes = np.array([[0.0, 0.0], [0.0, 1.0], [0.0, 1.0], [-1.0, 1.0]])
+        curve = make_curve(nodes, "piecewise", cell_size_m=1.0)
+        assert len(curve.control_points) == 4
+        assert curve.max_deviation(nodes) <= 0.2
+
+    def test_zigzag_corners_share_each_leg(self) -> None:
+        nodes = nodes_of(list("NWNWNW"), 1.0, STEPS_4)
+        curve = make_curve(nodes, "piecewise", cell_size_m=1.0)
+        assert len(curve.control_points) == 2 * 5 + 2  # five corners, runs only at the ends
+        assert curve.max_deviation(nodes) <= 0.2
+
+    def test_three_dimensional_paths_are_rounded_in_the_plane_of_each_corner(self) -> None:
+        nodes = np.c_[nodes_of(list("NNWWNW"), 1.0, STEPS_4), np.linspace(0.0, 6.0, 7)]
+        curve = make_curve(nodes, "piecewise", cell_size_m=1.0)
+        assert curve.dimension == 3
+        assert curve.max_deviation(nodes) <= 0.2
+        assert np.array_equal(curve.evaluate([1.0])[0], nodes[-1])
+        assert np.all(curve.curvature(np.linspace(0, 1, 101)) >= 0)
+
+    def test_caller_nodes_are_not_mutated(self) -> None:
+        nodes = nodes_of(list("NWWN"), 1.0, STEPS_4)
+        before = nodes.copy()
+        make_curve(nodes, "piecewise", cell_size_m=1.0).sample(count=5)
+        assert np.array_equal(nodes, before)
+
+
+class TestBadInput:
+    def test_a_path_that_turns_back_is_refused(self) -> None:
+        nodes = np.array([[0.0, 0.0], [0.0, 2.0], [0.0, 1.0]])
+        with pytest.raises(CurveError, match=r"^path\.nodes: the path turns back on itself"):
+            make_curve(nodes, "piecewise", cell_size_m=1.0)
+
+    def test_a_path_without_length_is_refused(self) -> None:
+        with pytest.raises(CurveError, match=r"^path\.nodes: the path has no length"):
+            make_curve([[1.0, 1.0], [1.0, 1.0]], "piecewise", cell_size_m=1.0)
+
+    @pytest.mark.parametrize(
+        ("kwargs", "message"),
+        [
+            ({"kind": "spline"}, "curve.kind: unknown kind 'spline'; expected one of"),
+            ({"cell_size_m": 0.0}, "grid.cell_size_m: must be a positive finite number, got 0.0"),
+            ({"cell_size_m": np.nan}, "grid.cell_size_m: must be a positive finite number"),
+            ({"cell_size_m": "wide"}, "grid.cell_size_m: expected a number, got 'wide'"),
+        ],
+    )
+    def test_factory_refuses_bad_kind_and_cell_size(self, kwargs: dict, message: str) -> None:
+        kind, cell = kwargs.get("kind", "piecewise"), kwargs.get("cell_size_m", 1.0)
+        with pytest.raises(CurveError) as info:
+            make_curve([[0.0, 0.0], [0.0, 1.0]], kind, cell_size_m=cell)
+        assert str(info.value).startswith(message)
+
+    def test_too_few_nodes(self) -> None:
+        with pytest.raises(CurveError, match=r"^curve: needs at least 2 control points, got 1$"):
+            make_curve([[0.0, 0.0]], "piecewise", cell_size_m=1.0)
+
+    def test_segments_must_be_cubic(self) -> None:
+        with pytest.raises(CurveError, match=r"^curve\.control_points: expected segments of shape"):
+            PiecewiseCurve(np.zeros((2, 3, 2)))

@@ -1,0 +1,152 @@
+"""The paper's tie-break (section 4.2) on the 4 x 4 grid, against a brute-force ranking."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from planner.curve import CurveError, make_curve
+from planner.tiebreak import CRITERIA, CurveReport, rank_by_curvature
+
+CELL = 10.0
+
+
+def nodes(moves: str, cell: float = CELL) -> np.ndarray:
+    """The paper's lattice from node 1 (south-east): N is +1 row, W is +1 col;
+    east = -col * cell, north = row * cell."""
+    row = col = 0
+    points = [(0.0, 0.0)]
+    for move in moves:
+        row, col = (row + 1, col) if move == "N" else (row, col + 1)
+        points.append((-col * cell, row * cell))
+    return np.array(points)
+
+
+def brute_force_figures(moves: str, kind: str) -> tuple[int, float, float]:
+    """Sign changes, range and peak of the curvature from 100,001 samples of the curve."""
+    curve = make_curve(nodes(moves), kind, cell_size_m=CELL)
+    kappa = curve.curvature(np.linspace(0.0, 1.0, 100_001))
+    sides = np.sign(kappa[np.abs(kappa) > 1e-9 / curve.length])
+    return (
+        int(np.count_nonzero(sides[1:] != sides[:-1])),
+        float(kappa.max() - kappa.min()),
+        float(np.abs(kappa).max()),
+    )
+
+
+ALL_4X4 = sorted({"".join(p) for p in itertools.permutations("NNNWWW")})
+
+
+class TestPaperExample:
+    def test_the_l_shaped_path_beats_the_zigzag_on_sign_changes(self) -> None:
+        l_turn, zigzag = nodes("NNNWWW"), nodes("NWNWNW")
+        result = rank_by_curvature([zigzag, l_turn], kind="piecewise", cell_size_m=CELL)
+        assert result.winner == 1
+        assert result.order == (1, 0)
+        assert result.decided_by == "sign_changes"
+        assert result.reports[1].summary.sign_changes == 0  # one left turn
+        assert result.reports[0].summary.sign_changes == 4  # five corners, alternating
+        assert result.reports[0].summary.min < 0 < result.reports[0].summary.max
+        assert result.reports[1].summary.min == 0.0 < result.reports[1].summary.max
+
+    def test_with_the_papers_single_bezier_the_l_wins_against_a_path_that_inflects(
+        self,
+    ) -> None:
+        # The degree-6 Bézier of N W N W N W smooths every wiggle away (no inflection), so
+        # against the zigzag the range decides; N N W W N W keeps two inflections.
+        l_turn, wiggly = nodes("NNNWWW"), nodes("NNWWNW")
+        result = rank_by_curvature([wiggly, l_turn], cell_size_m=CELL)
+        assert (result.winner, result.decided_by) == (1, "sign_changes")
+        assert [r.summary.sign_changes for r in result.reports] == [2, 0]
+
+        zigzag = nodes("NWNWNW")
+        result = rank_by_curvature([zigzag, l_turn], cell_size_m=CELL)
+        assert [r.summary.sign_changes for r in result.reports] == [0, 0]
+        assert result.decided_by == "curvature_range"
+        ranges = [r.summary.curvature_range for r in result.reports]
+        assert result.winner == int(np.argmin(ranges))
+
+    def test_mirror_images_tie_and_the_index_decides(self) -> None:
+        l_turn = nodes("NNNWWW")
+        mirror = np.c_[-l_turn[:, 1], -l_turn[:, 0]]  # N <-> W: W W W N N N, turning right
+        for kind in ("bezier", "piecewise"):
+            first = rank_by_curvature([l_turn, mirror], kind=kind, cell_size_m=CELL)
+            second = rank_by_curvature([mirror, l_turn], kind=kind, cell_size_m=CELL)
+            assert (first.winner, first.decided_by) == (0, "index")
+            assert (second.winner, second.decided_by) == (0, "index")
+            a, b = (r.summary for r in first.reports)
+            assert (a.max, a.min) == pytest.approx((-b.min, -b.max), rel=1e-12)
+
+    @pytest.mark.parametrize("kind", ["bezier", "piecewise"])
+    def test_ranking_of_all_twenty_paths_matches_brute_force(self, kind: str) -> None:
+        result = rank_by_curvature([nodes(m) for m in ALL_4X4], kind=kind, cell_size_m=CELL)
+        figures = [brute_force_figures(m, kind) for m in ALL_4X4]
+        for i, report in enumerate(result.reports):
+            changes, spread, peak = figures[i]
+            assert report.summary.sign_changes == changes
+            assert report.summary.curvature_range == pytest.approx(spread, rel=1e-6)
+            assert report.summary.max_abs == pytest.approx(peak, rel=1e-6)
+        # The order sorts by the criteria; ties (mirror pairs) fall back to the index.
+        keys = [
+            (figures[i][0], round(figures[i][1], 5), round(figures[i][2], 5), i)
+            for i in range(len(ALL_4X4))
+        ]
+        assert list(result.order) == sorted(range(len(ALL_4X4)), key=keys.__getitem__)
+        assert result.winner == result.order[0]
+
+
+class TestReports:
+    def test_every_candidate_is_reported_with_its_summary(self) -> None:
+        result = rank_by_curvature([nodes("NWNWNW"), nodes("NNNWWW")], cell_size_m=CELL)
+        document = result.as_dict()
+        assert document["winner"] == result.winner
+        assert document["decided_by"] in (*CRITERIA, "index")
+        assert [c["index"] for c in document["candidates"]] == [0, 1]
+        assert set(document["candidates"][0]["curvature"]) == {
+            "max", "min", "max_abs", "sign_changes", "min_radius_m", "bending_energy",
+        }
+
+    def test_curve_report_has_the_plan_document_shape(self) -> None:
+        path = nodes("NNWNWW")
+        report = CurveReport(path, "bezier", cell_size_m=CELL, profile_samples=11)
+        document = report.as_dict()
+        assert list(document) == [
+            "kind", "control_points", "length_m", "max_deviation_m", "curvature", "profile",
+        ]
+        assert document["kind"] == "bezier"
+        assert document["control_points"] == path.tolist()
+        assert len(document["profile"]) == 11
+        assert document["profile"][0][0] == 0.0
+        assert document["profile"][-1][0] == 1.0
+        assert document["length_m"] == pytest.approx(report.curve.length)
+        assert 0 < document["max_deviation_m"] < CELL
+
+    def test_piecewise_report_lists_every_segment(self) -> None:
+        report = CurveReport(nodes("NNNWWW"), "piecewise", cell_size_m=CELL)
+        control_points = report.as_dict()["control_points"]
+        assert np.array(control_points).shape == (4, 4, 2)
+        assert report.max_deviation_m <= 0.2 * CELL
+
+    def test_one_candidate_wins_alone(self) -> None:
+        result = rank_by_curvature([nodes("NNNWWW")], cell_size_m=CELL)
+        assert (result.winner, result.order, result.decided_by) == (0, (0,), "single candidate")
+
+
+class TestBadInput:
+    def test_no_candidates(self) -> None:
+        with pytest.raises(CurveError, match=r"^candidates: needs at least one path"):
+            rank_by_curvature([], cell_size_m=CELL)
+
+    def test_bad_profile_samples_fail_before_any_work(self) -> None:
+        with pytest.raises(CurveError, match=r"^curve\.profile_samples: must be an integer >= 2"):
+            rank_by_curvature([nodes("NW")], cell_size_m=CELL, profile_samples=1)
+
+    def test_unknown_kind(self) -> None:
+        with pytest.raises(CurveError, match=r"^curve\.kind: unknown kind 'bspline'"):
+            rank_by_curvature([nodes("NW")], kind="bspline", cell_size_m=CELL)
+
+    def test_a_candidate_with_one_node(self) -> None:
+        with pytest.raises(CurveError, match=r"^curve: needs at least 2 control points, got 1$"):
+            rank_by_curvature([nodes("NW"), np.zeros((1, 2))], cell_size_m=CELL)
