@@ -44,8 +44,12 @@ def read_request(path: str) -> PlanRequest:
         raise UsageError(f"{field}: {reason}") from exc
 
 
-def write_outputs(document: dict, out_dir: Path) -> list[Path]:
-    """``plan.json`` and the mission files into ``out_dir``, each replaced whole or not at all."""
+def write_outputs(document: dict, request: PlanRequest, out_dir: Path) -> list[Path]:
+    """``plan.json``, the mission files and the figures into ``out_dir``, each file replaced
+    whole or not at all."""
+    # Imported here: matplotlib costs a second to load, and plain `curveplan plan` needs none.
+    from service.figures import write_figures
+
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -59,15 +63,16 @@ def write_outputs(document: dict, out_dir: Path) -> list[Path]:
     for name, text in texts.items():
         write_atomically(out_dir / name, text)
         written.append(out_dir / name)
-    return written
+    return written + write_figures(document, request, out_dir)
 
 
 def cmd_plan(args: argparse.Namespace) -> None:
-    document = make_plan(read_request(args.request))
+    request = read_request(args.request)
+    document = make_plan(request)
     if args.out is None:
         print(json.dumps(document, indent=2 if args.pretty else None))
         return
-    for path in write_outputs(document, Path(args.out)):
+    for path in write_outputs(document, request, Path(args.out)):
         print(path)
 
 
@@ -88,7 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument(
         "--out",
         metavar="DIR",
-        help="write plan.json and mission.waypoints/.plan/.geojson into DIR instead of printing",
+        help="write plan.json, mission.waypoints/.plan/.geojson and the figures into DIR",
     )
     plan.set_defaults(run=cmd_plan)
     return parser

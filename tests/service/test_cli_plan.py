@@ -145,6 +145,9 @@ def test_console_script_runs_the_bundled_example():
     assert json.loads(done.stdout)["tie_count"] == 2
 
 
+FIGURES = ("curvature", "curve", "grid")  # pareto applies only to objective "pareto"
+
+
 def test_plan_out_writes_the_plan_and_mission_files_that_read_back_equal(tmp_path, capsys):
     from mavlink.files import read_plan, read_waypoints
     from mavlink.mission import mission_from_dict
@@ -154,7 +157,9 @@ def test_plan_out_writes_the_plan_and_mission_files_that_read_back_equal(tmp_pat
     out = tmp_path / "out"
     assert main(["plan", str(request), "--out", str(out)]) == 0
     written = sorted(p.name for p in out.iterdir())
-    assert written == ["mission.geojson", "mission.plan", "mission.waypoints", "plan.json"]
+    figures = [f"{name}.{ext}" for name in FIGURES for ext in ("png", "svg")]
+    missions = ["mission.geojson", "mission.plan", "mission.waypoints"]
+    assert written == [*figures, *missions, "plan.json"]
     document = json.loads((out / "plan.json").read_text())
     planned = mission_from_dict(document["mission"]).items
     assert read_waypoints(out / "mission.waypoints").items == planned
