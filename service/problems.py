@@ -5,7 +5,8 @@ The CLI prints these lines; the REST API wraps the same field and reason in a pr
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 from pydantic import ValidationError
 
@@ -20,8 +21,14 @@ def field_path(loc: Sequence[str | int]) -> str:
 
 def validation_messages(exc: ValidationError) -> list[tuple[str, str]]:
     """Each pydantic error as ``(field, reason)``, with union branches and wrappers left out."""
+    return error_messages(exc.errors(include_url=False))
+
+
+def error_messages(errors: Iterable[Mapping[str, Any]]) -> list[tuple[str, str]]:
+    """:func:`validation_messages` for pydantic error dicts (``loc``, ``msg``), e.g. the body
+    part of FastAPI's ``RequestValidationError``."""
     messages = []
-    for error in exc.errors(include_url=False):
+    for error in errors:
         # pydantic names the union branch it tried ("str", "WeightedObjective", "function-after");
         # the user never wrote those, so they are dropped from the path.
         loc = [p for p in error["loc"] if not (isinstance(p, str) and _is_branch_name(p))]

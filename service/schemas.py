@@ -23,14 +23,25 @@ def paper_example() -> dict:
     return json.loads(PAPER_EXAMPLE.read_text())
 
 
+def _example(*keys: str | int) -> ConfigDict:
+    """A model config whose OpenAPI example is that part of the paper's request."""
+    part = paper_example()
+    for key in keys:
+        part = part[key]
+    return ConfigDict(json_schema_extra={"examples": [part]})
+
+
 class _Strict(BaseModel):
     # Unknown fields are refused rather than ignored: a misspelt "objectve" must not silently
-    # plan with the default objective.
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    # plan with the default objective. strict: nor is a value of another JSON type coerced
+    # ("4" for 4, 0 for false): the request must be what the OpenAPI document says.
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, strict=True)
 
 
 class GridSpec(_Strict):
     """The lattice: ``rows x cols`` nodes, node 1 at the south-east (start) corner."""
+
+    model_config = _example("grid")
 
     rows: int = Field(ge=1, description="Number of node rows (northward).", examples=[4])
     cols: int = Field(ge=1, description="Number of node columns (westward).", examples=[4])
@@ -45,6 +56,8 @@ Cost = dict[str, Annotated[float, Field(allow_inf_nan=True)]]
 class EdgeWeight(_Strict):
     """One directed edge of the paper's matrix form: ``matrix[1,2] = {2,3}``."""
 
+    model_config = _example("weights", "edges", 0)
+
     from_: int = Field(alias="from", description="Node id the edge leaves (1-based).")
     to: int = Field(description="Node id the edge enters; a neighbour of `from`.")
     cost: Cost = Field(
@@ -56,10 +69,18 @@ class EdgeWeight(_Strict):
 class RandomWeights(_Strict):
     """Seeded integer weights uniform in ``[low, high]``, as the paper generated them."""
 
-    objectives: list[str] = Field(default=["distance", "time"], min_length=1)
-    low: int = Field(default=1, ge=0)
-    high: int = Field(default=9, ge=0)
-    seed: int = Field(default=0, ge=0)
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [{"objectives": ["distance", "time"], "low": 1, "high": 9, "seed": 0}]
+        }
+    )
+
+    objectives: list[str] = Field(
+        default=["distance", "time"], min_length=1, description="The objectives to draw."
+    )
+    low: int = Field(default=1, ge=0, description="Smallest weight drawn.")
+    high: int = Field(default=9, ge=0, description="Largest weight drawn.")
+    seed: int = Field(default=0, ge=0, description="Seed: the same seed draws the same grid.")
 
     @model_validator(mode="after")
     def _low_not_above_high(self) -> RandomWeights:
@@ -73,6 +94,8 @@ DenseArray = list[list[float | None]]
 
 class WeightsSpec(_Strict):
     """Exactly one of the three ways to give the edge weights."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [{"random": {"seed": 7}}]})
 
     edges: list[EdgeWeight] | None = Field(
         default=None, description="The paper's matrix form: one entry per directed edge."
@@ -100,13 +123,24 @@ class WeightsSpec(_Strict):
 class WeightedObjective(_Strict):
     """A weighted sum of the objectives."""
 
-    weighted: dict[str, float] = Field(examples=[{"distance": 0.7, "time": 0.3}])
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"weighted": {"distance": 0.7, "time": 0.3}}]}
+    )
+
+    weighted: dict[str, float] = Field(
+        description="The weight of each objective in the sum.",
+        examples=[{"distance": 0.7, "time": 0.3}],
+    )
 
 
 Objective = str | WeightedObjective
 
 
 class CurveSpec(_Strict):
+    """The curve flown through the path."""
+
+    model_config = _example("curve")
+
     kind: Literal["bezier", "piecewise"] = Field(
         default="bezier",
         description=(
@@ -120,8 +154,12 @@ class CurveSpec(_Strict):
 class WaypointSpec(_Strict):
     """Waypoints equally spaced along the curve by arc length: a spacing or a count."""
 
-    spacing_m: float | None = Field(default=None, gt=0, allow_inf_nan=False)
-    count: int | None = Field(default=None, ge=2)
+    model_config = _example("waypoints")
+
+    spacing_m: float | None = Field(
+        default=None, gt=0, allow_inf_nan=False, description="Metres between waypoints."
+    )
+    count: int | None = Field(default=None, ge=2, description="How many waypoints in all.")
 
     @model_validator(mode="after")
     def _exactly_one(self) -> WaypointSpec:
@@ -133,18 +171,32 @@ class WaypointSpec(_Strict):
 class OriginSpec(_Strict):
     """WGS84 position of node 1."""
 
-    lat: float = Field(ge=-90, le=90, allow_inf_nan=False)
-    lon: float = Field(ge=-180, le=180, allow_inf_nan=False)
+    model_config = _example("origin")
+
+    lat: float = Field(ge=-90, le=90, allow_inf_nan=False, description="Latitude, degrees.")
+    lon: float = Field(ge=-180, le=180, allow_inf_nan=False, description="Longitude, degrees.")
     alt_m: float = Field(default=0.0, allow_inf_nan=False, description="Altitude AMSL of node 1.")
 
 
 class MissionSpec(_Strict):
+    """How the waypoints become a MAVLink mission."""
+
+    model_config = _example("mission")
+
     altitude_m: float = Field(default=30.0, allow_inf_nan=False, description="Above home.")
-    takeoff: bool = True
-    speed_mps: float | None = Field(default=None, gt=0, allow_inf_nan=False)
-    end: Literal["rtl", "land", "none"] = "rtl"
-    acceptance_radius_m: float = Field(default=2.0, gt=0, allow_inf_nan=False)
-    flavour: Literal["ardupilot", "px4"] = "ardupilot"
+    takeoff: bool = Field(default=True, description="Start with a NAV_TAKEOFF.")
+    speed_mps: float | None = Field(
+        default=None, gt=0, allow_inf_nan=False, description="Ground speed; none keeps the default."
+    )
+    end: Literal["rtl", "land", "none"] = Field(
+        default="rtl", description="After the last waypoint: return to launch, land, or nothing."
+    )
+    acceptance_radius_m: float = Field(
+        default=2.0, gt=0, allow_inf_nan=False, description="How near a waypoint counts as reached."
+    )
+    flavour: Literal["ardupilot", "px4"] = Field(
+        default="ardupilot", description="The autopilot the mission is written for."
+    )
 
 
 class PlanRequest(_Strict):
@@ -154,8 +206,8 @@ class PlanRequest(_Strict):
         extra="forbid", populate_by_name=True, json_schema_extra={"examples": [paper_example()]}
     )
 
-    grid: GridSpec
-    weights: WeightsSpec
+    grid: GridSpec = Field(description="The lattice.")
+    weights: WeightsSpec = Field(description="The multi-objective edge weights.")
     start: int | None = Field(default=None, description="Start node id; default node 1.")
     goal: int | None = Field(default=None, description="Goal node id; default the last node.")
     moves: Literal["NW", "4", "8"] = Field(
@@ -169,14 +221,20 @@ class PlanRequest(_Strict):
             "{'weighted': {...}}, or 'pareto' (every non-dominated path)."
         ),
     )
-    method: Literal["auto", "permutation", "dp", "dijkstra"] = "auto"
+    method: Literal["auto", "permutation", "dp", "dijkstra"] = Field(
+        default="auto",
+        description="'permutation': the paper's enumeration; 'dp', 'dijkstra': exact and fast; "
+        "'auto': the fastest exact one.",
+    )
     tie_cap: int = Field(default=16, ge=1, le=1000, description="Most tied paths returned.")
-    curve: CurveSpec = CurveSpec()
-    waypoints: WaypointSpec = WaypointSpec(spacing_m=2.0)
+    curve: CurveSpec = Field(default=CurveSpec(), description="The curve through the path.")
+    waypoints: WaypointSpec = Field(
+        default=WaypointSpec(spacing_m=2.0), description="Where along the curve to put waypoints."
+    )
     origin: OriginSpec | None = Field(
         default=None, description="Where node 1 is; without it no mission is built."
     )
     rotation_deg: float = Field(
         default=0.0, allow_inf_nan=False, description="Grid rotation, counter-clockwise."
     )
-    mission: MissionSpec = MissionSpec()
+    mission: MissionSpec = Field(default=MissionSpec(), description="The MAVLink mission.")
