@@ -9,16 +9,20 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
 from pydantic import ValidationError
 
-from mavlink.files import write_atomically
+from mavlink.errors import MissionTransferError
+from mavlink.files import read_mission_file, write_atomically
+from mavlink.mission import diff_items, mission_from_dict
 from service.pipeline import MISSION_FILES, make_plan, mission_file
 from service.problems import validation_messages
 from service.schemas import PAPER_EXAMPLE, PlanRequest
 
+EXIT_TRANSFER = 1  # the autopilot or the link failed; the message says which and why
 EXIT_USAGE = 2  # bad input: the request, a file, an argument
 
 
@@ -76,6 +80,105 @@ def cmd_plan(args: argparse.Namespace) -> None:
         print(path)
 
 
+class ProgressBar:
+    """``[#####.....] 12/33 items`` on stderr, redrawn in place; silent when stderr is no
+    terminal unless ``always`` (then one line at the end)."""
+
+    WIDTH = 30
+
+    def __init__(self, stream=sys.stderr, always: bool = False) -> None:
+        self._stream = stream
+        self._live = always or stream.isatty()
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self._live:
+            return
+        filled = self.WIDTH * done // max(total, 1)
+        bar = "#" * filled + "." * (self.WIDTH - filled)
+        end = "\n" if done >= total else ""
+        self._stream.write(f"\r[{bar}] {done}/{total} items{end}")
+        self._stream.flush()
+
+
+def cmd_upload(args: argparse.Namespace) -> None:
+    from service.uploads import report_document, upload_mission
+
+    mission = read_mission_file(args.file, flavour=args.flavour)
+    report = upload_mission(
+        mission,
+        args.target,
+        verify=args.verify,
+        timeout_s=args.timeout,
+        progress=ProgressBar(),
+    )
+    print(json.dumps(report_document(report), indent=2))
+
+
+def cmd_mock_autopilot(args: argparse.Namespace) -> None:
+    from mavlink.autopilot import serve_forever
+
+    serve_forever(
+        args.listen,
+        loss=args.loss,
+        seed=args.seed,
+        capacity=args.capacity,
+        flavour=args.flavour,
+        store_path=args.store,
+    )
+
+
+def cmd_serve(args: argparse.Namespace) -> None:
+    from service.app import serve
+
+    serve(host=args.host, port=args.port)
+
+
+def cmd_openapi(args: argparse.Namespace) -> None:
+    from service.app import write_openapi
+
+    print(write_openapi())
+
+
+def cmd_demo(args: argparse.Namespace) -> None:
+    """The paper's 4x4 example end to end: plan, files, upload to a mock autopilot, read back."""
+    from mavlink.autopilot import MockAutopilot
+    from mavlink.client import MissionClient
+    from service.uploads import upload_mission
+
+    request = PlanRequest.model_validate(json.loads(PAPER_EXAMPLE.read_text()))
+    document = make_plan(request)
+    out_dir = Path(args.out or tempfile.mkdtemp(prefix="curveplan-demo-"))
+    write_outputs(document, request, out_dir)
+    mission = mission_from_dict(document["mission"])
+    with MockAutopilot("udpin:127.0.0.1:0", flavour=request.mission.flavour) as autopilot:
+        report = upload_mission(
+            mission, autopilot.gcs_url, verify=True, timeout_s=30, progress=ProgressBar()
+        )
+        with MissionClient.connect(autopilot.gcs_url) as client:
+            held = client.download()
+    differences = diff_items(mission.items, held)
+    path, ties = document["path"], document["ties"]
+    lines = [
+        f"grid {request.grid.rows} x {request.grid.cols}, objective {document['objective']}, "
+        f"method {document['method']}: {document['paths_examined']} paths examined",
+        *(
+            f"  tie {i}: nodes {t['nodes']} costs {t['costs']} "
+            f"sign changes {t['curvature']['sign_changes']}"
+            for i, t in enumerate(ties)
+        ),
+        f"chosen by curvature ({document['tie_break']['decided_by']}): nodes {path['nodes']}",
+        f"curve {document['curve']['kind']}: {document['curve']['length_m']:.1f} m, "
+        f"{len(document['waypoints'])} waypoints every {document['waypoint_spacing_m']:.2f} m",
+        f"mission: {len(mission.items)} items uploaded to the mock autopilot in "
+        f"{report.duration_s * 1000:.0f} ms, verified {report.verified}",
+        "read back: " + ("identical" if not differences else "; ".join(differences)),
+        f"files and figures in {out_dir}",
+    ]
+    print("\n".join(lines))
+    if differences or not report.verified:
+        raise MissionTransferError("the mission read back differs from the one uploaded")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="curveplan", description="Plan drone missions on weighted grids and fly them."
@@ -96,6 +199,39 @@ def build_parser() -> argparse.ArgumentParser:
         help="write plan.json, mission.waypoints/.plan/.geojson and the figures into DIR",
     )
     plan.set_defaults(run=cmd_plan)
+
+    demo = commands.add_parser(
+        "demo", help="the paper's 4x4 example end to end, flown to a built-in mock autopilot"
+    )
+    demo.add_argument("--out", metavar="DIR", help="keep the files here (default: a temp dir)")
+    demo.set_defaults(run=cmd_demo)
+
+    serve = commands.add_parser("serve", help="run the REST API (with an embedded autopilot)")
+    serve.add_argument("--host", default="127.0.0.1")
+    serve.add_argument("--port", type=int, default=8000)
+    serve.set_defaults(run=cmd_serve)
+
+    upload = commands.add_parser("upload", help="upload a .waypoints or .plan file")
+    upload.add_argument("file", help="mission file: .waypoints (QGC WPL 110) or .plan")
+    upload.add_argument(
+        "--target", required=True, help="MAVLink URL, e.g. udpout:127.0.0.1:14550"
+    )
+    upload.add_argument("--verify", action="store_true", help="read back and compare")
+    upload.add_argument("--timeout", type=float, default=30.0, metavar="S")
+    upload.add_argument("--flavour", choices=("ardupilot", "px4"), default=None)
+    upload.set_defaults(run=cmd_upload)
+
+    mock = commands.add_parser("mock-autopilot", help="run curveplan's mock autopilot")
+    mock.add_argument("--listen", default="udpin:127.0.0.1:14550", help="udpin:/tcpin: URL")
+    mock.add_argument("--loss", type=float, default=0.0, help="drop fraction, each direction")
+    mock.add_argument("--seed", type=int, default=0)
+    mock.add_argument("--capacity", type=int, default=724)
+    mock.add_argument("--flavour", choices=("ardupilot", "px4"), default="ardupilot")
+    mock.add_argument("--store", metavar="FILE", help="keep the missions in this JSON file")
+    mock.set_defaults(run=cmd_mock_autopilot)
+
+    openapi = commands.add_parser("openapi", help="regenerate openapi/openapi.json")
+    openapi.set_defaults(run=cmd_openapi)
     return parser
 
 
@@ -104,9 +240,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args.run(args)
     except (UsageError, ValueError) as exc:
-        # planner/ and mavlink/ raise ValueError subclasses whose messages name the field.
+        # planner/ and mavlink/ raise ValueError subclasses whose messages name the field; a
+        # malformed mission file or link URL is one too, though also a MissionTransferError.
         print(f"curveplan {args.command}: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except MissionTransferError as exc:
+        print(f"curveplan {args.command}: {exc}", file=sys.stderr)
+        return EXIT_TRANSFER
     return 0
 
 
