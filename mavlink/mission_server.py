@@ -1,0 +1,361 @@
+"""The vehicle side of the mission protocol, as the mock autopilot plays it.
+
+Upload (the GCS sends): ``MISSION_COUNT`` -> we request each item with ``MISSION_REQUEST_INT``,
+re-requesting on our own timer (adaptive, see :mod:`mavlink.timing`) -> ``MISSION_ACK``. The
+new mission replaces the stored one only when its last item has arrived: an upload that is
+rejected, cancelled by the GCS or abandoned after the retries leaves the previous mission as it
+was (unlike ArduPilot, whose uploads are not atomic). Specifically:
+
+* an item out of order is dropped: a duplicate of one already taken is ignored (its successor's
+  request is still outstanding, and answering it again would double every later message), a
+  gap is answered with a new request for the expected item;
+* a repeat of the last item after the upload completed is answered with ``MISSION_ACK``
+  ACCEPTED again (the GCS lost the first one), as PX4 does; any other item arriving while no
+  upload is open is answered with OPERATION_CANCELLED;
+* a ``MISSION_COUNT`` from the same GCS restarts its upload; one from another GCS, or for another
+  mission type, while an upload is open is DENIED;
+* more items than ``capacity`` are refused with NO_SPACE, an unknown frame with
+  UNSUPPORTED_FRAME, a command the vehicle does not know (for that mission type) with
+  UNSUPPORTED, each with a ``STATUSTEXT`` saying why;
+* after ``retries`` (at the adaptive pace, within the devguide's patience) the upload is
+  abandoned and the GCS told with OPERATION_CANCELLED, as ArduPilot does.
+
+Download is stateless: ``MISSION_REQUEST_LIST`` is answered with ``MISSION_COUNT``, every
+``MISSION_REQUEST_INT`` (or legacy ``MISSION_REQUEST``) with the stored ``MISSION_ITEM_INT``,
+whose ``current`` flag marks the vehicle's current item; a request past the end gets
+INVALID_SEQUENCE. ``MISSION_CLEAR_ALL`` clears one type or all (255). The current item is set by
+``MISSION_SET_CURRENT`` (answered by ``MISSION_CURRENT``, or a ``STATUSTEXT`` when out of range).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from .autopilot_store import MissionStore
+from .clock import Clock
+from .errors import MissionResult
+from .items import Frame, MissionItem, MissionType
+from .link import mavlink
+from .timing import Retransmission, RttEstimator, Timing
+from .wire import item_from_message, item_message
+
+Message = Any  # a pymavlink MAVLink_message
+Partner = tuple[int, int]  # (system id, component id) of the GCS on the other end
+
+_STORED_TYPES = frozenset({MissionType.MISSION, MissionType.FENCE, MissionType.RALLY})
+
+#: Commands the mock accepts in a flight plan: navigation, conditions and the common DO_ items.
+_MISSION_COMMANDS = frozenset(
+    {
+        16,
+        17,
+        18,
+        19,
+        20,
+        21,
+        22,
+        31,
+        82,
+        84,
+        85,
+        93,  # NAV_*: waypoint .. loiter .. VTOL
+        112,
+        113,
+        114,
+        115,  # CONDITION_DELAY, _CHANGE_ALT, _DISTANCE, _YAW
+        177,
+        178,
+        179,
+        181,
+        183,
+        189,
+        201,
+        205,
+        206,  # DO_JUMP, _CHANGE_SPEED, _SET_HOME, ...
+        2000,
+        2001,
+        2500,
+        2501,  # IMAGE_START/STOP_CAPTURE, VIDEO_START/STOP_CAPTURE
+    }
+)
+_FENCE_COMMANDS = frozenset({5000, 5001, 5002, 5003, 5004})  # NAV_FENCE_*
+_RALLY_COMMANDS = frozenset({5100})  # NAV_RALLY_POINT
+
+
+@dataclass(frozen=True, slots=True)
+class VehicleRules:
+    """What the mock vehicle can store: items per mission type, frames, commands per type."""
+
+    capacity: int = 724
+    frames: frozenset[int] = frozenset(int(f) for f in Frame)
+    commands: Mapping[MissionType, frozenset[int]] = field(
+        default_factory=lambda: {
+            MissionType.MISSION: _MISSION_COMMANDS,
+            MissionType.FENCE: _FENCE_COMMANDS,
+            MissionType.RALLY: _RALLY_COMMANDS,
+        }
+    )
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.capacity, int) or not 1 <= self.capacity <= 65535:
+            raise ValueError(f"capacity must be an integer in 1..65535, got {self.capacity!r}")
+
+
+@dataclass(slots=True)
+class _Upload:
+    partner: Partner
+    mission_type: MissionType
+    count: int
+    request: Retransmission
+    items: list[MissionItem] = field(default_factory=list)
+
+
+class MissionServer:
+    """Answers mission-protocol messages for one vehicle (one upload at a time).
+
+    ``send`` puts a message on the link; ``handle`` takes each message received; ``poll`` runs
+    the re-request timer, due again at ``next_deadline()``.
+    ``tamper`` (tests) rewrites a completed upload before it is stored, as a vehicle that
+    rounds or drops fields would. ``events`` records each transfer's start and end.
+    """
+
+    def __init__(
+        self,
+        mav: Any,
+        send: Callable[[Message], None],
+        store: MissionStore,
+        clock: Clock,
+        *,
+        timing: Timing,
+        rules: VehicleRules,
+        tamper: Callable[[MissionType, list[MissionItem]], list[MissionItem]] | None = None,
+    ) -> None:
+        self._mav = mav
+        self._send = send
+        self._store = store
+        self._clock = clock
+        self._timing = timing
+        self._rules = rules
+        self._tamper = tamper
+        self._rtt = RttEstimator()
+        self._upload: _Upload | None = None
+        self._completed: dict[tuple[Partner, MissionType], MissionItem] = {}
+        self.events: deque[tuple] = deque(maxlen=10_000)
+        self._handlers: dict[str, Callable[[Message, Partner], None]] = {
+            "MISSION_COUNT": self._on_count,
+            "MISSION_ITEM_INT": self._on_item,
+            "MISSION_ITEM": self._on_item,
+            "MISSION_REQUEST_LIST": self._on_request_list,
+            "MISSION_REQUEST_INT": self._on_request,
+            "MISSION_REQUEST": self._on_request,
+            "MISSION_ACK": self._on_ack,
+            "MISSION_CLEAR_ALL": self._on_clear,
+            "MISSION_SET_CURRENT": self._on_set_current,
+        }
+
+    # -- entry points -----------------------------------------------------------------------
+
+    def handle(self, msg: Message) -> bool:
+        """Take one received message; returns whether it belonged to the mission protocol."""
+        handler = self._handlers.get(msg.get_type())
+        if handler is None:
+            return False
+        if msg.target_system in (0, self._mav.srcSystem) and msg.target_component in (
+            0,
+            self._mav.srcComponent,
+        ):
+            handler(msg, (msg.get_srcSystem(), msg.get_srcComponent()))
+        return True
+
+    def poll(self) -> None:
+        """Re-request the awaited item when its timer has expired, or give the upload up."""
+        up = self._upload
+        if up is not None and up.request.expired():
+            if up.request.exhausted():
+                self._upload = None
+                self._event("upload-abandoned", up, len(up.items))
+                self._statustext(
+                    mavlink.MAV_SEVERITY_WARNING,
+                    f"Mission upload timed out at item {len(up.items)}",
+                )
+                self._ack(up.partner, up.mission_type, MissionResult.OPERATION_CANCELLED)
+            else:
+                self._request(up, resend=True)
+
+    def next_deadline(self) -> float | None:
+        """When :meth:`poll` next has work (``None``: no upload open)."""
+        return self._upload.request.deadline if self._upload is not None else None
+
+    def set_current(self, seq: int) -> bool:
+        """Make ``seq`` the current flight-plan item and announce it; False when out of range."""
+        if not self._store.set_current(seq):
+            count = self._store.count(MissionType.MISSION)
+            self._statustext(
+                mavlink.MAV_SEVERITY_ERROR,
+                f"Mission: no item {seq} to make current ({count} items)",
+            )
+            return False
+        self.send_mission_current()
+        return True
+
+    def send_mission_current(self) -> None:
+        total = self._store.count(MissionType.MISSION)
+        state = mavlink.MISSION_STATE_NOT_STARTED if total else mavlink.MISSION_STATE_NO_MISSION
+        self._send(self._mav.mission_current_encode(self._store.current, total, state))
+
+    # -- upload -----------------------------------------------------------------------------
+
+    def _on_count(self, msg: Message, partner: Partner) -> None:
+        mission_type = msg.mission_type
+        if mission_type not in _STORED_TYPES:
+            self._ack(partner, mission_type, MissionResult.UNSUPPORTED)
+            return
+        mission_type = MissionType(mission_type)
+        up = self._upload
+        if up is not None and (up.partner, up.mission_type) != (partner, mission_type):
+            self._statustext(mavlink.MAV_SEVERITY_WARNING, "Mission: busy with another upload")
+            self._ack(partner, mission_type, MissionResult.DENIED)
+            return
+        self._upload = None
+        self._completed.pop((partner, mission_type), None)
+        if msg.count > self._rules.capacity:
+            self._statustext(
+                mavlink.MAV_SEVERITY_ERROR,
+                f"Mission: {msg.count} items, capacity {self._rules.capacity}",
+            )
+            self._log("upload-rejected", partner, mission_type, msg.count)
+            self._ack(partner, mission_type, MissionResult.NO_SPACE)
+            return
+        if msg.count == 0:  # the devguide: an empty upload is a clear
+            self._store.clear(mission_type)
+            self._log("upload-complete", partner, mission_type, 0)
+            self._ack(partner, mission_type, MissionResult.ACCEPTED)
+            return
+        request = Retransmission(self._clock, self._timing, self._timing.item_timeout, self._rtt)
+        self._upload = _Upload(partner, mission_type, msg.count, request)
+        self._log("upload-start", partner, mission_type, msg.count)
+        self._request(self._upload)
+
+    def _request(self, up: _Upload, *, resend: bool = False) -> None:
+        self._send(
+            self._mav.mission_request_int_encode(
+                up.partner[0], up.partner[1], len(up.items), up.mission_type
+            )
+        )
+        if resend:
+            up.request.resent()
+        else:
+            up.request.sent()
+
+    def _on_item(self, msg: Message, partner: Partner) -> None:
+        item = item_from_message(msg)
+        up = self._upload
+        if up is None or (up.partner, up.mission_type) != (partner, item.mission_type):
+            self._stray_item(item, partner)
+            return
+        expected = len(up.items)
+        if item.seq < expected:
+            return
+        if item.seq > expected:
+            self._request(up, resend=True)
+            return
+        up.request.answered()
+        problem = self._problem(item)
+        if problem is not None:
+            result, text = problem
+            self._upload = None
+            self._event("upload-rejected", up, expected)
+            self._statustext(mavlink.MAV_SEVERITY_ERROR, text)
+            self._ack(partner, up.mission_type, result)
+            return
+        up.items.append(item)
+        if len(up.items) < up.count:
+            self._request(up)
+            return
+        self._upload = None
+        items = self._tamper(up.mission_type, list(up.items)) if self._tamper else up.items
+        self._store.replace(up.mission_type, items)
+        self._completed[(partner, up.mission_type)] = item
+        self._event("upload-complete", up, up.count)
+        self._ack(partner, up.mission_type, MissionResult.ACCEPTED)
+
+    def _stray_item(self, item: MissionItem, partner: Partner) -> None:
+        if self._upload is not None:  # another GCS's upload is open
+            self._ack(partner, item.mission_type, MissionResult.DENIED)
+        elif self._completed.get((partner, item.mission_type)) == item:
+            self._ack(partner, item.mission_type, MissionResult.ACCEPTED)  # the ACK was lost
+        else:
+            self._ack(partner, item.mission_type, MissionResult.OPERATION_CANCELLED)
+
+    def _problem(self, item: MissionItem) -> tuple[MissionResult, str] | None:
+        if item.frame not in self._rules.frames:
+            return (
+                MissionResult.UNSUPPORTED_FRAME,
+                f"Mission: item {item.seq}: frame {item.frame} unsupported",
+            )
+        if item.command not in self._rules.commands.get(MissionType(item.mission_type), ()):
+            return (
+                MissionResult.UNSUPPORTED,
+                f"Mission: item {item.seq}: command {item.command} unsupported",
+            )
+        return None
+
+    def _on_ack(self, msg: Message, partner: Partner) -> None:
+        up = self._upload
+        if up is not None and (up.partner, up.mission_type) == (partner, msg.mission_type):
+            self._upload = None  # the GCS cancelled (or gave up on) its upload
+            self._event("upload-cancelled", up, len(up.items))
+
+    # -- download, clear, current -------------------------------------------------------------
+
+    def _on_request_list(self, msg: Message, partner: Partner) -> None:
+        if msg.mission_type not in _STORED_TYPES:
+            self._ack(partner, msg.mission_type, MissionResult.UNSUPPORTED)
+            return
+        count = self._store.count(msg.mission_type)
+        self._send(self._mav.mission_count_encode(partner[0], partner[1], count, msg.mission_type))
+
+    def _on_request(self, msg: Message, partner: Partner) -> None:
+        if msg.mission_type not in _STORED_TYPES:
+            self._ack(partner, msg.mission_type, MissionResult.UNSUPPORTED)
+            return
+        item = self._store.item(msg.mission_type, msg.seq)
+        if item is None:
+            self._ack(partner, msg.mission_type, MissionResult.INVALID_SEQUENCE)
+            return
+        if item.mission_type == MissionType.MISSION:
+            item = replace(item, current=int(item.seq == self._store.current))
+        self._send(item_message(self._mav, item, partner[0], partner[1]))
+
+    def _on_clear(self, msg: Message, partner: Partner) -> None:
+        mission_type = msg.mission_type
+        if mission_type not in _STORED_TYPES and mission_type != MissionType.ALL:
+            self._ack(partner, mission_type, MissionResult.UNSUPPORTED)
+            return
+        up = self._upload
+        if up is not None and mission_type in (MissionType.ALL, up.mission_type):
+            self._upload = None
+            self._event("upload-cancelled", up, len(up.items))
+        self._store.clear(MissionType(mission_type))
+        self._log("clear", partner, MissionType(mission_type), 0)
+        self._ack(partner, mission_type, MissionResult.ACCEPTED)
+
+    def _on_set_current(self, msg: Message, partner: Partner) -> None:
+        self.set_current(msg.seq)
+
+    # -- helpers ----------------------------------------------------------------------------
+
+    def _ack(self, partner: Partner, mission_type: int, result: MissionResult) -> None:
+        self._send(self._mav.mission_ack_encode(partner[0], partner[1], result, mission_type))
+
+    def _statustext(self, severity: int, text: str) -> None:
+        self._send(self._mav.statustext_encode(severity, text[:50].encode("ascii", "replace")))
+
+    def _event(self, what: str, up: _Upload, count: int) -> None:
+        self._log(what, up.partner, up.mission_type, count)
+
+    def _log(self, what: str, partner: Partner, mission_type: MissionType, count: int) -> None:
+        self.events.append((what, partner, mission_type, count))
