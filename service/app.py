@@ -1,0 +1,127 @@
+"""The FastAPI app, assembled: settings, error handlers, body limit, routers, lifespan.
+
+Nothing here handles a request; each router (``service.routes``) owns one resource. The CLI's
+``curveplan serve`` and ``curveplan openapi`` call :func:`serve` and :func:`write_openapi`.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import AsyncIterator
+from contextlib import ExitStack, asynccontextmanager
+from pathlib import Path
+from typing import Any
+
+import anyio
+import uvicorn
+from fastapi import FastAPI
+from fastapi.openapi.utils import get_openapi
+
+from mavlink.autopilot import MockAutopilot
+from service import views
+from service.http_problems import BodySizeLimit, add_problem_schemas, install_problem_handlers
+from service.routes import autopilot, health, missions, plans
+from service.settings import Settings
+from service.store import PlanStore
+from service.uploads import UploadTracker
+
+#: The committed OpenAPI document; a test fails when it differs from the app's.
+OPENAPI_PATH = Path(__file__).resolve().parent.parent / "openapi" / "openapi.json"
+
+DESCRIPTION = """\
+Plans drone missions on weighted grids: the permutation method of *Multi-Objectives Path
+Planning using Bézier Curve* and exact solvers that agree with it, a Bézier curve through the
+path, waypoints at equal arc length, and a MAVLink mission.
+
+Every error is an `application/problem+json` document naming the offending field. When the
+service is configured with API keys, requests that create, delete or upload need
+`Authorization: Bearer <key>`.
+"""
+
+
+def start_embedded_autopilot(settings: Settings) -> MockAutopilot:
+    """The mock autopilot the service embeds, started on ``settings.autopilot_address``."""
+    return MockAutopilot(settings.autopilot_address, signing_key=settings.signing_secret()).start()
+
+
+@asynccontextmanager
+async def _lifespan(app: FastAPI) -> AsyncIterator[None]:
+    settings: Settings = app.state.settings
+    # Plans are computed by this many threads at a time; the others wait their turn.
+    app.state.planning_slots = anyio.CapacityLimiter(settings.planning_threads)
+    with ExitStack() as stack:
+        app.state.store = stack.enter_context(PlanStore(settings.database))
+        app.state.autopilot = None
+        if settings.autopilot_embedded:
+            app.state.autopilot = start_embedded_autopilot(settings)
+            stack.callback(app.state.autopilot.stop)
+        yield
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """The curveplan API with ``settings`` (default: read from ``CURVEPLAN_*`` variables).
+
+    Creating the app touches nothing; the store opens when the app starts (its lifespan).
+    """
+    settings = settings if settings is not None else Settings()
+    app = FastAPI(
+        title="curveplan",
+        version=health.curveplan_version(),
+        description=DESCRIPTION,
+        lifespan=_lifespan,
+        # Operation ids are the route functions' names (create_plan, list_plans, ...), which
+        # client generators turn into method names.
+        generate_unique_id_function=lambda route: route.name,
+    )
+    app.state.settings = settings
+    app.state.uploads = UploadTracker()
+    install_problem_handlers(app)
+    app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
+    app.include_router(plans.router)
+    app.include_router(missions.router)
+    app.include_router(autopilot.router)
+    app.include_router(views.router)
+    app.include_router(health.router)
+
+    def openapi() -> dict[str, Any]:
+        if app.openapi_schema is None:
+            document = get_openapi(
+                title=app.title,
+                version=app.version,
+                description=app.description,
+                routes=app.routes,
+            )
+            add_problem_schemas(document)
+            app.openapi_schema = document
+        return app.openapi_schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
+    return app
+
+
+def openapi_document() -> dict[str, Any]:
+    """The app's OpenAPI document (it does not depend on the settings)."""
+    return create_app(Settings()).openapi()
+
+
+def openapi_text() -> str:
+    """:func:`openapi_document` as the committed file spells it."""
+    return json.dumps(openapi_document(), indent=2, ensure_ascii=False) + "\n"
+
+
+def write_openapi(path: Path = OPENAPI_PATH) -> Path:
+    """Regenerate the committed OpenAPI document (``curveplan openapi``)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(openapi_text())
+    return path
+
+
+def serve(
+    settings: Settings | None = None,
+    host: str = "127.0.0.1",
+    port: int = 8000,
+    log_level: str = "info",
+) -> None:
+    """Run the API under uvicorn until interrupted (``curveplan serve``); port 0 lets the OS
+    choose (uvicorn logs the address)."""
+    uvicorn.run(create_app(settings), host=host, port=port, log_level=log_level)

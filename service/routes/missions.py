@@ -1,0 +1,216 @@
+"""A stored plan's mission: its files, and uploads of it to an autopilot.
+
+``GET /plans/{id}/mission.{waypoints,plan,geojson}`` write the mission as QGC WPL 110,
+QGroundControl ``.plan`` or GeoJSON. ``POST /plans/{id}/upload`` flies it to the embedded mock
+autopilot or any MAVLink URL and answers when the vehicle has it (and, with ``verify``, when it
+was read back equal); ``GET /plans/{id}/upload`` shows that upload's progress while it runs.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from fastapi import APIRouter, Path
+from fastapi.responses import Response
+from pydantic import BaseModel, ConfigDict, Field
+
+from mavlink.autopilot import MockAutopilot
+from mavlink.errors import MissionTransferError
+from mavlink.link import parse_url
+from mavlink.mission import Mission, mission_from_dict
+from service.http_problems import (
+    ProblemError,
+    invalid_input,
+    mavlink_problem,
+    plan_not_found,
+    problem_responses,
+)
+from service.pipeline import MISSION_FILES, mission_file
+from service.routes.deps import EmbeddedAutopilot, PlanId, SettingsDep, StoreDep, Uploads
+from service.routes.models import UploadReportDocument, UploadStatusDocument
+from service.security import ApiKey
+from service.settings import Settings
+from service.uploads import UploadInProgressError, UploadTracker, report_document, upload_mission
+
+router = APIRouter(tags=["missions"])
+
+EMBEDDED = "embedded"
+
+
+class UploadRequest(BaseModel):
+    """Where to upload a plan's mission, and how carefully."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        strict=True,
+        json_schema_extra={"examples": [{"target": "embedded", "verify": True, "timeout_s": 30}]},
+    )
+
+    target: str = Field(
+        default=EMBEDDED,
+        min_length=1,
+        max_length=256,
+        description="`embedded` (this service's mock autopilot) or a MAVLink connection URL: "
+        "`udpout:HOST:PORT`, `udpin:HOST:PORT`, `tcp:HOST:PORT`, `serial:DEVICE:BAUD`.",
+    )
+    verify: bool = Field(
+        default=True, description="Read the mission back and compare it item by item."
+    )
+    timeout_s: float = Field(
+        default=30.0, gt=0, le=600, description="Give up (and cancel) after this many seconds."
+    )
+
+
+def stored_mission(document: dict[str, Any]) -> Mission | None:
+    """The mission of a stored plan document, or ``None`` when it has none (no origin)."""
+    mission = document.get("mission")
+    return None if mission is None else mission_from_dict(mission)
+
+
+def no_mission(plan_id: str, status: int) -> ProblemError:
+    return ProblemError(
+        status,
+        "no-mission",
+        "Plan without a mission",
+        f"plan {plan_id!r} has no mission: its request gave no origin to place node 1 on the map",
+    )
+
+
+def mission_of(document: dict[str, Any] | None, plan_id: str, status: int) -> Mission:
+    """The plan's mission; 404 for an unknown plan, ``status`` for a plan without one."""
+    if document is None:
+        raise plan_not_found(plan_id)
+    mission = stored_mission(document)
+    if mission is None:
+        raise no_mission(plan_id, status)
+    return mission
+
+
+def resolve_target(target: str, autopilot: MockAutopilot | None, field: str) -> str:
+    """The link URL an upload ``target`` names; 422 naming ``field`` when it names none."""
+    if target == EMBEDDED:
+        if autopilot is None:
+            raise invalid_input(
+                field, "no embedded autopilot runs (CURVEPLAN_AUTOPILOT_EMBEDDED is off)"
+            )
+        return autopilot.gcs_url
+    try:
+        parse_url(target)
+    except MissionTransferError as exc:
+        raise mavlink_problem(exc, target_field=field) from exc
+    return target
+
+
+def perform_upload(
+    plan_id: str,
+    mission: Mission,
+    url: str,
+    spec: UploadRequest,
+    settings: Settings,
+    uploads: UploadTracker,
+) -> dict[str, Any]:
+    """Upload ``mission`` to ``url``, tracked under ``plan_id``; the report as JSON data, or the
+    mavlink failure raised as the problem that answers it (and recorded as the upload's end)."""
+    try:
+        status = uploads.begin(plan_id, url, len(mission.items))
+    except UploadInProgressError as exc:
+        raise ProblemError(409, "upload-in-progress", "Upload in progress", str(exc)) from exc
+    try:
+        report = upload_mission(
+            mission,
+            url,
+            verify=spec.verify,
+            timeout_s=spec.timeout_s,
+            signing_key=settings.signing_secret(),
+            progress=status.advance,
+        )
+    except MissionTransferError as exc:
+        problem = mavlink_problem(exc)
+        status.fail(problem.document(f"/plans/{plan_id}/upload"))
+        raise problem from exc
+    document = report_document(report)
+    status.succeed(document)
+    return document
+
+
+MissionFormat = Literal[tuple(MISSION_FILES)]
+
+
+@router.get(
+    "/plans/{plan_id}/mission.{fmt}",
+    response_class=Response,
+    summary="Download a stored plan's mission file",
+    responses={
+        200: {
+            "description": "The mission file, as an attachment named after the plan.",
+            "content": {
+                "text/plain": {"schema": {"type": "string"}},
+                "application/json": {"schema": {"type": "object"}},
+                "application/geo+json": {"schema": {"type": "object"}},
+            },
+        },
+        **problem_responses(404, 422, 503),
+    },
+)
+def get_mission_file(
+    plan_id: PlanId,
+    fmt: Annotated[
+        MissionFormat,
+        Path(description="`waypoints` (QGC WPL 110), `plan` (QGroundControl), `geojson` "
+             "(the mission's points and the flown curve)."),
+    ],
+    store: StoreDep,
+) -> Response:
+    document = store.get(plan_id)
+    if document is None:
+        raise plan_not_found(plan_id)
+    text = mission_file(document, fmt)
+    if text is None:
+        raise no_mission(plan_id, 404)
+    return Response(
+        text,
+        media_type=MISSION_FILES[fmt],
+        headers={"Content-Disposition": f'attachment; filename="curveplan-{plan_id}.{fmt}"'},
+    )
+
+
+@router.post(
+    "/plans/{plan_id}/upload",
+    response_model=UploadReportDocument,
+    summary="Upload a stored plan's mission to an autopilot",
+    responses=problem_responses(401, 404, 409, 422, 502, 503, 504),
+)
+def upload_plan(
+    plan_id: PlanId,
+    spec: UploadRequest,
+    store: StoreDep,
+    settings: SettingsDep,
+    autopilot: EmbeddedAutopilot,
+    uploads: Uploads,
+    _: ApiKey,
+) -> dict[str, Any]:
+    """Answers when the vehicle holds the mission (and, with `verify`, it read back equal).
+    While it runs, `GET /plans/{plan_id}/upload` shows how far it is."""
+    mission = mission_of(store.get(plan_id), plan_id, 409)
+    url = resolve_target(spec.target, autopilot, "target")
+    return perform_upload(plan_id, mission, url, spec, settings, uploads)
+
+
+@router.get(
+    "/plans/{plan_id}/upload",
+    response_model=UploadStatusDocument,
+    summary="The progress of a stored plan's latest upload",
+    responses=problem_responses(404, 422, 503),
+)
+def get_upload(plan_id: PlanId, store: StoreDep, uploads: Uploads) -> dict[str, Any]:
+    if not store.exists(plan_id):
+        raise plan_not_found(plan_id)
+    status = uploads.latest(plan_id)
+    if status is None:
+        raise ProblemError(
+            404,
+            "no-upload",
+            "No upload",
+            f"plan {plan_id!r} has not been uploaded since the service started",
+        )
+    return status

@@ -1,0 +1,371 @@
+"""What the answers hold, as the OpenAPI document shows it: plans, listings, uploads, missions.
+
+The routes answer with the documents the pipeline and the store give them, not re-validated
+against these models (``POST /plan`` serves exactly what ``curveplan plan`` prints); the models
+say what those documents are, and the suite checks every answer against them (schemathesis'
+response conformance). The examples are the paper's 4x4 request as planned, with long lists cut
+to their first entries; a test compares them with a real plan of that request.
+
+Examples hold no ``null``: FastAPI drops null values from the OpenAPI document, so a nullable
+field whose example would be null is given a default, and its example left out.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from service.http_problems import Problem
+from service.schemas import OriginSpec
+
+
+def _example(example: dict) -> ConfigDict:
+    return ConfigDict(json_schema_extra={"examples": [example]})
+
+
+Costs = dict[str, float]
+# Passed through as the store spelt it (ISO 8601, UTC), so a listing and a read agree exactly.
+CreatedAt = Annotated[
+    str,
+    Field(description="When the plan was stored (UTC).", json_schema_extra={"format": "date-time"}),
+]
+Point = list[float]
+
+EXAMPLE_ID = "0b7c8f0e-2f55-4bb4-9d43-6cbd1f4f0c0e"
+EXAMPLE_TIME = "2024-05-01T12:00:00Z"
+
+CURVATURE_EXAMPLE = {
+    "max": 0.0987603929105,
+    "min": 0.0,
+    "max_abs": 0.0987603929105,
+    "sign_changes": 0,
+    "min_radius_m": 10.1255166218914,
+    "bending_energy": 0.118790381191509,
+}
+PATH_EXAMPLE = {
+    "nodes": [1, 5, 6, 10, 11, 15, 16],
+    "moves": "NWNWNW",
+    "costs": {"distance": 22.0, "time": 39.0},
+    "curvature": CURVATURE_EXAMPLE,
+}
+TIE_EXAMPLE = {
+    "nodes": [1, 2, 6, 10, 11, 15, 16],
+    "moves": "WNNWNW",
+    "costs": {"distance": 25.0, "time": 36.0},
+    "curvature": {
+        "max": 0.0988289790602,
+        "min": -0.138935002744,
+        "max_abs": 0.138935002744,
+        "sign_changes": 1,
+        "min_radius_m": 7.19761025120,
+        "bending_energy": 0.193105571412,
+    },
+}
+TIE_BREAK_EXAMPLE = {"winner": 0, "order": [0, 1], "decided_by": "sign_changes"}
+CURVE_EXAMPLE = {
+    "kind": "bezier",
+    "control_points": [
+        [0.0, 0.0], [0.0, 10.0], [-10.0, 10.0], [-10.0, 20.0], [-20.0, 20.0], [-20.0, 30.0],
+        [-30.0, 30.0],
+    ],
+    "length_m": 44.1616076600657,
+    "max_deviation_m": 2.71890186984783,
+    "curvature": CURVATURE_EXAMPLE,
+    "profile": [[0.0, 0.0833333333333333], [0.00502512562814070, 0.0861672500179330]],
+    "points": [[0.0, 0.0], [-0.00373740663302039, 0.297770131055422]],
+}
+WAYPOINT_EXAMPLE = {
+    "seq": 1,
+    "east_m": -0.16356707313999,
+    "north_m": 1.91060942361549,
+    "s_m": 1.92006989826373,
+    "kappa": 0.0974513602875205,
+}
+MISSION_ITEM_EXAMPLE = {
+    "seq": 0, "frame": 0, "command": 16, "current": 1, "autocontinue": 1,
+    "param1": 0.0, "param2": 0.0, "param3": 0.0, "param4": 0.0,
+    "x": 473977420, "y": 85455940, "z": 488.0, "mission_type": 0,
+    "lat": 47.397742, "lon": 8.545594,
+}  # fmt: skip
+MISSION_EXAMPLE = {
+    "flavour": "ardupilot",
+    "home": {"lat": 47.397742, "lon": 8.545594, "alt_m": 488.0},
+    "speed_mps": 5.0,
+    "items": [MISSION_ITEM_EXAMPLE],
+}
+PLAN_EXAMPLE = {
+    "id": EXAMPLE_ID,
+    "created_at": EXAMPLE_TIME,
+    "path": PATH_EXAMPLE,
+    "ties": [PATH_EXAMPLE, TIE_EXAMPLE],
+    "tie_break": TIE_BREAK_EXAMPLE,
+    "tie_count": 2,
+    "ties_capped": False,
+    "pareto": [],
+    "objectives": ["distance", "time"],
+    "objective": "combined",
+    "method": "permutation",
+    "paths_examined": 20,
+    "edges_relaxed": 56,
+    "curve": CURVE_EXAMPLE,
+    "waypoints": [
+        {"seq": 0, "east_m": 0.0, "north_m": 0.0, "s_m": 0.0, "kappa": 0.0833333333333333},
+        WAYPOINT_EXAMPLE,
+    ],
+    "waypoint_spacing_m": 1.92006989826373,
+    "origin": {"lat": 47.397742, "lon": 8.545594, "alt_m": 488.0},
+    "rotation_deg": 0.0,
+    "mission": MISSION_EXAMPLE,
+    "timings_ms": {"grid": 0.6, "solve": 0.9, "curve": 8.2, "waypoints": 0.3, "mission": 0.7},
+}
+SUMMARY_EXAMPLE = {
+    "id": EXAMPLE_ID,
+    "created_at": EXAMPLE_TIME,
+    "grid": {"rows": 4, "cols": 4},
+    "objective": "combined",
+    "method": "permutation",
+    "costs": PATH_EXAMPLE["costs"],
+    "path_nodes": len(PATH_EXAMPLE["nodes"]),
+    "tie_count": 2,
+}
+REPORT_EXAMPLE = {
+    "target": "udpout:127.0.0.1:14550",
+    "mission_type": 0,
+    "items": 28,
+    "retries": 0,
+    "duration_s": 0.094,
+    "verified": True,
+    "acknowledged": True,
+}
+
+
+class CurvatureSummary(BaseModel):
+    """How a curve bends: signed curvature :math:`\\kappa` (left turns positive) in 1/m."""
+
+    model_config = _example(CURVATURE_EXAMPLE)
+
+    max: float = Field(description="Largest curvature.")
+    min: float = Field(description="Smallest (most negative) curvature.")
+    max_abs: float = Field(description="Largest magnitude.")
+    sign_changes: int = Field(description="Times the curve switches between left and right.")
+    min_radius_m: float | None = Field(
+        default=None, description="Tightest turn radius, 1 / max_abs; null for a straight line."
+    )
+    bending_energy: float = Field(description="Integral of kappa squared over arc length.")
+
+
+class PathDocument(BaseModel):
+    """One path from start to goal: its nodes, moves, cost per objective and, for the optimum
+    and its ties, how its curve bends (what the tie-break compares)."""
+
+    model_config = _example(PATH_EXAMPLE)
+
+    nodes: list[int] = Field(description="Node ids from start to goal (the paper's numbering).")
+    moves: str = Field(description="One letter (or bracketed diagonal) per move, e.g. `NWNW`.")
+    costs: Costs = Field(description="The path's total for every objective.")
+    curvature: CurvatureSummary | None = Field(
+        default=None, description="Its curve's curvature; absent on Pareto-front paths."
+    )
+
+
+class TieBreak(BaseModel):
+    """How one of several equally cheap paths was chosen: by their curves (paper, 4.2)."""
+
+    model_config = _example(TIE_BREAK_EXAMPLE)
+
+    winner: int = Field(description="Index in `ties` of the chosen path.")
+    order: list[int] = Field(description="Indices of `ties`, best first.")
+    decided_by: str = Field(description="The curvature measure that told them apart.")
+
+
+class CurveDocument(BaseModel):
+    """The curve flown through the chosen path."""
+
+    model_config = _example(CURVE_EXAMPLE)
+
+    kind: Literal["bezier", "piecewise"] = Field(description="As the request asked.")
+    control_points: list[Point] | list[list[Point]] = Field(
+        description="East/north metres: the Bézier's control points (`bezier`), or each "
+        "segment's (`piecewise`)."
+    )
+    length_m: float = Field(description="Arc length.")
+    max_deviation_m: float = Field(description="Farthest the curve strays from the path.")
+    curvature: CurvatureSummary = Field(description="How it bends.")
+    profile: list[Point] = Field(description="`[t, kappa]` samples of the curvature profile.")
+    points: list[Point] = Field(description="East/north samples of the curve, for maps.")
+
+
+class WaypointDocument(BaseModel):
+    """A waypoint, equally spaced along the curve by arc length."""
+
+    model_config = _example(WAYPOINT_EXAMPLE)
+
+    seq: int = Field(description="Its place, from 0.")
+    east_m: float = Field(description="Metres east of node 1.")
+    north_m: float = Field(description="Metres north of node 1.")
+    s_m: float = Field(description="Arc length from the start.")
+    kappa: float = Field(description="Curvature there, 1/m.")
+
+
+class MissionItemDocument(BaseModel):
+    """One MISSION_ITEM_INT, with latitude and longitude also in degrees."""
+
+    model_config = _example(MISSION_ITEM_EXAMPLE)
+
+    seq: int = Field(description="Position in the mission, from 0.")
+    frame: int = Field(description="MAV_FRAME of the position.")
+    command: int = Field(description="MAV_CMD, e.g. 16 NAV_WAYPOINT, 22 NAV_TAKEOFF.")
+    current: int = Field(description="1 on the current item.")
+    autocontinue: int = Field(description="1: go on to the next item when done.")
+    param1: float | None = Field(description="Command parameter 1; null when unset (NaN).")
+    param2: float | None = Field(description="Command parameter 2; null when unset (NaN).")
+    param3: float | None = Field(description="Command parameter 3; null when unset (NaN).")
+    param4: float | None = Field(description="Command parameter 4; null when unset (NaN).")
+    x: int = Field(description="Latitude, degrees x 1e7 (as on the wire).")
+    y: int = Field(description="Longitude, degrees x 1e7 (as on the wire).")
+    z: float | None = Field(description="Altitude in metres, in `frame`.")
+    mission_type: int = Field(description="MAV_MISSION_TYPE: 0 mission.")
+    lat: float = Field(description="Latitude, degrees (`x` / 1e7).")
+    lon: float = Field(description="Longitude, degrees (`y` / 1e7).")
+
+
+class MissionDocument(BaseModel):
+    """The MAVLink mission that flies the waypoints."""
+
+    model_config = _example(MISSION_EXAMPLE)
+
+    flavour: Literal["ardupilot", "px4"] = Field(description="The autopilot it is written for.")
+    home: OriginSpec | None = Field(default=None, description="Home; null when unknown.")
+    speed_mps: float | None = Field(default=None, description="Speed its items set, if any.")
+    items: list[MissionItemDocument] = Field(description="The items, seq 0 first.")
+
+
+class UploadReportDocument(BaseModel):
+    """What a finished upload did."""
+
+    model_config = _example(REPORT_EXAMPLE)
+
+    target: str = Field(description="The link the mission went over.")
+    mission_type: int = Field(description="MAV_MISSION_TYPE: 0 mission, 1 fence, 2 rally.")
+    items: int = Field(description="Items uploaded.")
+    retries: int = Field(description="Messages sent again on a lossy link.")
+    duration_s: float = Field(description="Seconds from MISSION_COUNT to the last answer.")
+    verified: bool | None = Field(
+        description="The mission read back equals the one sent; null when not checked."
+    )
+    acknowledged: bool = Field(
+        description="The vehicle's final MISSION_ACK arrived (else a read-back confirmed it)."
+    )
+
+
+class UploadStatusDocument(BaseModel):
+    """A plan's latest upload: progress while it runs, then its report or its problem."""
+
+    model_config = _example(
+        {
+            "plan_id": EXAMPLE_ID,
+            "target": "udpout:127.0.0.1:14550",
+            "state": "running",
+            "done": 12,
+            "total": 28,
+            "started_at": EXAMPLE_TIME,
+        }
+    )
+
+    plan_id: str = Field(description="The plan uploaded.")
+    target: str = Field(description="The link it goes over.")
+    state: Literal["running", "succeeded", "failed"] = Field(description="Where it stands.")
+    done: int = Field(description="Items the vehicle has confirmed.")
+    total: int = Field(description="Items to upload.")
+    started_at: str = Field(description="When it started (UTC).")
+    finished_at: str | None = Field(
+        default=None, description="When it ended (UTC); null while running."
+    )
+    report: UploadReportDocument | None = Field(
+        default=None, description="The report, once it succeeded."
+    )
+    problem: Problem | None = Field(default=None, description="What went wrong, once it failed.")
+
+
+class PlanDocument(BaseModel):
+    """A stored plan: the optimum and its ties, the curve, the waypoints and the mission."""
+
+    model_config = ConfigDict(extra="allow", json_schema_extra={"examples": [PLAN_EXAMPLE]})
+
+    id: str = Field(description="The plan's id; `GET /plans/{id}` reads it back.")
+    created_at: CreatedAt
+    path: PathDocument = Field(description="The chosen optimum (the tie-break's winner).")
+    ties: list[PathDocument] = Field(description="Every returned path tied at the optimum.")
+    tie_break: TieBreak = Field(description="How the chosen path was picked among the ties.")
+    tie_count: int = Field(description="How many paths tie at the optimum in all.")
+    ties_capped: bool = Field(description="Whether `ties` was cut at the request's `tie_cap`.")
+    pareto: list[PathDocument] = Field(description="The non-dominated paths (objective pareto).")
+    objectives: list[str] = Field(description="The grid's objectives, in cost-vector order.")
+    objective: str | dict[str, float] = Field(description="The objective that was optimised.")
+    method: str = Field(description="The solver that ran (`auto` resolved).")
+    paths_examined: int | None = Field(
+        description="Complete paths the permutation method costed; null when it did not run."
+    )
+    edges_relaxed: int | None = Field(
+        description="Edges the DP or Dijkstra solver relaxed; null when neither ran."
+    )
+    curve: CurveDocument = Field(description="The Bézier (or piecewise) curve of the chosen path.")
+    waypoints: list[WaypointDocument] = Field(description="Waypoints along the curve.")
+    waypoint_spacing_m: float = Field(description="Arc length between waypoints.")
+    origin: OriginSpec | None = Field(
+        default=None, description="Where node 1 is; null when the request gave none."
+    )
+    rotation_deg: float = Field(description="Grid rotation, counter-clockwise.")
+    mission: MissionDocument | None = Field(
+        default=None, description="The MAVLink mission; null without an origin."
+    )
+    timings_ms: dict[str, float] = Field(description="Milliseconds per pipeline stage.")
+    upload: UploadStatusDocument | None = Field(
+        default=None, description="Only in `POST /plan`'s answer, when it asked for an upload."
+    )
+
+
+class PlanSummary(BaseModel):
+    """What a listing shows of one plan."""
+
+    model_config = _example(SUMMARY_EXAMPLE)
+
+    id: str = Field(description="The plan's id.")
+    created_at: CreatedAt
+    grid: dict[str, int] = Field(description="`rows` and `cols` of the grid.")
+    objective: str | dict[str, float] = Field(description="The objective that was optimised.")
+    method: str = Field(description="The solver that ran.")
+    costs: Costs = Field(description="The optimum's total for every objective.")
+    path_nodes: int = Field(description="Nodes on the optimal path.")
+    tie_count: int = Field(description="How many paths tie at the optimum.")
+
+
+class PlanPage(BaseModel):
+    """One page of stored plans, newest first."""
+
+    model_config = _example({"items": [SUMMARY_EXAMPLE], "next_cursor": "41", "total": 42})
+
+    items: list[PlanSummary] = Field(description="The plans on this page, newest first.")
+    next_cursor: str | None = Field(
+        description="Pass as `cursor` for the next page; null on the last page."
+    )
+    total: int = Field(description="How many plans the store holds.")
+
+
+class AutopilotMission(BaseModel):
+    """The mission the embedded mock autopilot holds, as downloaded from it."""
+
+    model_config = _example(
+        {
+            "address": "udpin:127.0.0.1:14550",
+            "flavour": "ardupilot",
+            "count": 1,
+            "items": [MISSION_ITEM_EXAMPLE],
+        }
+    )
+
+    address: str = Field(description="Where the embedded autopilot listens.")
+    flavour: str = Field(description="The autopilot it behaves like: ardupilot or px4.")
+    count: int = Field(description="How many items it holds.")
+    items: list[MissionItemDocument] = Field(description="The items, in order.")

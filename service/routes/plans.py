@@ -1,0 +1,176 @@
+"""``/plan`` and ``/plans``: plan a request, then list, read and delete the stored plans.
+
+``POST /plan`` answers with the document :func:`service.pipeline.make_plan` returns, as it
+returns it (the same document ``curveplan plan`` prints), plus ``id`` and ``created_at``; what
+it holds is :class:`service.routes.models.PlanDocument`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from typing import Annotated
+
+import anyio
+from fastapi import APIRouter, Query, Request, Response
+from fastapi.responses import HTMLResponse, JSONResponse
+from pydantic import Field
+
+from service.http_problems import ProblemError, invalid_input, plan_not_found, problem_responses
+from service.pipeline import make_plan
+from service.routes.deps import EmbeddedAutopilot, PlanId, SettingsDep, StoreDep, Uploads
+from service.routes.missions import (
+    UploadRequest,
+    mission_of,
+    perform_upload,
+    resolve_target,
+)
+from service.routes.models import PlanDocument, PlanPage
+from service.schemas import PlanRequest
+from service.security import ApiKey
+from service.settings import Settings
+from service.store import PlanStore, StoredPlan
+from service.views import plan_list_response
+
+router = APIRouter(tags=["plans"])
+
+class PlanCreate(PlanRequest):
+    """A plan request, and optionally where to upload its mission once it is planned."""
+
+    upload: UploadRequest | None = Field(
+        default=None,
+        description="Upload the mission when planned; the answer's `upload` says how it went. "
+        "Needs an `origin`.",
+    )
+
+
+def plan_and_store(body: PlanCreate, settings: Settings, store: PlanStore) -> StoredPlan:
+    return store.insert(body, make_plan(body, settings.limits()))
+
+
+@router.post(
+    "/plan",
+    status_code=201,
+    response_class=JSONResponse,
+    summary="Plan a mission and store it",
+    responses={
+        201: {
+            "model": PlanDocument,
+            "description": "Planned and stored; `Location` is the plan's URL.",
+            "headers": {"Location": {"description": "`/plans/{id}`", "schema": {"type": "string"}}},
+        },
+        **problem_responses(401, 413, 422, 503),
+    },
+)
+async def create_plan(
+    body: PlanCreate,
+    request: Request,
+    settings: SettingsDep,
+    store: StoreDep,
+    autopilot: EmbeddedAutopilot,
+    uploads: Uploads,
+    _: ApiKey,
+) -> JSONResponse:
+    """Plan the request (the same document `curveplan plan` prints) and store it with the
+    request that made it; with `upload`, then upload its mission (the plan is stored whether
+    or not the upload succeeds)."""
+    url = None
+    if body.upload is not None:
+        if body.origin is None:
+            raise invalid_input("origin", "an upload needs a mission, and a mission an origin")
+        url = resolve_target(body.upload.target, autopilot, "upload.target")
+    stored = await anyio.to_thread.run_sync(
+        plan_and_store, body, settings, store, limiter=request.app.state.planning_slots
+    )
+    plan_id = stored.document["id"]
+    headers = {"Location": str(request.app.url_path_for("get_plan", plan_id=plan_id))}
+    if body.upload is None:
+        # The text the store wrote is the answer: a plan document is not encoded twice.
+        return Response(stored.json, 201, headers, media_type="application/json")
+    # A failed upload is recorded as the upload's outcome and shown in `upload`: the plan
+    # itself was made and stored, so the answer is still 201.
+    mission = mission_of(stored.document, plan_id, 409)
+    with contextlib.suppress(ProblemError):
+        await anyio.to_thread.run_sync(
+            perform_upload, plan_id, mission, url, body.upload, settings, uploads
+        )
+    answer = stored.document | {"upload": uploads.latest(plan_id)}
+    return JSONResponse(answer, status_code=201, headers=headers)
+
+
+@router.get(
+    "/plans",
+    response_model=PlanPage,
+    summary="List stored plans, newest first",
+    responses={
+        200: {
+            "description": "A page of plans: JSON, or an HTML table for a client that prefers "
+            "HTML (a browser).",
+            "content": {"text/html": {"schema": {"type": "string"}}},
+        },
+        **problem_responses(422, 503),
+    },
+)
+def list_plans(
+    request: Request,
+    store: StoreDep,
+    limit: Annotated[int, Query(ge=1, le=100, description="Plans per page.")] = 20,
+    cursor: Annotated[
+        str | None,
+        Query(
+            pattern=r"^[0-9]{1,18}$",
+            description="Where to continue: the previous page's `next_cursor`.",
+        ),
+    ] = None,
+) -> PlanPage | HTMLResponse:
+    page = store.page(limit, cursor)
+    html = plan_list_response(request, page, limit=limit, cursor=cursor)
+    if html is not None:
+        return html
+    return PlanPage(items=page.items, next_cursor=page.next_cursor, total=page.total)
+
+
+@router.get(
+    "/plans/{plan_id}",
+    response_class=JSONResponse,
+    summary="Read a stored plan",
+    responses={
+        200: {"model": PlanDocument, "description": "The plan document, as `POST /plan` gave it."},
+        **problem_responses(404, 422, 503),
+    },
+)
+def get_plan(plan_id: PlanId, store: StoreDep) -> Response:
+    text = store.get_json(plan_id)
+    if text is None:
+        raise plan_not_found(plan_id)
+    return Response(text, media_type="application/json")
+
+
+@router.get(
+    "/plans/{plan_id}/request",
+    response_class=JSONResponse,
+    summary="Read the request a stored plan was made from",
+    responses={
+        200: {"model": PlanRequest, "description": "The request, every default filled in."},
+        **problem_responses(404, 422, 503),
+    },
+)
+def get_plan_request(plan_id: PlanId, store: StoreDep) -> Response:
+    """The request as it was planned, so a plan can be redrawn or planned again."""
+    text = store.get_request_json(plan_id)
+    if text is None:
+        raise plan_not_found(plan_id)
+    return Response(text, media_type="application/json")
+
+
+@router.delete(
+    "/plans/{plan_id}",
+    status_code=204,
+    response_class=Response,
+    summary="Delete a stored plan",
+    responses=problem_responses(401, 404, 422, 503),
+)
+def delete_plan(plan_id: PlanId, store: StoreDep, uploads: Uploads, _: ApiKey) -> Response:
+    if not store.delete(plan_id):
+        raise plan_not_found(plan_id)
+    uploads.forget(plan_id)
+    return Response(status_code=204)

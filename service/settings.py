@@ -1,0 +1,125 @@
+"""The service's settings: one pydantic-settings class, read from ``CURVEPLAN_*`` variables.
+
+===================================  =========================  ================================
+variable                             default                    what it sets
+===================================  =========================  ================================
+``CURVEPLAN_DATABASE``               ``curveplan.sqlite3``      the SQLite plan store's file
+``CURVEPLAN_AUTOPILOT_EMBEDDED``     ``true``                   run the mock autopilot inside
+``CURVEPLAN_AUTOPILOT_ADDRESS``      ``udpin:127.0.0.1:14550``  where the mock autopilot listens
+``CURVEPLAN_API_KEYS``               (none: no key needed)      comma-separated bearer keys
+``CURVEPLAN_SIGNING_KEY``            (none: unsigned MAVLink)   MAVLink 2 signing secret
+``CURVEPLAN_MAX_GRID_NODES``         ``4000000``                rows x cols of one request
+``CURVEPLAN_MAX_PERMUTATION_PATHS``  ``5000000``                paths the paper's method may try
+``CURVEPLAN_MAX_WAYPOINTS``          ``100000``                 waypoints of one plan
+``CURVEPLAN_MAX_BODY_BYTES``         ``33554432`` (32 MiB)      raw request body size
+``CURVEPLAN_PLANNING_THREADS``       ``1``                      plans computed at once
+===================================  =========================  ================================
+
+The routes receive the one :class:`Settings` the app was created with (see
+:func:`service.app.create_app`), never a fresh read of the environment, so a test hands in its
+own settings without touching ``os.environ``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+from pydantic import Field, SecretStr, field_validator
+from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
+
+from mavlink.link import parse_url
+from service.pipeline import Limits
+
+_DEFAULT_LIMITS = Limits()
+
+
+class Settings(BaseSettings):
+    """Everything an operator configures; secrets are :class:`~pydantic.SecretStr`, so neither
+    ``repr`` nor a log line of the settings shows them."""
+
+    # hide_input_in_errors: a bad setting must not print its value, which may be a secret.
+    model_config = SettingsConfigDict(
+        env_prefix="CURVEPLAN_", extra="forbid", frozen=True, hide_input_in_errors=True
+    )
+
+    database: Path = Field(
+        default=Path("curveplan.sqlite3"), description="SQLite file of the plan store."
+    )
+    autopilot_embedded: bool = Field(
+        default=True, description="Run the built-in mock autopilot while the service runs."
+    )
+    autopilot_address: str = Field(
+        default="udpin:127.0.0.1:14550",
+        min_length=1,
+        description="Connection the embedded mock autopilot listens on.",
+    )
+    # NoDecode: the variable is a plain comma-separated list, not JSON, so that
+    # CURVEPLAN_API_KEYS=key1,key2 works as an operator would write it.
+    api_keys: Annotated[list[SecretStr], NoDecode] = Field(
+        default=[],
+        description="Bearer keys accepted for requests that create, delete or upload; "
+        "none configured means no key is asked for.",
+    )
+    signing_key: SecretStr | None = Field(
+        default=None, description="MAVLink 2 signing secret; none sends unsigned frames."
+    )
+    max_grid_nodes: int = Field(default=_DEFAULT_LIMITS.max_grid_nodes, ge=1)
+    max_permutation_paths: int = Field(default=_DEFAULT_LIMITS.max_permutation_paths, ge=1)
+    max_waypoints: int = Field(default=_DEFAULT_LIMITS.max_waypoints, ge=2)
+    max_body_bytes: int = Field(default=32 * 1024 * 1024, ge=1024)
+    # One by default: planning is CPU-bound Python, so within one process more threads only
+    # contend for the GIL. Measured with 32 clients, 4x4 plans queued for one thread cost 6 ms
+    # of CPU each and 8.5 ms when 40 threads planned at once (bench/bench_api.py's server).
+    # More threads let small plans overtake a big one, at that price.
+    planning_threads: int = Field(
+        default=1, ge=1, le=64, description="Plans computed at the same time."
+    )
+
+    @field_validator("autopilot_address")
+    @classmethod
+    def _a_link_url(cls, address: str) -> str:
+        parse_url(address)  # raises InvalidLinkUrl (a ValueError) naming what is wrong
+        return address
+
+    @field_validator("signing_key")
+    @classmethod
+    def _not_empty(cls, key: SecretStr | None) -> SecretStr | None:
+        if key is not None and not key.get_secret_value():
+            raise ValueError("the signing key must not be empty")
+        return key
+
+    @field_validator("api_keys", mode="before")
+    @classmethod
+    def _split_comma_separated(cls, value: object) -> object:
+        if isinstance(value, str):
+            return [key.strip() for key in value.split(",") if key.strip()]
+        return value
+
+    @field_validator("api_keys")
+    @classmethod
+    def _keys_fit_in_a_header(cls, keys: list[SecretStr]) -> list[SecretStr]:
+        for index, key in enumerate(keys):
+            text = key.get_secret_value()
+            # A key with a space, a comma or a non-ASCII character could never be sent in an
+            # Authorization header, so it would lock every client out; the message names the
+            # position only, never the key.
+            if not text or not text.isascii() or not text.isprintable() or any(
+                ch in text for ch in " ,"
+            ):
+                raise ValueError(
+                    f"api key #{index + 1} must be printable ASCII without spaces or commas"
+                )
+        return keys
+
+    def signing_secret(self) -> str | None:
+        """The MAVLink signing secret in the clear, for the link that signs with it."""
+        return self.signing_key.get_secret_value() if self.signing_key is not None else None
+
+    def limits(self) -> Limits:
+        """The limits one request is planned under."""
+        return Limits(
+            max_grid_nodes=self.max_grid_nodes,
+            max_permutation_paths=self.max_permutation_paths,
+            max_waypoints=self.max_waypoints,
+        )

@@ -1,0 +1,68 @@
+"""Fixtures for the REST API tests: settings on a temporary store, and clients of fresh apps."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import pytest
+from fastapi.testclient import TestClient
+
+from service.app import create_app
+from service.settings import Settings
+
+
+@pytest.fixture(autouse=True)
+def _no_operator_settings(monkeypatch: pytest.MonkeyPatch) -> None:
+    # Tests state every setting they depend on; a CURVEPLAN_* variable in the shell that runs
+    # the suite must not turn auth on or move the store.
+    for name in list(os.environ):
+        if name.startswith("CURVEPLAN_"):
+            monkeypatch.delenv(name)
+
+
+@pytest.fixture
+def settings(tmp_path) -> Settings:
+    return Settings(database=tmp_path / "plans.sqlite3", autopilot_embedded=False)
+
+
+@pytest.fixture
+def make_client(settings: Settings) -> Iterator[Callable[..., TestClient]]:
+    """``make_client(**setting_overrides)``: a started app on the test's store."""
+    started: list[TestClient] = []
+
+    def make(**overrides: Any) -> TestClient:
+        client = TestClient(create_app(Settings(**(settings.model_dump() | overrides))))
+        client.__enter__()  # runs the lifespan: opens the store
+        started.append(client)
+        return client
+
+    yield make
+    for client in reversed(started):
+        client.__exit__(None, None, None)
+
+
+@pytest.fixture
+def client(make_client: Callable[..., TestClient]) -> TestClient:
+    return make_client()
+
+
+def _assert_problem(response, status: int, field: str | None = None, where: str = "body") -> dict:
+    assert response.status_code == status, response.text
+    assert response.headers["content-type"] == "application/problem+json"
+    problem = response.json()
+    assert problem["status"] == status
+    assert set(problem) == {"type", "title", "status", "detail", "instance", "errors"}
+    if field is not None:
+        assert {"field": field, "in": where} in [
+            {"field": e["field"], "in": e["in"]} for e in problem["errors"]
+        ], problem
+    return problem
+
+
+@pytest.fixture
+def assert_problem() -> Callable[..., dict]:
+    """``assert_problem(response, status, field=None, where="body")``: the answer is a problem
+    document with ``status`` (naming ``field`` in ``where`` when given); returns it."""
+    return _assert_problem
