@@ -45,8 +45,14 @@ class GridSpec(_Strict):
 
     rows: int = Field(ge=1, description="Number of node rows (northward).", examples=[4])
     cols: int = Field(ge=1, description="Number of node columns (westward).", examples=[4])
+    # A centimetre to ten kilometres: below, a waypoint's position cannot be held on the wire
+    # (1e-7 degrees is about 1 cm); above, one cell outgrows what a flat grid can map.
     cell_size_m: float = Field(
-        default=1.0, gt=0, allow_inf_nan=False, description="Distance between neighbouring nodes."
+        default=1.0,
+        ge=0.01,
+        le=10_000,
+        allow_inf_nan=False,
+        description="Distance between neighbouring nodes, metres.",
     )
 
 

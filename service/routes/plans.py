@@ -112,6 +112,7 @@ async def create_plan(
 )
 def list_plans(
     request: Request,
+    response: Response,
     store: StoreDep,
     limit: Annotated[int, Query(ge=1, le=100, description="Plans per page.")] = 20,
     cursor: Annotated[
@@ -126,6 +127,8 @@ def list_plans(
     html = plan_list_response(request, page, limit=limit, cursor=cursor)
     if html is not None:
         return html
+    # The same URL answers HTML to a browser: caches must key on Accept.
+    response.headers["Vary"] = "Accept"
     return PlanPage(items=page.items, next_cursor=page.next_cursor, total=page.total)
 
 

@@ -349,14 +349,17 @@ def test_a_browser_gets_the_plan_list_as_html_and_other_clients_json(client):
     assert page.headers["content-type"].startswith("text/html")
     assert page.headers["vary"] == "Accept"
     assert f"plans/{plan['id']}/view" in page.text
-    assert client.get("/plans", headers={"Accept": "application/json"}).json()["total"] == 1
+    listing = client.get("/plans", headers={"Accept": "application/json"})
+    assert listing.json()["total"] == 1
+    assert listing.headers["vary"] == "Accept"
 
 
 def test_a_degenerate_curve_is_a_422_not_a_server_error(client, assert_problem):
     request = paper_example()
-    request["grid"]["cell_size_m"] = 5e-324  # the smallest float: the curve has no length
+    request["grid"]["cell_size_m"] = 5e-324  # the smallest float: a curve of no length
     problem = assert_problem(client.post("/plan", json=request), 422)
     assert problem["type"] == "urn:curveplan:problem:invalid-request"
+    assert problem["errors"][0]["field"] == "grid.cell_size_m"
 
 
 def test_the_waypoint_limit_comes_from_the_settings(make_client, assert_problem):
