@@ -32,14 +32,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.special import gammaln
 
-from planner.arclength import (
-    DEFAULT_MAX_WAYPOINTS,
-    ArcLengthTable,
-    Waypoints,
-    sample_by_arclength,
-)
-from planner.curvature import CurveAnalysis, analyse, curvature_from_derivatives
-from planner.curve import as_parameters, as_points, max_deviation
+from planner.curve import as_parameters, as_points
+from planner.curvebase import CurveMethods
 
 #: Parameters are evaluated in chunks of this many ``degree + 1`` rows' worth of entries, so the
 #: work arrays stay in cache-friendly megabytes whatever the degree and the number of points.
@@ -195,7 +189,7 @@ def evaluate_stacked(nodes: np.ndarray, t: np.ndarray) -> np.ndarray:
     return out
 
 
-class BezierCurve:
+class BezierCurve(CurveMethods):
     """The Bézier curve with control points ``P_0 .. P_n`` (eq. 5), in 2D or 3D.
 
     Args:
@@ -256,42 +250,6 @@ class BezierCurve:
         ``(m,)`` each: the largest derivative control point (the same for every ``t``)."""
         m = np.atleast_1d(t).shape[0]
         return np.full(m, self._bounds[0]), np.full(m, self._bounds[1])
-
-    def curvature(self, t: ArrayLike) -> np.ndarray:
-        """Curvature ``(m,)``, 1/m: signed in 2D, magnitude in 3D, NaN where the curve stops."""
-        _, first, second = self.derivatives(t)
-        return curvature_from_derivatives(first, second, self.stationary_speed)
-
-    def position_and_curvature(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Points ``(m, d)`` and curvature ``(m,)`` at ``t`` from one evaluation."""
-        position, first, second = self.derivatives(t)
-        return position, curvature_from_derivatives(first, second, self.stationary_speed)
-
-    @cached_property
-    def analysis(self) -> CurveAnalysis:
-        return analyse(self)
-
-    @property
-    def arc_length_table(self) -> ArcLengthTable:
-        return self.analysis.arc_length_table
-
-    @property
-    def length(self) -> float:
-        """Arc length, metres."""
-        return self.arc_length_table.length
-
-    def sample(
-        self, *, spacing_m: float | None = None, count: int | None = None,
-        max_waypoints: int = DEFAULT_MAX_WAYPOINTS,
-    ) -> Waypoints:
-        """Waypoints equally spaced by arc length (see :mod:`planner.arclength`)."""
-        return sample_by_arclength(
-            self, spacing_m=spacing_m, count=count, max_waypoints=max_waypoints
-        )
-
-    def max_deviation(self, polyline: ArrayLike) -> float:
-        """Largest distance from the curve to ``polyline`` (:func:`planner.curve.max_deviation`)."""
-        return max_deviation(self, polyline)
 
     def __repr__(self) -> str:
         return f"BezierCurve(degree={self.degree}, dimension={self.dimension})"

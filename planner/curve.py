@@ -10,6 +10,9 @@ fly. Two kinds exist and both satisfy :class:`Curve`:
 * ``"piecewise"`` (:class:`planner.smoothing.PiecewiseCurve`): straight runs joined by rounded
   corners, within 0.2 cells of the path at any length.
 
+Both kinds derive curvature, arc length, waypoints and the deviation from a path the same way
+from their own derivatives: those methods live once in :class:`planner.curvebase.CurveMethods`.
+
 Every bad input raises :class:`CurveError`; its message starts with the field as the plan
 request names it (``waypoints.spacing_m: must be a positive finite number, got -1.0``).
 """

@@ -27,20 +27,14 @@ and last), so neighbouring corners never overlap.
 
 from __future__ import annotations
 
-from functools import cache, cached_property
+from functools import cache
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from planner.arclength import (
-    DEFAULT_MAX_WAYPOINTS,
-    ArcLengthTable,
-    Waypoints,
-    sample_by_arclength,
-)
 from planner.bezier import bernstein_basis, derivative_nodes
-from planner.curvature import CurveAnalysis, analyse, curvature_from_derivatives
-from planner.curve import CurveError, as_parameters, as_points, check_cell_size, max_deviation
+from planner.curve import CurveError, as_parameters, as_points, check_cell_size
+from planner.curvebase import CurveMethods
 
 #: Corner shape (see the module docstring), from a search over both: a right-angle corner
 #: between one-cell legs then peaks at 2.5 / cell. alpha = 0.9 would lower that to 2.1 but
@@ -112,7 +106,7 @@ def _corners(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return vertices, steps / lengths[:, None], lengths
 
 
-class PiecewiseCurve:
+class PiecewiseCurve(CurveMethods):
     """A curve of cubic Bézier segments traversed in order; ``t`` in proportion to length.
 
     Args:
@@ -230,42 +224,6 @@ class PiecewiseCurve:
         segment of each ``t``."""
         segment, _ = self._locate(t)
         return self._bounds[0][segment], self._bounds[1][segment]
-
-    def curvature(self, t: ArrayLike) -> np.ndarray:
-        """Curvature ``(m,)``, 1/m: signed in 2D (left turn positive), magnitude in 3D."""
-        _, first, second = self.derivatives(t)
-        return curvature_from_derivatives(first, second, self.stationary_speed)
-
-    def position_and_curvature(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Points ``(m, d)`` and curvature ``(m,)`` at ``t`` from one evaluation."""
-        position, first, second = self.derivatives(t)
-        return position, curvature_from_derivatives(first, second, self.stationary_speed)
-
-    @cached_property
-    def analysis(self) -> CurveAnalysis:
-        return analyse(self)
-
-    @property
-    def arc_length_table(self) -> ArcLengthTable:
-        return self.analysis.arc_length_table
-
-    @property
-    def length(self) -> float:
-        """Arc length, metres."""
-        return self.arc_length_table.length
-
-    def sample(
-        self, *, spacing_m: float | None = None, count: int | None = None,
-        max_waypoints: int = DEFAULT_MAX_WAYPOINTS,
-    ) -> Waypoints:
-        """Waypoints equally spaced by arc length (see :mod:`planner.arclength`)."""
-        return sample_by_arclength(
-            self, spacing_m=spacing_m, count=count, max_waypoints=max_waypoints
-        )
-
-    def max_deviation(self, polyline: ArrayLike) -> float:
-        """Largest distance from the curve to ``polyline`` (:func:`planner.curve.max_deviation`)."""
-        return max_deviation(self, polyline)
 
     def __repr__(self) -> str:
         return f"PiecewiseCurve(segments={len(self._segments)}, dimension={self.dimension})"

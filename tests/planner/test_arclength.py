@@ -15,6 +15,8 @@ from planner.arclength import DEFAULT_MAX_WAYPOINTS, sample_by_arclength
 from planner.bezier import BezierCurve
 from planner.curve import CurveError, make_curve
 
+from .conftest import monotone_path
+
 KINDS = ["bezier", "piecewise"]
 
 
@@ -34,22 +36,15 @@ def quad_length(curve, a: float = 0.0, b: float = 1.0) -> float:
     return total
 
 
-def lattice_path(edges: int, seed: int, cell: float = 1.0) -> np.ndarray:
-    moves = np.random.default_rng(seed).integers(0, 2, edges)
-    rows = np.r_[0, np.cumsum(moves == 0)]
-    cols = np.r_[0, np.cumsum(moves == 1)]
-    return np.stack([-cols * cell, rows * cell], axis=1).astype(float)
-
-
 class TestLength:
     @pytest.mark.parametrize("kind", KINDS)
     @pytest.mark.parametrize("edges", [1, 6, 40, 300])
     def test_length_matches_adaptive_quadrature(self, kind: str, edges: int) -> None:
-        curve = make_curve(lattice_path(edges, seed=edges, cell=3.0), kind, cell_size_m=3.0)
+        curve = make_curve(monotone_path(edges, seed=edges, cell=3.0), kind, cell_size_m=3.0)
         assert curve.length == pytest.approx(quad_length(curve), rel=1e-9)
 
     def test_length_at_degree_2000(self) -> None:
-        curve = BezierCurve(lattice_path(2000, seed=1))
+        curve = BezierCurve(monotone_path(2000, seed=1))
         assert curve.length == pytest.approx(quad_length(curve), rel=1e-9)
 
     def test_length_of_a_line_and_a_three_dimensional_curve(self) -> None:
@@ -58,7 +53,7 @@ class TestLength:
         assert helix_like.length == pytest.approx(quad_length(helix_like), rel=1e-9)
 
     def test_arc_length_table_inverts_itself(self) -> None:
-        table = BezierCurve(lattice_path(50, seed=9)).arc_length_table
+        table = BezierCurve(monotone_path(50, seed=9)).arc_length_table
         s = np.linspace(0.0, table.length, 1001)
         np.testing.assert_allclose(table.arc_length(table.parameters(s)), s, atol=1e-11)
 
@@ -66,7 +61,7 @@ class TestLength:
 class TestWaypoints:
     @pytest.mark.parametrize("kind", KINDS)
     def test_waypoints_are_equally_spaced_along_the_curve(self, kind: str) -> None:
-        curve = make_curve(lattice_path(12, seed=4, cell=5.0), kind, cell_size_m=5.0)
+        curve = make_curve(monotone_path(12, seed=4, cell=5.0), kind, cell_size_m=5.0)
         waypoints = curve.sample(spacing_m=2.0)
         # Arc positions measured by quadrature between consecutive waypoints.
         steps = [quad_length(curve, a, b) for a, b in itertools.pairwise(waypoints.t)]
@@ -79,7 +74,7 @@ class TestWaypoints:
     def test_spacing_used_divides_the_length_and_never_exceeds_the_request(
         self, kind: str
     ) -> None:
-        curve = make_curve(lattice_path(9, seed=2, cell=10.0), kind, cell_size_m=10.0)
+        curve = make_curve(monotone_path(9, seed=2, cell=10.0), kind, cell_size_m=10.0)
         for request in (0.7, 3.0, 12.5, 1e4):
             waypoints = curve.sample(spacing_m=request)
             intervals = math.ceil(curve.length / request)
@@ -94,7 +89,7 @@ class TestWaypoints:
 
     @pytest.mark.parametrize("kind", KINDS)
     def test_count_includes_both_ends_exactly(self, kind: str) -> None:
-        nodes = lattice_path(20, seed=6, cell=2.5)
+        nodes = monotone_path(20, seed=6, cell=2.5)
         curve = make_curve(nodes, kind, cell_size_m=2.5)
         waypoints = curve.sample(count=37)
         assert len(waypoints) == 37
@@ -105,7 +100,7 @@ class TestWaypoints:
         np.testing.assert_allclose(waypoints.position, curve.evaluate(waypoints.t), atol=1e-12)
 
     def test_ten_thousand_waypoints_on_a_long_curve(self) -> None:
-        curve = make_curve(lattice_path(2000, seed=3), "piecewise", cell_size_m=1.0)
+        curve = make_curve(monotone_path(2000, seed=3), "piecewise", cell_size_m=1.0)
         waypoints = curve.sample(count=10_000)
         assert np.all(np.diff(waypoints.t) > 0)
         table = curve.arc_length_table

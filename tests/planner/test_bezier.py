@@ -15,6 +15,8 @@ from scipy.spatial import ConvexHull
 from planner.bezier import BezierCurve, bernstein_basis, elevate
 from planner.curve import CurveError
 
+from .conftest import monotone_path
+
 CURVE_MODULES = [
     "planner.curve",
     "planner.bezier",
@@ -71,14 +73,6 @@ def mp_bezier(points: np.ndarray, t: float, dps: int = 60) -> tuple[np.ndarray, 
         return tuple(
             np.array([float(mpmath.fdot(w, column)) for column in columns]) for w in weights
         )
-
-
-def monotone_path(edges: int, seed: int, cell: float = 1.0) -> np.ndarray:
-    """A random N/W lattice path: east = -col * cell, north = row * cell."""
-    moves = np.random.default_rng(seed).integers(0, 2, edges)
-    rows = np.r_[0, np.cumsum(moves == 0)]
-    cols = np.r_[0, np.cumsum(moves == 1)]
-    return np.stack([-cols * cell, rows * cell], axis=1).astype(float)
 
 
 class TestKnownCurves:

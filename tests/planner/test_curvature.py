@@ -17,20 +17,10 @@ from planner.curvature import (
 )
 from planner.curve import CurveError, make_curve
 
+from .conftest import monotone_path, nodes_of
+
 CELL = 1.0
 KINDS = ["bezier", "piecewise"]
-
-
-def lattice_path(moves: str, cell: float = CELL) -> np.ndarray:
-    """Node positions of a path of moves N/W/S/E from node 1: east = -col*cell, north = row*cell."""
-    step = {"N": (1, 0), "S": (-1, 0), "W": (0, 1), "E": (0, -1)}
-    row = col = 0
-    points = [(0.0, 0.0)]
-    for move in moves:
-        dr, dc = step[move]
-        row, col = row + dr, col + dc
-        points.append((-col * cell, row * cell))
-    return np.array(points)
 
 
 def paths_4x4() -> list[str]:
@@ -80,7 +70,7 @@ class TestCurvatureFormula:
 
 class TestProfile:
     def test_profile_samples_the_curve_evenly_ends_included(self) -> None:
-        curve = BezierCurve(lattice_path("NNWNWW"))
+        curve = BezierCurve(nodes_of("NNWNWW", CELL))
         profile = curvature_profile(curve, 7)
         np.testing.assert_array_equal(profile.t, np.linspace(0, 1, 7))
         np.testing.assert_array_equal(profile.kappa, curve.curvature(profile.t))
@@ -103,7 +93,7 @@ class TestSummary:
     def test_summary_agrees_with_brute_force_on_every_4x4_path(
         self, kind: str, moves: str
     ) -> None:
-        curve = make_curve(lattice_path(moves), kind, cell_size_m=CELL)
+        curve = make_curve(nodes_of(moves, CELL), kind, cell_size_m=CELL)
         summary = summarize_curvature(curve)
         truth = dense_truth(curve)
         assert summary.sign_changes == truth["sign_changes"]
@@ -116,8 +106,7 @@ class TestSummary:
     def test_summary_of_a_long_path_agrees_with_brute_force(self, kind: str) -> None:
         # 800 edges: a degree-800 Bézier (features shrink like 1/n near its ends, so the brute
         # force samples are Chebyshev-spaced) and a piecewise curve of ~400 corners.
-        moves = "".join(np.random.default_rng(8).choice(["N", "W"], 800))
-        curve = make_curve(lattice_path(moves), kind, cell_size_m=CELL)
+        curve = make_curve(monotone_path(800, seed=8, cell=CELL), kind, cell_size_m=CELL)
         summary = summarize_curvature(curve)
         t = 0.5 * (1.0 - np.cos(np.linspace(0.0, np.pi, 200_001)))
         kappa = curve.curvature(t)
@@ -131,7 +120,7 @@ class TestSummary:
     @pytest.mark.parametrize("kind", KINDS)
     @pytest.mark.parametrize("moves", ["NNWNWW", "NWNWNW", "NNNWWW", "NWWNNW"])
     def test_bending_energy_matches_adaptive_quadrature(self, kind: str, moves: str) -> None:
-        curve = make_curve(lattice_path(moves), kind, cell_size_m=CELL)
+        curve = make_curve(nodes_of(moves, CELL), kind, cell_size_m=CELL)
 
         def density(t: float) -> float:
             _, first, _ = curve.derivatives(t)
@@ -160,14 +149,14 @@ class TestSummary:
         assert summary.as_dict()["min_radius_m"] is None
 
     def test_as_dict_has_the_plan_document_fields(self) -> None:
-        summary = summarize_curvature(BezierCurve(lattice_path("NNWNWW")))
+        summary = summarize_curvature(BezierCurve(nodes_of("NNWNWW", CELL)))
         assert list(summary.as_dict()) == [
             "max", "min", "max_abs", "sign_changes", "min_radius_m", "bending_energy",
         ]
         assert summary.curvature_range == summary.max - summary.min
 
     def test_three_dimensional_curve_turns_one_way(self) -> None:
-        nodes = np.c_[lattice_path("NWNWNW"), np.linspace(0, 3, 7)]
+        nodes = np.c_[nodes_of("NWNWNW", CELL), np.linspace(0, 3, 7)]
         summary = summarize_curvature(make_curve(nodes, "piecewise", cell_size_m=CELL))
         assert summary.sign_changes == 0
         assert summary.min >= 0.0 < summary.max

@@ -10,24 +10,9 @@ from planner.bezier import BezierCurve
 from planner.curve import CurveError, PolylineDistance, make_curve
 from planner.smoothing import PiecewiseCurve
 
-STEPS_4 = {"N": (1, 0), "S": (-1, 0), "W": (0, 1), "E": (0, -1)}
-STEPS_8 = {**STEPS_4, "NW": (1, 1), "NE": (1, -1), "SW": (-1, 1), "SE": (-1, -1)}
+from .conftest import STEPS_4, STEPS_8, monotone_moves, monotone_path, nodes_of
+
 OPPOSITE = {"N": "S", "S": "N", "W": "E", "E": "W", "NW": "SE", "SE": "NW", "NE": "SW", "SW": "NE"}
-
-
-def nodes_of(moves: list[str], cell: float, steps: dict = STEPS_8) -> np.ndarray:
-    """Node positions: east = -col * cell, north = row * cell."""
-    row = col = 0
-    points = [(0.0, 0.0)]
-    for move in moves:
-        dr, dc = steps[move]
-        row, col = row + dr, col + dc
-        points.append((-col * cell, row * cell))
-    return np.array(points)
-
-
-def monotone_moves(edges: int, seed: int) -> list[str]:
-    return list(np.random.default_rng(seed).choice(["N", "W"], edges))
 
 
 def walk_moves(edges: int, seed: int, moves: tuple[str, ...]) -> list[str]:
@@ -76,7 +61,7 @@ class TestCloseToThePath:
     def test_a_single_bezier_drifts_away_as_the_path_grows(self) -> None:
         drift = []
         for edges in (10, 100, 1000):
-            nodes = nodes_of(monotone_moves(edges, seed=edges), 1.0, STEPS_4)
+            nodes = monotone_path(edges, seed=edges)
             bezier = make_curve(nodes, "bezier", cell_size_m=1.0)
             deviation = bezier.max_deviation(nodes)
             oracle, resolution = dense_deviation(bezier, nodes, per_segment=4)

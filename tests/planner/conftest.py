@@ -1,0 +1,36 @@
+"""Planned paths for the curve tests, as the planner lays them out: node 1 at the origin,
+east = -col * cell, north = row * cell (DESIGN.md's numbering)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+
+import numpy as np
+
+#: (row, col) step of every move: north adds a row, west adds a column.
+STEPS_4 = {"N": (1, 0), "S": (-1, 0), "W": (0, 1), "E": (0, -1)}
+STEPS_8 = {**STEPS_4, "NW": (1, 1), "NE": (1, -1), "SW": (-1, 1), "SE": (-1, -1)}
+
+
+def nodes_of(
+    moves: Iterable[str], cell: float = 1.0, steps: Mapping[str, tuple[int, int]] = STEPS_8
+) -> np.ndarray:
+    """Node positions ``(len(moves) + 1, 2)`` of the path that makes ``moves`` from the origin;
+    a string of one-letter moves (``"NNWN"``) works too."""
+    row = col = 0
+    points = [(0.0, 0.0)]
+    for move in moves:
+        dr, dc = steps[move]
+        row, col = row + dr, col + dc
+        points.append((-col * cell, row * cell))
+    return np.array(points)
+
+
+def monotone_moves(edges: int, seed: int) -> list[str]:
+    """A seeded random path of ``edges`` moves, each N or W: a monotone lattice path."""
+    return ["NW"[move] for move in np.random.default_rng(seed).integers(0, 2, edges)]
+
+
+def monotone_path(edges: int, seed: int, cell: float = 1.0) -> np.ndarray:
+    """The node positions of :func:`monotone_moves`."""
+    return nodes_of(monotone_moves(edges, seed), cell, STEPS_4)
