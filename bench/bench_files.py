@@ -30,7 +30,6 @@ from pathlib import Path
 import numpy as np
 import pymap3d
 from pymavlink import mavwp
-from pymavlink.dialects.v20 import common as mavlink2
 
 from mavlink.files import dumps_plan, dumps_waypoints, loads_plan, loads_waypoints, plan_document
 from mavlink.geo import Origin, enu_to_geodetic
@@ -83,27 +82,10 @@ def main() -> None:
     mission = build_mission(waypoints, ORIGIN, altitude_m=40.0, speed_mps=8.0)
     with tempfile.TemporaryDirectory() as folder:
         path = str(Path(folder) / "mavwp.waypoints")
+        Path(path).write_text(dumps_waypoints(mission))
         loader = mavwp.MAVWPLoader()
-        for item in mission.items:
-            loader.add(
-                mavlink2.MAVLink_mission_item_message(
-                    1,
-                    1,
-                    item.seq,
-                    item.frame,
-                    item.command,
-                    item.current,
-                    item.autocontinue,
-                    item.param1,
-                    item.param2,
-                    item.param3,
-                    item.param4,
-                    item.lat_deg,
-                    item.lon_deg,
-                    item.z,
-                    0,
-                )
-            )
+        loader.load(path)  # the same items, held as MAVWPLoader holds them (float MISSION_ITEM)
+        assert loader.count() == len(mission.items)
 
         def mavwp_round_trip() -> None:
             loader.save(path)

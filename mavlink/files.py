@@ -56,7 +56,6 @@ from mavlink.geo import GeoError, Origin, as_points, enu_to_geodetic
 from mavlink.items import Command, Frame, MissionItem, MissionType
 from mavlink.mission import (
     FLAVOURS,
-    GLOBAL_FRAMES,
     Mission,
     MissionError,
     check_float32,
@@ -64,6 +63,7 @@ from mavlink.mission import (
     compact_float32,
     home_item,
 )
+from mavlink.wire import GLOBAL_FRAMES
 
 __all__ = [
     "MissionFileError",

@@ -58,6 +58,7 @@ from numpy.typing import ArrayLike
 from mavlink.errors import InvalidMission
 from mavlink.geo import GeoError, Origin, as_points, enu_to_geodetic, finite_number
 from mavlink.items import Command, Frame, MissionItem, MissionType
+from mavlink.wire import GLOBAL_FRAMES
 
 __all__ = [
     "ALTITUDE_RANGE_M",
@@ -88,16 +89,6 @@ MAX_ITEMS = 65_535  # MISSION_COUNT.count is a uint16
 # Farther than this from the origin the tangent-plane grid (see mavlink.geo) distorts by metres.
 MAX_RANGE_M = 100_000.0
 
-GLOBAL_FRAMES = frozenset(
-    {
-        Frame.GLOBAL,
-        Frame.GLOBAL_RELATIVE_ALT,
-        Frame.GLOBAL_INT,
-        Frame.GLOBAL_RELATIVE_ALT_INT,
-        Frame.GLOBAL_TERRAIN_ALT,
-        Frame.GLOBAL_TERRAIN_ALT_INT,
-    }
-)
 _DEG_E7 = 1e7  # MISSION_ITEM_INT carries latitude and longitude in degrees x 1e7
 
 # The range of every integer field of MISSION_ITEM_INT, so that packing can never fail.

@@ -28,7 +28,7 @@ Choices where the devguide leaves room (MAVSDK's client makes the same ones unle
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import replace
 from typing import Any
 
@@ -151,6 +151,33 @@ class Transfer:
         self._link.send(msg)
         waiter.resent()
         self.resends += 1
+
+    def _answers(
+        self,
+        waiter: Retransmission,
+        message: Callable[[int], Message],
+        failing: str,
+        waited_for: str,
+    ) -> Iterator[Message]:
+        """Send ``message(0)``, then yield every message from the target until the caller stops.
+
+        Each time ``waiter`` expires, ``message(k)`` goes out as the ``k``-th retransmission
+        (the command protocol numbers them; other requests repeat themselves), until the wait is
+        exhausted: then :class:`TransferTimeout` says that ``failing`` failed for want of an
+        answer to ``waited_for``. The caller tells ``waiter`` when its answer has come.
+        """
+        self._link.send(message(0))
+        waiter.sent()
+        retransmissions = 0
+        while True:
+            msg = self._wait(waiter, cancellable=False)
+            if msg is not None:
+                yield msg
+            elif waiter.exhausted():
+                raise TransferTimeout(f"{failing} failed: {self._silence(waited_for)}")
+            else:
+                retransmissions += 1
+                self._resend(waiter, message(retransmissions))
 
     def _said(self) -> str:
         """What the vehicle last said in a STATUSTEXT, for error messages."""
@@ -400,19 +427,11 @@ class Transfer:
 
     def clear(self, mission_type: MissionType) -> None:
         name = MissionType(mission_type).name.lower()
-        msg_out = self._mav.mission_clear_all_encode(*self._target, mission_type)
+        out = self._mav.mission_clear_all_encode(*self._target, mission_type)
         waiter = self._new_wait(self._timing.timeout)
-        self._link.send(msg_out)
-        waiter.sent()
-        while True:
-            msg = self._wait(waiter, cancellable=False)
-            if msg is None:
-                if waiter.exhausted():
-                    raise TransferTimeout(
-                        f"clearing the {name} failed: {self._silence('MISSION_CLEAR_ALL')}"
-                    )
-                self._resend(waiter, msg_out)
-            elif msg.get_type() == "MISSION_ACK" and msg.mission_type == mission_type:
+        doing = f"clearing the {name}"
+        for msg in self._answers(waiter, lambda _: out, doing, "MISSION_CLEAR_ALL"):
+            if msg.get_type() == "MISSION_ACK" and msg.mission_type == mission_type:
                 waiter.answered()
                 if msg.type != MissionResult.ACCEPTED:
                     raise rejection(
@@ -446,17 +465,9 @@ class Transfer:
     def _set_current_by_message(self, seq: int) -> str:
         out = self._mav.mission_set_current_encode(*self._target, seq)
         waiter = self._new_wait(self._timing.timeout)
-        self._link.send(out)
-        waiter.sent()
-        while True:
-            msg = self._wait(waiter, cancellable=False)
-            if msg is None:
-                if waiter.exhausted():
-                    raise TransferTimeout(
-                        f"setting item {seq} current failed: {self._silence('MISSION_SET_CURRENT')}"
-                    )
-                self._resend(waiter, out)
-            elif msg.get_type() == "MISSION_CURRENT" and msg.seq == seq:
+        doing = f"setting item {seq} current"
+        for msg in self._answers(waiter, lambda _: out, doing, "MISSION_SET_CURRENT"):
+            if msg.get_type() == "MISSION_CURRENT" and msg.seq == seq:
                 waiter.answered()
                 return "message"
             elif msg.get_type() == "STATUSTEXT" and msg.severity <= mavlink.MAV_SEVERITY_ERROR:
@@ -468,22 +479,18 @@ class Transfer:
     def command(self, command: int, *params: float) -> int:
         """Send COMMAND_LONG and return the MAV_RESULT of its COMMAND_ACK."""
         values = [*params, *([0.0] * (7 - len(params)))]
-        confirmation = 0
-        out = self._mav.command_long_encode(*self._target, command, confirmation, *values)
         waiter = self._new_wait(self._timing.timeout)
-        self._link.send(out)
-        waiter.sent()
-        while True:
-            msg = self._wait(waiter, cancellable=False)
-            if msg is None:
-                if waiter.exhausted():
-                    raise TransferTimeout(
-                        f"command {command} failed: {self._silence(f'COMMAND_LONG {command}')}"
-                    )
-                confirmation += 1  # the command protocol counts retransmissions here
-                out = self._mav.command_long_encode(*self._target, command, confirmation, *values)
-                self._resend(waiter, out)
-            elif msg.get_type() == "COMMAND_ACK" and msg.command == command:
+        answers = self._answers(
+            waiter,
+            # the command protocol counts retransmissions in the confirmation field
+            lambda confirmation: self._mav.command_long_encode(
+                *self._target, command, confirmation, *values
+            ),
+            f"command {command}",
+            f"COMMAND_LONG {command}",
+        )
+        for msg in answers:
+            if msg.get_type() == "COMMAND_ACK" and msg.command == command:
                 if msg.result == mavlink.MAV_RESULT_IN_PROGRESS:
                     waiter.sent(sample=False)
                     continue

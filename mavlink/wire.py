@@ -8,8 +8,9 @@ from .items import Frame, MissionItem
 
 Message = Any  # a pymavlink MAVLink_message
 
-#: Frames whose x/y are latitude/longitude; a legacy float MISSION_ITEM carries them in degrees.
-_GLOBAL_FRAMES = frozenset(
+#: Frames whose x/y are latitude/longitude: degrees x 1e7 in ``MISSION_ITEM_INT``, degrees in a
+#: legacy float ``MISSION_ITEM``. The mission checks and the file formats use the same set.
+GLOBAL_FRAMES = frozenset(
     {
         Frame.GLOBAL,
         Frame.GLOBAL_RELATIVE_ALT,
@@ -46,7 +47,7 @@ def item_from_message(msg: Message) -> MissionItem:
     """The item in a ``MISSION_ITEM_INT`` or a (deprecated) float ``MISSION_ITEM``."""
     x, y = msg.x, msg.y
     if msg.get_type() == "MISSION_ITEM":
-        scale = 1e7 if msg.frame in _GLOBAL_FRAMES else 1.0
+        scale = 1e7 if msg.frame in GLOBAL_FRAMES else 1.0
         x, y = round(x * scale), round(y * scale)
     return MissionItem(
         seq=msg.seq,

@@ -1,4 +1,5 @@
-"""Fixtures for the mission-protocol tests: missions, simulated links, scripted vehicles.
+"""Shared setup for the mavlink tests: missions, items field by field, simulated links,
+scripted vehicles.
 
 A *simulation* is the mission client and the mock autopilot on an in-memory link pair sharing
 one fake clock: real MAVLink 2 frames, seeded faults, and time that jumps from event to event,
@@ -7,19 +8,80 @@ so a test of five 1.5 s timeouts takes microseconds and always runs the same way
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
 import pytest
+from hypothesis import strategies as st
 
 from mavlink.autopilot import MockAutopilot
 from mavlink.client import MissionClient
 from mavlink.clock import FakeClock
 from mavlink.faults import Faults
+from mavlink.geo import Origin
 from mavlink.items import Command, Frame, MissionItem, MissionType
+from mavlink.link import mavlink
 from mavlink.memory_link import MemoryLink, memory_link_pair
+from mavlink.mission import Mission, build_mission
 from mavlink.timing import Timing
+
+ZURICH = Origin(47.3977507, 8.5456074, 488.0)
+SQUARE = np.array([[0.0, 0.0], [-40.0, 0.0], [-40.0, 40.0], [0.0, 40.0]])
+
+#: The fields of ``MISSION_ITEM_INT`` after its two target ids, as pymavlink's message
+#: definition names them: the tests build and read items of the other implementations (pymavlink,
+#: MAVSDK) by these names, independently of the argument order in :mod:`mavlink.wire`.
+ITEM_FIELDS = tuple(
+    name
+    for name in mavlink.MAVLink_mission_item_int_message.fieldnames
+    if name not in ("target_system", "target_component")
+)
+
+
+def square_mission(**options: object) -> Mission:
+    """:func:`build_mission` of :data:`SQUARE` at :data:`ZURICH`, 30 m up unless ``options``
+    say otherwise."""
+    return build_mission(SQUARE, ZURICH, **{"altitude_m": 30.0, **options})  # type: ignore[arg-type]
+
+
+_FLOAT32S = st.floats(width=32, allow_nan=True, allow_infinity=False)
+
+
+def sendable_items(
+    seq: st.SearchStrategy[int], frames: Sequence[int]
+) -> st.SearchStrategy[MissionItem]:
+    """Items that can be sent as they are: every field anywhere in its wire range (params any
+    float32 or NaN), positions anywhere on the globe, ``seq`` drawn from ``seq`` and the frame
+    from ``frames``."""
+    return st.builds(
+        MissionItem,
+        seq=seq,
+        frame=st.sampled_from(frames),
+        command=st.integers(0, 65_535),
+        current=st.integers(0, 1),
+        autocontinue=st.integers(0, 1),
+        param1=_FLOAT32S,
+        param2=_FLOAT32S,
+        param3=_FLOAT32S,
+        param4=_FLOAT32S,
+        x=st.integers(-900_000_000, 900_000_000),
+        y=st.integers(-1_800_000_000, 1_800_000_000),
+        z=st.floats(-500, 10_000, width=32),
+    )
+
+
+def item_fields(item: MissionItem, **changes: float) -> dict[str, Any]:
+    """``item``'s :data:`ITEM_FIELDS` by name, with ``changes`` in place of some: keyword
+    arguments for a pymavlink encoder or a MAVSDK item."""
+    return {name: changes.get(name, getattr(item, name)) for name in ITEM_FIELDS}
+
+
+def item_from(source: Any) -> MissionItem:
+    """The :class:`MissionItem` carried by a pymavlink message or a MAVSDK item, read by name."""
+    return MissionItem(**{name: getattr(source, name) for name in ITEM_FIELDS})
+
 
 #: The command each mission type's test items use: a waypoint, a fence vertex, a rally point.
 _COMMANDS = {

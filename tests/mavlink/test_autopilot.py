@@ -16,7 +16,7 @@ from mavlink.items import MissionType
 from mavlink.link import configure_signing, mavlink
 from mavlink.timing import Timing
 
-from .conftest import make_items
+from .conftest import item_fields, make_items
 
 GCS = (255, 190)
 QUIET = {"HEARTBEAT", "MISSION_CURRENT"}  # streamed at 1 Hz whatever happens
@@ -40,29 +40,9 @@ def exchange(sim, *messages, wait: float = 0.05) -> list:
     return answers
 
 
-def item_int(sim, item, **changes):
-    fields = {
-        **{
-            k: getattr(item, k)
-            for k in (
-                "seq",
-                "frame",
-                "command",
-                "current",
-                "autocontinue",
-                "param1",
-                "param2",
-                "param3",
-                "param4",
-                "x",
-                "y",
-                "z",
-                "mission_type",
-            )
-        },
-        **changes,
-    }
-    return sim.gcs.mav.mission_item_int_encode(1, 1, *fields.values())
+def item_int(sim, item):
+    """``item`` as a ground station sends it, encoded by pymavlink field by field."""
+    return sim.gcs.mav.mission_item_int_encode(1, 1, **item_fields(item))
 
 
 def test_heartbeat_names_the_flavours_autopilot_at_one_hertz(make_sim):

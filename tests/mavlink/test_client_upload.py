@@ -26,7 +26,7 @@ from mavlink.faults import Faults
 from mavlink.items import MissionItem, MissionType
 from mavlink.timing import Timing
 
-from .conftest import make_items
+from .conftest import item_fields, make_items
 
 ACCEPTED = MissionResult.ACCEPTED
 FIXED = Timing(adaptive=False)  # the devguide's schedule, to count resends exactly
@@ -314,25 +314,8 @@ def test_an_error_answering_a_repeated_last_item_is_settled_by_a_download(script
         elif kind == "MISSION_REQUEST_LIST":
             vehicle.send(vehicle.mav.mission_count_encode(255, 190, len(stored), 0))
         elif kind == "MISSION_REQUEST_INT":
-            item = stored[msg.seq]
             vehicle.send(
-                vehicle.mav.mission_item_int_encode(
-                    255,
-                    190,
-                    item.seq,
-                    item.frame,
-                    item.command,
-                    item.current,
-                    item.autocontinue,
-                    item.param1,
-                    item.param2,
-                    item.param3,
-                    item.param4,
-                    item.x,
-                    item.y,
-                    item.z,
-                    0,
-                )
+                vehicle.mav.mission_item_int_encode(255, 190, **item_fields(stored[msg.seq]))
             )
 
     client, _, _ = scripted(script)

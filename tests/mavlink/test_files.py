@@ -42,13 +42,9 @@ from mavlink.geo import Origin, enu_to_geodetic
 from mavlink.items import Command, Frame, MissionItem
 from mavlink.mission import Mission, MissionError, build_mission
 
-ZURICH = Origin(47.3977507, 8.5456074, 488.0)
-SQUARE = np.array([[0.0, 0.0], [-40.0, 0.0], [-40.0, 40.0], [0.0, 40.0]])
+from .conftest import SQUARE, ZURICH, item_fields, item_from, sendable_items, square_mission
+
 MAVWP_DECIMALS = 6  # MAVWPLoader.save() writes "%f"
-
-
-def build(**options: object) -> Mission:
-    return build_mission(SQUARE, ZURICH, **{"altitude_m": 30.0, **options})  # type: ignore[arg-type]
 
 
 missions = st.builds(
@@ -72,25 +68,7 @@ missions = st.builds(
     pass_through=st.booleans(),
     flavour=st.sampled_from(["ardupilot", "px4"]),
 )
-float32s = st.floats(width=32, allow_nan=True, allow_infinity=False)
-raw_items = st.lists(
-    st.builds(
-        MissionItem,
-        seq=st.just(0),
-        frame=st.sampled_from([2, 3]),
-        command=st.integers(0, 65_535),
-        current=st.integers(0, 1),
-        autocontinue=st.integers(0, 1),
-        param1=float32s,
-        param2=float32s,
-        param3=float32s,
-        param4=float32s,
-        x=st.integers(-900_000_000, 900_000_000),
-        y=st.integers(-1_800_000_000, 1_800_000_000),
-        z=st.floats(-500, 10_000, width=32),
-    ),
-    max_size=20,
-)
+raw_items = st.lists(sendable_items(st.just(0), [2, 3]), max_size=20)
 
 
 def px4_mission_of(items: list[MissionItem]) -> Mission:
@@ -124,7 +102,7 @@ class TestRoundTrips:
 
     def test_paths_round_trip(self, tmp_path: Path) -> None:
         for flavour in ("ardupilot", "px4"):
-            mission = build(flavour=flavour, speed_mps=4.5, end="land")
+            mission = square_mission(flavour=flavour, speed_mps=4.5, end="land")
             write_waypoints(tmp_path / "m.waypoints", mission)
             write_plan(tmp_path / "m.plan", mission)
             assert read_waypoints(tmp_path / "m.waypoints", flavour=flavour) == mission
@@ -155,7 +133,7 @@ class TestWplText:
         )
 
     def test_px4_files_begin_with_a_home_line_that_is_not_an_item(self) -> None:
-        mission = build(flavour="px4")
+        mission = square_mission(flavour="px4")
         lines = dumps_waypoints(mission).splitlines()
         assert lines[1] == "0\t0\t0\t16\t0.0\t0.0\t0.0\t0.0\t47.39775070\t8.54560740\t488.0\t1"
         assert len(lines) == 2 + len(mission.items)
@@ -187,29 +165,14 @@ class TestWplText:
 
 
 def pymavlink_wire(item: MissionItem) -> MissionItem:
-    """The item packed as MISSION_ITEM_INT bytes by pymavlink and decoded again."""
+    """The item packed as MISSION_ITEM_INT bytes by pymavlink and decoded again.
+
+    An independent oracle on purpose: pymavlink's own message class, packer and decoder, fed
+    and read by field name, and not :mod:`mavlink.wire` (whose encoder this would only repeat).
+    """
     mav = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
-    message = mavlink2.MAVLink_mission_item_int_message(
-        1,
-        1,
-        item.seq,
-        item.frame,
-        item.command,
-        item.current,
-        item.autocontinue,
-        item.param1,
-        item.param2,
-        item.param3,
-        item.param4,
-        item.x,
-        item.y,
-        item.z,
-        item.mission_type,
-    )
-    decoded = mav.decode(bytearray(message.pack(mav)))
-    return MissionItem(
-        **{name: getattr(decoded, name) for name in MissionItem.__dataclass_fields__}
-    )
+    message = mavlink2.MAVLink_mission_item_int_message(1, 1, **item_fields(item))
+    return item_from(mav.decode(bytearray(message.pack(mav))))
 
 
 def same_float32(a: float, b: float) -> bool:
@@ -219,7 +182,7 @@ def same_float32(a: float, b: float) -> bool:
 class TestPymavlinkInterop:
     @pytest.mark.parametrize("flavour", ["ardupilot", "px4"])
     def test_mavwp_loads_our_files_with_the_same_items(self, tmp_path: Path, flavour: str) -> None:
-        mission = build(flavour=flavour, speed_mps=0.3, end="land", rotation_deg=33.0)
+        mission = square_mission(flavour=flavour, speed_mps=0.3, end="land", rotation_deg=33.0)
         path = tmp_path / "ours.waypoints"
         write_waypoints(path, mission)
         loader = mavwp.MAVWPLoader()
@@ -262,27 +225,11 @@ class TestPymavlinkInterop:
 
     def test_files_saved_by_mavwp_read_within_its_six_decimals(self, tmp_path: Path) -> None:
         loader = mavwp.MAVWPLoader()
-        mission = build(speed_mps=3.3, end="land", rotation_deg=-12.0)
+        mission = square_mission(speed_mps=3.3, end="land", rotation_deg=-12.0)
         for item in mission.items:
-            loader.add(
-                mavlink2.MAVLink_mission_item_message(
-                    1,
-                    1,
-                    item.seq,
-                    item.frame,
-                    item.command,
-                    item.current,
-                    item.autocontinue,
-                    item.param1,
-                    item.param2,
-                    item.param3,
-                    item.param4,
-                    item.lat_deg,
-                    item.lon_deg,
-                    item.z,
-                    0,
-                )
-            )
+            # MAVWPLoader keeps the legacy float MISSION_ITEM, which carries degrees
+            fields = item_fields(item, x=item.lat_deg, y=item.lon_deg)
+            loader.add(mavlink2.MAVLink_mission_item_message(1, 1, **fields))
         path = tmp_path / "mavwp.waypoints"
         loader.save(str(path))
         read = read_waypoints(path)
@@ -400,7 +347,7 @@ class TestPlanStructure:
 
     @pytest.mark.parametrize("flavour", ["ardupilot", "px4"])
     def test_field_by_field(self, flavour: str) -> None:
-        mission = build(flavour=flavour, speed_mps=5.0, end="rtl")
+        mission = square_mission(flavour=flavour, speed_mps=5.0, end="rtl")
         document = json.loads(dumps_plan(mission))
         assert set(document) == {
             "fileType",
@@ -446,14 +393,14 @@ class TestPlanStructure:
         assert waypoint["params"][:4] == [0, 2, 0, None]  # NaN yaw is null
 
     def test_text_is_sorted_and_indented_like_qgc(self) -> None:
-        text = dumps_plan(build())
+        text = dumps_plan(square_mission())
         assert text.startswith('{\n    "fileType": "Plan",\n    "geoFence": {')
         assert "NaN" not in text
 
 
 class TestGeoJson:
     def test_curve_and_waypoints_in_lon_lat_order(self) -> None:
-        mission = build(flavour="ardupilot", end="land")
+        mission = square_mission(flavour="ardupilot", end="land")
         curve = np.column_stack((np.linspace(0, -40, 9), np.linspace(0, 40, 9)))
         document = json.loads(dumps_geojson(mission, curve_enu=curve, origin=ZURICH))
         assert document["type"] == "FeatureCollection"
@@ -482,7 +429,7 @@ class TestGeoJson:
         assert points[1]["geometry"] == {"type": "Point", "coordinates": [8.5456074, 47.3977507]}
 
     def test_a_geo_referenced_curve_and_a_rotation(self, tmp_path: Path) -> None:
-        mission = build(flavour="px4", rotation_deg=45.0)
+        mission = square_mission(flavour="px4", rotation_deg=45.0)
         latlon = np.array([[47.0, 8.0], [47.001, 8.002]])
         direct = geojson_document(mission, curve_latlon=latlon)
         assert direct["features"][0]["geometry"]["coordinates"] == [[8.0, 47.0], [8.002, 47.001]]
@@ -510,7 +457,7 @@ class TestGeoJson:
     )
     def test_bad_curves_are_named(self, curve: dict, message: str) -> None:
         with pytest.raises(MissionError) as caught:
-            geojson_document(build(), **curve)
+            geojson_document(square_mission(), **curve)
         assert str(caught.value) == message
 
     def test_a_curve_needs_an_origin(self) -> None:
@@ -532,7 +479,7 @@ class TestAtomicWrites:
 
         monkeypatch.setattr(files.os, "fsync", disk_full)
         with pytest.raises(OSError, match="No space left"):
-            write(path, build())  # type: ignore[operator]
+            write(path, square_mission())  # type: ignore[operator]
         assert path.read_text() == "the previous file\n"
         assert [p.name for p in tmp_path.iterdir()] == ["mission.out"]
 
@@ -540,7 +487,7 @@ class TestAtomicWrites:
         self, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     ) -> None:
         path = tmp_path / "m.plan"
-        write_plan(path, build())
+        write_plan(path, square_mission())
         before = path.read_text()
 
         def refuse(source: object, target: object) -> None:
@@ -548,7 +495,7 @@ class TestAtomicWrites:
 
         monkeypatch.setattr(files.os, "replace", refuse)
         with pytest.raises(PermissionError):
-            write_plan(path, build(speed_mps=9.0))
+            write_plan(path, square_mission(speed_mps=9.0))
         assert path.read_text() == before
         assert [p.name for p in tmp_path.iterdir()] == ["m.plan"]
 
@@ -565,11 +512,11 @@ class TestAtomicWrites:
     def test_a_new_file_gets_the_usual_permissions(self, tmp_path: Path) -> None:
         umask = os.umask(0o022)
         os.umask(umask)
-        write_waypoints(tmp_path / "m.waypoints", build())
+        write_waypoints(tmp_path / "m.waypoints", square_mission())
         assert (tmp_path / "m.waypoints").stat().st_mode & 0o777 == 0o666 & ~umask
 
 
-GOOD_WPL = dumps_waypoints(build(speed_mps=5.0))
+GOOD_WPL = dumps_waypoints(square_mission(speed_mps=5.0))
 
 
 def with_line(text: str, number: int, line: str) -> str:
@@ -635,9 +582,8 @@ class TestMalformedWpl:
         assert isinstance(caught.value, InvalidMission)
 
     def test_a_px4_home_line_must_be_global(self) -> None:
-        text = with_line(
-            dumps_waypoints(build(flavour="px4")), 2, "0\t0\t3\t16\t0\t0\t0\t0\t47\t8\t0\t1"
-        )
+        px4 = dumps_waypoints(square_mission(flavour="px4"))
+        text = with_line(px4, 2, "0\t0\t3\t16\t0\t0\t0\t0\t47\t8\t0\t1")
         with pytest.raises(MissionFileError) as caught:
             loads_waypoints(text, flavour="px4")
         assert str(caught.value) == "line 2: FRAME: the home line is in frame GLOBAL (0), got 3"
@@ -656,7 +602,7 @@ class TestMalformedWpl:
             read_waypoints(path)
 
 
-GOOD_PLAN = json.loads(dumps_plan(build(speed_mps=5.0)))
+GOOD_PLAN = json.loads(dumps_plan(square_mission(speed_mps=5.0)))
 
 
 def changed(edit: object) -> str:
@@ -770,7 +716,7 @@ class TestMalformedPlan:
     def test_the_flavour_can_be_given(self) -> None:
         text = changed(lambda d: d["mission"].update(firmwareType=0))
         mission = loads_plan(text, flavour="ardupilot")
-        assert mission == build(speed_mps=5.0)
+        assert mission == square_mission(speed_mps=5.0)
 
     def test_the_path_leads_the_message(self, tmp_path: Path) -> None:
         path = tmp_path / "bad.plan"
@@ -787,5 +733,5 @@ class TestMalformedPlan:
             "expected .waypoints or .plan"
         )
         with pytest.raises(MissionFileError):
-            write_mission_file(tmp_path / "mission.json", build())
+            write_mission_file(tmp_path / "mission.json", square_mission())
         assert list(tmp_path.iterdir()) == []

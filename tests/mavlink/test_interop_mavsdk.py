@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import asyncio
 import socket
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
 
 import pytest
 
@@ -17,7 +19,7 @@ from mavlink.autopilot import MockAutopilot
 from mavlink.client import MissionClient
 from mavlink.items import MissionItem, MissionType
 
-from .conftest import make_items
+from .conftest import item_fields, item_from, make_items
 
 pytest.importorskip(
     "mavsdk.asyncio", reason="needs MAVSDK 4 (pip install 'mavsdk>=4'), the native binding"
@@ -29,29 +31,20 @@ from mavsdk.plugins.mission_raw import MissionItem as RawItem
 
 pytestmark = pytest.mark.interop
 
-_FIELDS = (
-    "seq",
-    "frame",
-    "command",
-    "current",
-    "autocontinue",
-    "param1",
-    "param2",
-    "param3",
-    "param4",
-    "x",
-    "y",
-    "z",
-    "mission_type",
-)
-
 
 def to_mavsdk(item: MissionItem) -> RawItem:
-    return RawItem(*(getattr(item, name) for name in _FIELDS))
+    return RawItem(**item_fields(item))
 
 
-def from_mavsdk(raw) -> MissionItem:
-    return MissionItem(**{name: getattr(raw, name) for name in _FIELDS})
+@asynccontextmanager
+async def mavsdk_ground_station(url: str) -> AsyncIterator[MissionRawAsync]:
+    """MAVSDK as a ground station that has found the mock autopilot at ``url``: its MissionRaw."""
+    config = Configuration.create_with_component_type(ComponentType.GROUND_STATION)
+    async with Mavsdk(config) as sdk:
+        await sdk.add_any_connection(url.replace("udpout:", "udpout://"))
+        system = await sdk.first_autopilot(timeout_s=5.0)
+        assert system is not None, "MAVSDK did not discover the mock autopilot"
+        yield MissionRawAsync(system)
 
 
 def free_udp_port() -> int:
@@ -74,19 +67,14 @@ def test_mavsdk_uploads_to_the_mock_and_downloads_the_same_items(mission_type):
     upload, download = _CALLS[mission_type]
 
     async def ground_station(url: str) -> list:
-        config = Configuration.create_with_component_type(ComponentType.GROUND_STATION)
-        async with Mavsdk(config) as sdk:
-            await sdk.add_any_connection(url.replace("udpout:", "udpout://"))
-            system = await sdk.first_autopilot(timeout_s=5.0)
-            assert system is not None, "MAVSDK did not discover the mock autopilot"
-            plugin = MissionRawAsync(system)
+        async with mavsdk_ground_station(url) as plugin:
             await getattr(plugin, upload)([to_mavsdk(item) for item in mission])
             return await getattr(plugin, download)()
 
     with MockAutopilot("udpin:127.0.0.1:0", flavour="px4") as mock:
         downloaded = asyncio.run(asyncio.wait_for(ground_station(mock.gcs_url), 20))
         assert mock.mission(mission_type) == mission
-    assert [from_mavsdk(raw) for raw in downloaded] == mission
+    assert [item_from(raw) for raw in downloaded] == mission
 
 
 def test_curveplan_uploads_to_mavsdks_autopilot_side():
@@ -114,19 +102,14 @@ def test_curveplan_uploads_to_mavsdks_autopilot_side():
     report, result, items = asyncio.run(asyncio.wait_for(autopilot(), 30))
     assert result.name == "SUCCESS"
     assert report.verified is True  # read back from MAVSDK's server, item by item
-    assert [from_mavsdk(raw) for raw in items] == mission
+    assert [item_from(raw) for raw in items] == mission
 
 
 def test_mavsdk_sets_the_current_item_and_clears_the_mission_on_the_mock():
     mission = make_items(6)
 
     async def ground_station(url: str) -> None:
-        config = Configuration.create_with_component_type(ComponentType.GROUND_STATION)
-        async with Mavsdk(config) as sdk:
-            await sdk.add_any_connection(url.replace("udpout:", "udpout://"))
-            system = await sdk.first_autopilot(timeout_s=5.0)
-            assert system is not None, "MAVSDK did not discover the mock autopilot"
-            plugin = MissionRawAsync(system)
+        async with mavsdk_ground_station(url) as plugin:
             await plugin.download_mission()  # MAVSDK checks the index against what it knows
             await plugin.set_current_mission_item(4)  # MISSION_SET_CURRENT -> MISSION_CURRENT
             assert mock.current_seq == 4

@@ -18,29 +18,9 @@ from mavlink.client import MissionClient
 from mavlink.items import MissionItem
 from mavlink.link import mavutil
 
-from .conftest import make_items
+from .conftest import item_fields, item_from, make_items
 
 pytestmark = pytest.mark.interop
-
-_FIELDS = (
-    "seq",
-    "frame",
-    "command",
-    "current",
-    "autocontinue",
-    "param1",
-    "param2",
-    "param3",
-    "param4",
-    "x",
-    "y",
-    "z",
-    "mission_type",
-)
-
-
-def as_item(msg) -> MissionItem:
-    return MissionItem(**{name: getattr(msg, name) for name in _FIELDS})
 
 
 def test_a_mavutil_ground_station_uploads_and_downloads_through_the_mock():
@@ -62,7 +42,7 @@ def test_a_mavutil_ground_station_uploads_and_downloads_through_the_mock():
                     assert msg.type == mavutil.mavlink.MAV_MISSION_ACCEPTED
                     break
                 item = mission[msg.seq]
-                gcs.mav.mission_item_int_send(1, 1, *(getattr(item, f) for f in _FIELDS))
+                gcs.mav.mission_item_int_send(1, 1, **item_fields(item))
             assert mock.mission() == mission
 
             gcs.mav.mission_request_list_send(1, 1, 0)
@@ -71,7 +51,7 @@ def test_a_mavutil_ground_station_uploads_and_downloads_through_the_mock():
             for seq in range(count.count):
                 gcs.mav.mission_request_int_send(1, 1, seq, 0)
                 downloaded.append(
-                    as_item(gcs.recv_match(type="MISSION_ITEM_INT", blocking=True, timeout=3))
+                    item_from(gcs.recv_match(type="MISSION_ITEM_INT", blocking=True, timeout=3))
                 )
             gcs.mav.mission_ack_send(1, 1, mavutil.mavlink.MAV_MISSION_ACCEPTED, 0)
         finally:
@@ -102,7 +82,7 @@ def test_curveplans_frames_decode_with_mavutil_as_a_vehicle():
             elif msg.get_type() == "MISSION_ITEM_INT" and count is not None:
                 if msg.get_msgbuf()[0] != 0xFD:  # MAVLink 2's start byte: mission_type needs it
                     problems.append(f"item {msg.seq} came in a MAVLink 1 frame")
-                received.append(as_item(msg))
+                received.append(item_from(msg))
                 if len(received) < count:
                     vehicle.mav.mission_request_int_send(255, 190, len(received), 0)
                 else:

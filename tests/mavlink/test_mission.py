@@ -29,18 +29,14 @@ from mavlink.mission import (
     mission_to_dict,
 )
 
-ZURICH = Origin(47.3977507, 8.5456074, 488.0)
-SQUARE = np.array([[0.0, 0.0], [-40.0, 0.0], [-40.0, 40.0], [0.0, 40.0]])
+from .conftest import SQUARE, ZURICH, sendable_items, square_mission
+
 WIRE_TOLERANCE_M = 0.01  # 1e-7 degree on the wire is 1.1 cm at most; half of it by rounding
 NAN = math.nan
 
 
 def commands(mission: Mission) -> list[int]:
     return [item.command for item in mission.items]
-
-
-def build(**options: object) -> Mission:
-    return build_mission(SQUARE, ZURICH, **{"altitude_m": 30.0, **options})  # type: ignore[arg-type]
 
 
 class TestItemSequence:
@@ -55,7 +51,7 @@ class TestItemSequence:
     def test_every_option_combination(
         self, flavour: str, takeoff: bool, speed: float | None, end: str
     ) -> None:
-        mission = build(flavour=flavour, takeoff=takeoff, speed_mps=speed, end=end)
+        mission = square_mission(flavour=flavour, takeoff=takeoff, speed_mps=speed, end=end)
         expected = (
             [Command.NAV_WAYPOINT] * (flavour == "ardupilot")
             + [Command.NAV_TAKEOFF] * takeoff
@@ -72,7 +68,7 @@ class TestItemSequence:
         assert mission.speed_mps == speed
 
     def test_ardupilot_puts_home_at_seq_0_in_frame_global(self) -> None:
-        home = build(flavour="ardupilot").items[0]
+        home = square_mission(flavour="ardupilot").items[0]
         assert home == MissionItem(
             seq=0,
             frame=Frame.GLOBAL,
@@ -84,14 +80,14 @@ class TestItemSequence:
         )
 
     def test_px4_has_no_home_item_but_keeps_the_home(self) -> None:
-        mission = build(flavour="px4")
+        mission = square_mission(flavour="px4")
         assert mission.items[0].command == Command.NAV_TAKEOFF
         assert mission.home == ZURICH
 
     def test_takeoff_position_follows_each_autopilot(self) -> None:
-        ardupilot = build(flavour="ardupilot").items[1]
-        px4 = build(flavour="px4").items[0]
-        first_waypoint = build(flavour="px4").items[1]
+        ardupilot = square_mission(flavour="ardupilot").items[1]
+        px4 = square_mission(flavour="px4").items[0]
+        first_waypoint = square_mission(flavour="px4").items[1]
         assert (ardupilot.x, ardupilot.y) == (0, 0)  # "take off here"
         assert (px4.x, px4.y) == (first_waypoint.x, first_waypoint.y)
         for takeoff in (ardupilot, px4):
@@ -100,28 +96,28 @@ class TestItemSequence:
             assert math.isnan(takeoff.param4)
 
     def test_change_speed_sets_ground_speed_and_leaves_throttle(self) -> None:
-        speed = build(speed_mps=7.25, flavour="px4").items[1]
+        speed = square_mission(speed_mps=7.25, flavour="px4").items[1]
         assert (speed.command, speed.frame) == (Command.DO_CHANGE_SPEED, Frame.MISSION)
         assert (speed.param1, speed.param2, speed.param3) == (1.0, 7.25, -1.0)
         assert (speed.x, speed.y, speed.z) == (0, 0, 0.0)
 
     def test_waypoints_pass_through_with_an_acceptance_radius_and_keep_heading(self) -> None:
-        waypoints = build(acceptance_radius_m=3.5, flavour="px4", takeoff=False).items[:4]
+        waypoints = square_mission(acceptance_radius_m=3.5, flavour="px4", takeoff=False).items[:4]
         for item in waypoints:
             assert (item.frame, item.param1, item.param2, item.param3) == (3, 0.0, 3.5, 0.0)
             assert math.isnan(item.param4)
             assert item.z == 30.0
 
     def test_without_pass_through_the_pass_radius_is_the_acceptance_radius(self) -> None:
-        item = build(acceptance_radius_m=3.5, pass_through=False, flavour="px4").items[1]
+        item = square_mission(acceptance_radius_m=3.5, pass_through=False, flavour="px4").items[1]
         assert (item.param2, item.param3) == (3.5, 3.5)
 
     def test_rtl_has_no_position_and_land_is_at_the_last_waypoint(self) -> None:
-        rtl = build(end="rtl").items[-1]
+        rtl = square_mission(end="rtl").items[-1]
         assert rtl == MissionItem(
             seq=rtl.seq, frame=Frame.MISSION, command=Command.NAV_RETURN_TO_LAUNCH
         )
-        mission = build(end="land")
+        mission = square_mission(end="land")
         land, last = mission.items[-1], mission.items[-2]
         assert (land.frame, land.x, land.y, land.z) == (
             Frame.GLOBAL_RELATIVE_ALT,
@@ -214,8 +210,8 @@ class TestPositions:
             )
 
     def test_rotation_turns_the_whole_mission_about_the_origin(self) -> None:
-        plain = build(flavour="px4", takeoff=False, end="none")
-        turned = build(flavour="px4", takeoff=False, end="none", rotation_deg=90.0)
+        plain = square_mission(flavour="px4", takeoff=False, end="none")
+        turned = square_mission(flavour="px4", takeoff=False, end="none", rotation_deg=90.0)
         # Grid west (-east) of 40 m turned counter-clockwise by 90 degrees points south.
         west, south = plain.items[1], turned.items[1]
         assert south.y == pytest.approx(ZURICH.lon * 1e7, abs=1)
@@ -271,17 +267,17 @@ class TestBadInputs:
     )
     def test_each_is_refused_naming_the_field(self, options: dict, message: str) -> None:
         with pytest.raises(MissionError) as caught:
-            build(**options)
+            square_mission(**options)
         assert str(caught.value) == message
         assert caught.value.field == message.split(":")[0]
         assert isinstance(caught.value, ValueError)
         assert isinstance(caught.value, InvalidMission)
 
     def test_a_mission_at_exactly_the_capacity_is_built(self) -> None:
-        assert len(build(capacity=7).items) == 7  # home, takeoff, 4 waypoints, RTL
+        assert len(square_mission(capacity=7).items) == 7  # home, takeoff, 4 waypoints, RTL
 
     def test_below_home_without_takeoff_is_allowed(self) -> None:
-        mission = build(altitude_m=-20.0, takeoff=False, flavour="px4")
+        mission = square_mission(altitude_m=-20.0, takeoff=False, flavour="px4")
         assert mission.items[0].z == -20.0
 
     def test_1200_items_exceed_a_pixhawk(self) -> None:
@@ -394,7 +390,7 @@ class TestMissionValue:
         )
 
     def test_an_ardupilot_home_is_item_0(self) -> None:
-        mission = build(flavour="ardupilot")
+        mission = square_mission(flavour="ardupilot")
         assert Mission.from_items(mission.items).home == ZURICH
         with pytest.raises(MissionError, match=r"^mission.home: .* differs from item 0"):
             Mission.from_items(mission.items, home=Origin(47.0, 8.0, 0.0))
@@ -410,28 +406,29 @@ class TestMissionValue:
         assert Mission.from_items([], flavour="ardupilot").items == ()
 
     def test_properties(self) -> None:
-        mission = build(speed_mps=4.0, flavour="px4")
+        mission = square_mission(speed_mps=4.0, flavour="px4")
         assert mission.mission_type == MissionType.MISSION
         assert mission.speed_mps == 4.0
-        assert build().speed_mps is None
+        assert square_mission().speed_mps is None
 
     def test_check_capacity(self) -> None:
-        mission = build()  # 7 items
+        mission = square_mission()  # 7 items
         mission.check_capacity(7)
         with pytest.raises(MissionError, match=r"^mission: 7 items exceed the capacity of 6$"):
             mission.check_capacity(6)
 
     def test_equality_holds_through_nan(self) -> None:
-        assert build(speed_mps=3.0) == build(speed_mps=3.0)
-        assert build(speed_mps=3.0) != build(speed_mps=3.5)
+        assert square_mission(speed_mps=3.0) == square_mission(speed_mps=3.0)
+        assert square_mission(speed_mps=3.0) != square_mission(speed_mps=3.5)
 
 
 class TestDiffItems:
     def test_equal_missions_have_no_differences(self) -> None:
-        assert diff_items(build().items, build().items) == []  # their yaws are NaN
+        mission = square_mission()  # its yaws are NaN
+        assert diff_items(mission.items, square_mission().items) == []
 
     def test_each_differing_field_is_named(self) -> None:
-        sent = build(flavour="px4").items
+        sent = square_mission(flavour="px4").items
         received = list(sent)
         received[2] = item(2, param2=5.0, param4=0.0, x=sent[2].x, y=sent[2].y + 3, z=30.0)
         assert diff_items(sent, received) == [
@@ -441,11 +438,11 @@ class TestDiffItems:
         ]
 
     def test_missing_items_are_counted_and_the_rest_compared(self) -> None:
-        sent = build().items
+        sent = square_mission().items
         assert diff_items(sent, sent[:-2]) == ["item count: sent 7, received 5"]
 
     def test_ardupilot_home_can_be_left_out(self) -> None:
-        sent = build().items
+        sent = square_mission().items
         moved_home = (
             MissionItem(seq=0, frame=0, command=16, current=1, x=1, y=2, z=3.0),
             *sent[1:],
@@ -454,7 +451,7 @@ class TestDiffItems:
         assert diff_items(sent, moved_home, ignore_home=True) == []
 
     def test_fields_can_be_ignored(self) -> None:
-        sent = build().items
+        sent = square_mission().items
         received = [i.with_seq(i.seq) for i in sent]
         received[0] = MissionItem(**{**item_to_fields(sent[0]), "current": 0})
         assert diff_items(sent, received) == ["seq 0: current sent 1, received 0"]
@@ -467,22 +464,7 @@ def item_to_fields(value: MissionItem) -> dict:
     return {name: getattr(value, name) for name in MissionItem.__dataclass_fields__}
 
 
-float32s = st.floats(width=32, allow_nan=True, allow_infinity=False)
-items_strategy = st.builds(
-    MissionItem,
-    seq=st.integers(0, 65_535),
-    frame=st.sampled_from([0, 2, 3]),
-    command=st.integers(0, 65_535),
-    current=st.integers(0, 1),
-    autocontinue=st.integers(0, 1),
-    param1=float32s,
-    param2=float32s,
-    param3=float32s,
-    param4=float32s,
-    x=st.integers(-900_000_000, 900_000_000),
-    y=st.integers(-1_800_000_000, 1_800_000_000),
-    z=st.floats(-500, 10_000, width=32),
-)
+items_strategy = sendable_items(st.integers(0, 65_535), [0, 2, 3])
 
 
 class TestDictionaries:
@@ -493,7 +475,7 @@ class TestDictionaries:
         assert item_from_dict(json.loads(text)) == value
 
     def test_the_dict_names_mission_item_int_fields_and_degrees(self) -> None:
-        data = item_to_dict(build(flavour="px4").items[1])
+        data = item_to_dict(square_mission(flavour="px4").items[1])
         assert data == {
             "seq": 1,
             "frame": 3,
@@ -519,7 +501,7 @@ class TestDictionaries:
 
     @pytest.mark.parametrize("flavour", ["ardupilot", "px4"])
     def test_a_mission_survives_json(self, flavour: str) -> None:
-        mission = build(flavour=flavour, speed_mps=5.5, end="land")
+        mission = square_mission(flavour=flavour, speed_mps=5.5, end="land")
         data = json.loads(json.dumps(mission_to_dict(mission), allow_nan=False))
         assert data["speed_mps"] == 5.5
         assert data["home"] == {"lat": 47.3977507, "lon": 8.5456074, "alt_m": 488.0}
@@ -536,14 +518,14 @@ class TestDictionaries:
         ],
     )
     def test_bad_item_dicts_are_named(self, change: dict, message: str) -> None:
-        data = mission_to_dict(build(flavour="px4"))
+        data = mission_to_dict(square_mission(flavour="px4"))
         data["items"][0].update(change)
         with pytest.raises(MissionError) as caught:
             mission_from_dict(data)
         assert str(caught.value) == message
 
     def test_a_missing_item_key_is_named(self) -> None:
-        data = mission_to_dict(build(flavour="px4"))
+        data = mission_to_dict(square_mission(flavour="px4"))
         del data["items"][2]["param3"]
         with pytest.raises(MissionError, match=r"^mission.items\[2\].param3: missing$"):
             mission_from_dict(data)
