@@ -54,6 +54,23 @@ def build_grid(request: PlanRequest) -> planner.Grid:
     )
 
 
+def node_positions(request: PlanRequest, grid: planner.Grid, nodes: tuple[int, ...]) -> np.ndarray:
+    """East/north metres of ``nodes``, ``(n, 2)``; ``(n, 3)`` with their height when the request
+    gives ``grid.up_m``."""
+    positions = grid.positions(nodes)
+    if request.grid.up_m is None:
+        return positions
+    rows, cols = np.divmod(np.asarray(nodes) - 1, grid.cols)
+    return np.column_stack([positions, np.asarray(request.grid.up_m)[rows, cols]])
+
+
+def check_heights(request: PlanRequest) -> None:
+    up = request.grid.up_m
+    rows, cols = request.grid.rows, request.grid.cols
+    if up is not None and (len(up) != rows or any(len(row) != cols for row in up)):
+        raise planner.GridError(f"grid.up_m: expected {rows} rows of {cols} heights each")
+
+
 def planner_objective(objective: str | WeightedObjective) -> str | Mapping[str, float]:
     return objective.weighted if isinstance(objective, WeightedObjective) else objective
 
@@ -102,6 +119,7 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
             f"grid: {request.grid.rows} x {request.grid.cols} = {nodes} nodes exceed "
             f"the limit of {limits.max_grid_nodes}"
         )
+    check_heights(request)
     watch = _Stopwatch()
     with watch.stage("grid"):
         grid = build_grid(request)
@@ -119,7 +137,7 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
     with watch.stage("curve"):
         # The paper's section 4.2: equally cheap paths are told apart by their curves.
         tie_break = rank_by_curvature(
-            [grid.positions(path.nodes) for path in solution.ties],
+            [node_positions(request, grid, path.nodes) for path in solution.ties],
             kind=request.curve.kind,
             cell_size_m=grid.cell_size_m,
             profile_samples=request.curve.profile_samples,

@@ -54,6 +54,14 @@ class GridSpec(_Strict):
         allow_inf_nan=False,
         description="Distance between neighbouring nodes, metres.",
     )
+    up_m: list[list[Annotated[float, Field(allow_inf_nan=False)]]] | None = Field(
+        default=None,
+        description=(
+            "Height of every node above node 1, metres, shape (rows, cols) indexed [row][col]: "
+            "the curve becomes 3-D (curvature is then its unsigned magnitude), each waypoint "
+            "carries `up_m`, and the mission flies `mission.altitude_m` plus it."
+        ),
+    )
 
 
 Cost = dict[str, Annotated[float, Field(allow_inf_nan=True)]]
