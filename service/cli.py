@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import tempfile
 from collections.abc import Sequence
@@ -247,6 +248,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MissionTransferError as exc:
         print(f"curveplan {args.command}: {exc}", file=sys.stderr)
         return EXIT_TRANSFER
+    except BrokenPipeError:
+        # The reader went away (`curveplan plan | head`): nothing is wrong with the plan. Point
+        # stdout at /dev/null so that the interpreter's final flush does not fail again.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     return 0
 
 

@@ -169,3 +169,21 @@ def test_plan_out_writes_the_plan_and_mission_files_that_read_back_equal(tmp_pat
     assert kinds.count("LineString") == 1
     # Every waypoint, and ArduPilot's home item at seq 0.
     assert kinds.count("Point") == len(document["waypoints"]) + 1
+
+
+def test_plan_piped_into_a_reader_that_stops_early_ends_quietly():
+    reader = subprocess.Popen(
+        ["head", "-c", "10"], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL
+    )
+    done = subprocess.run(
+        [sys.executable, "-m", "service.cli", "plan", "-"],
+        input=json.dumps(paper_example() | {"waypoints": {"count": 20000}}),
+        stdout=reader.stdin,
+        stderr=subprocess.PIPE,
+        text=True,
+        check=False,
+    )
+    reader.stdin.close()
+    reader.wait()
+    assert done.returncode == 0
+    assert "Traceback" not in done.stderr
