@@ -20,13 +20,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
 
-from planner.curve import CurveError
+from planner.curve import CurveError, clamp
 
 if TYPE_CHECKING:
     from planner.curve import Curve
@@ -60,6 +60,9 @@ NEWTON_MAX_STEPS = 60
 #: A ratio L / spacing within this relative amount of an integer counts as that integer, so a
 #: 10 m line at 2 m spacing gives 5 intervals even if its computed length is 10 + 1e-15.
 INTERVAL_RTOL = 1e-10
+#: Double rounding unit and smallest normal double, looked up once (np.finfo costs a
+#: microsecond a call).
+_EPS, _TINY = float(np.finfo(float).eps), float(np.finfo(float).tiny)
 
 
 @cache
@@ -84,10 +87,17 @@ def chebyshev_values(x: np.ndarray, coefficients: np.ndarray) -> np.ndarray:
     cosines.
     """
     if x.size <= TRIGONOMETRIC_MAX_POINTS:
-        angles = np.arccos(np.clip(x, -1.0, 1.0))
-        return np.einsum("mj,jm->m", np.cos(np.outer(angles, np.arange(len(coefficients)))),
-                         coefficients)
+        angles = np.arccos(clamp(x, -1.0, 1.0))
+        return (np.cos(angles[:, None] * _orders(len(coefficients))) * coefficients.T).sum(axis=1)
     return cheb.chebval(x, coefficients, tensor=False)
+
+
+@cache
+def _orders(q: int) -> np.ndarray:
+    """``0 .. q - 1`` as floats, read-only: the orders ``j`` of a ``q``-term series."""
+    orders = np.arange(q, dtype=np.float64)
+    orders.flags.writeable = False
+    return orders
 
 
 @dataclass(frozen=True)
@@ -120,7 +130,7 @@ class ChebyshevPieces:
     tolerance: np.ndarray
     resolved: np.ndarray
 
-    @property
+    @cached_property
     def half_widths(self) -> np.ndarray:
         """``(P,)`` half the width of each piece: ``dt = h dx``."""
         return 0.5 * np.diff(self.breaks)
@@ -139,9 +149,9 @@ class ChebyshevPieces:
 
     def locate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The piece index ``(m,)`` of every parameter and its local coordinate ``x``."""
-        piece = np.clip(np.searchsorted(self.breaks, t, side="right") - 1, 0, len(self.breaks) - 2)
+        piece = clamp(np.searchsorted(self.breaks, t, side="right") - 1, 0, len(self.breaks) - 2)
         x = (t - self.breaks[piece]) / self.half_widths[piece] - 1.0
-        return piece, np.clip(x, -1.0, 1.0)
+        return piece, clamp(x, -1.0, 1.0)
 
     def evaluate(self, t: np.ndarray, component: int) -> np.ndarray:
         """One component of the approximation at parameters ``t`` ``(m,)``."""
@@ -172,7 +182,9 @@ def approximate(
         nodes = 0.5 * (lo + hi)[:, None] + 0.5 * (hi - lo)[:, None] * x
         values, errors = function(nodes.ravel())
         values = values.reshape(*nodes.shape, -1)
-        errors = np.nan_to_num(errors.reshape(values.shape), nan=0.0, posinf=0.0)
+        errors = errors.reshape(values.shape)
+        if not np.isfinite(errors).all():  # rare (a stop): spare the common case the copy
+            errors = np.nan_to_num(errors, nan=0.0, posinf=0.0)
         finite = np.isfinite(values)
         cleaned = np.where(finite, values, 0.0)
         # The function's size, from samples that are more than rounding noise.
@@ -182,8 +194,8 @@ def approximate(
         tail = np.abs(coefficients[:, -TAIL_COEFFICIENTS:]).max(axis=1)
         # Samples at t carry the rounding of t itself (eps absolute, eps / h in x) times the
         # slope, bounded by sum j^2 |a_j|; a tail below that noise cannot shrink by splitting.
-        slope = np.tensordot(np.abs(coefficients), np.arange(CHEBYSHEV_POINTS) ** 2.0, ([1], [0]))
-        noise = PARAMETER_NOISE * np.finfo(float).eps / (0.5 * (hi - lo))[:, None] * slope
+        slope = _orders(CHEBYSHEV_POINTS) ** 2 @ np.abs(coefficients)
+        noise = PARAMETER_NOISE * _EPS / (0.5 * (hi - lo))[:, None] * slope
         noise += errors.max(axis=1)
         tolerance = rtol * scale + noise
         resolved = (tail <= tolerance).all(axis=1) & finite.all(axis=(1, 2))
@@ -197,13 +209,13 @@ def approximate(
              errors.max(axis=1)[accept], tolerance[accept], resolved[accept])
         )
         mid = 0.5 * (lo + hi)[~accept]
-        lo, hi = np.r_[lo[~accept], mid], np.r_[mid, hi[~accept]]
+        lo, hi = np.concatenate([lo[~accept], mid]), np.concatenate([mid, hi[~accept]])
     lo, hi, coefficients, nodes, values, errors, tolerance, resolved = (
         np.concatenate(parts) for parts in zip(*done, strict=True)
     )
     order = np.argsort(lo)
     return ChebyshevPieces(
-        breaks=np.r_[lo[order], hi[order][-1]],
+        breaks=np.concatenate([lo[order], hi[order][-1:]]),
         coefficients=coefficients[order],
         nodes=nodes[order],
         values=values[order],
@@ -214,15 +226,16 @@ def approximate(
 
 
 @cache
-def _integration_matrices(q: int) -> tuple[np.ndarray, np.ndarray]:
+def _integration_matrices(q: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For series of ``q`` terms: the matrix ``(q, q + 1)`` taking coefficients to those of the
-    antiderivative from -1, and the matrix ``(q + 1, GUESS_GRID)`` evaluating the latter on an
-    even grid. Read-only."""
+    antiderivative from -1, the even grid ``(GUESS_GRID,)`` on ``[-1, 1]`` and the matrix
+    ``(q + 1, GUESS_GRID)`` evaluating the antiderivative there. Read-only."""
     integrate = cheb.chebint(np.eye(q), axis=1, lbnd=-1)
-    tabulate = cheb.chebvander(np.linspace(-1.0, 1.0, GUESS_GRID), q).T
-    integrate.flags.writeable = False
-    tabulate.flags.writeable = False
-    return integrate, tabulate
+    grid = np.linspace(-1.0, 1.0, GUESS_GRID)
+    tabulate = cheb.chebvander(grid, q).T
+    for array in (integrate, grid, tabulate):
+        array.flags.writeable = False
+    return integrate, grid, tabulate
 
 
 class ArcLengthTable:
@@ -235,15 +248,14 @@ class ArcLengthTable:
         self._breaks = pieces.breaks
         self._h = pieces.half_widths
         self._speed = pieces.coefficients[:, :, component]
-        integrate, tabulate = _integration_matrices(self._speed.shape[1])
+        integrate, grid, tabulate = _integration_matrices(self._speed.shape[1])
         # Antiderivatives from x = -1, in units of x; times h they are metres.
         self._integral = self._speed @ integrate
         piece_lengths = self._h * self._integral.sum(axis=1)  # T_j(1) = 1
-        self.cumulative = np.r_[0.0, np.cumsum(piece_lengths)]
+        self.cumulative = np.concatenate([[0.0], np.cumsum(piece_lengths)])
         self.length = float(self.cumulative[-1])
         # s(t) on a grid of every piece, for first guesses: linear interpolation in it is
         # within ~1e-3 of a piece, so Newton needs two or three steps from there.
-        grid = np.linspace(-1.0, 1.0, GUESS_GRID)
         along = self._integral @ tabulate
         self._guess_t = (self._breaks[:-1, None] + self._h[:, None] * (grid + 1.0)).ravel()
         self._guess_s = (self.cumulative[:-1, None] + self._h[:, None] * along).ravel()
@@ -256,8 +268,8 @@ class ArcLengthTable:
     def arc_length(self, t: np.ndarray) -> np.ndarray:
         """``s(t)`` in metres for parameters ``t`` ``(m,)``."""
         t = np.asarray(t, float)
-        piece = np.clip(np.searchsorted(self._breaks, t, side="right") - 1, 0, self._h.size - 1)
-        x = np.clip((t - self._breaks[piece]) / self._h[piece] - 1.0, -1.0, 1.0)
+        piece = clamp(np.searchsorted(self._breaks, t, side="right") - 1, 0, self._h.size - 1)
+        x = clamp((t - self._breaks[piece]) / self._h[piece] - 1.0, -1.0, 1.0)
         return self.cumulative[piece] + self._h[piece] * chebyshev_values(
             x, self._integral[piece].T
         )
@@ -268,16 +280,16 @@ class ArcLengthTable:
         Newton's method on the piece's polynomial ``s(x)``, kept inside a bracket that shrinks
         every step (bisection whenever Newton would leave it or the speed is not positive).
         """
-        s = np.clip(np.asarray(s, float), 0.0, self.length)
-        piece = np.clip(
+        s = clamp(np.asarray(s, float), 0.0, self.length)
+        piece = clamp(
             np.searchsorted(self.cumulative, s, side="right") - 1, 0, self._h.size - 1
         )
         h = self._h[piece]
         target = (s - self.cumulative[piece]) / h
         integral, speed = self._integral[piece].T, self._speed[piece].T
-        x = np.clip((self.approximate_parameters(s) - self._breaks[piece]) / h - 1.0, -1.0, 1.0)
+        x = clamp((self.approximate_parameters(s) - self._breaks[piece]) / h - 1.0, -1.0, 1.0)
         lo, hi = np.full_like(x, -1.0), np.ones_like(x)
-        tolerance = NEWTON_RTOL * max(self.length, np.finfo(float).tiny)
+        tolerance = NEWTON_RTOL * max(self.length, _TINY)
         active = np.arange(x.size)
         for _ in range(NEWTON_MAX_STEPS):
             xa = x[active]
@@ -324,15 +336,16 @@ class Waypoints:
         """The plan document's ``"waypoints"``: ``seq`` from 0, ``up_m`` only in 3D, and
         ``kappa`` null where the curvature is undefined."""
         axes = ("east_m", "north_m", "up_m")[: self.position.shape[1]]
+        # tolist() converts to Python floats in one call, far faster than float() per entry.
         return [
             {
                 "seq": seq,
-                **{axis: float(v) for axis, v in zip(axes, point, strict=False)},
-                "s_m": float(s),
-                "kappa": float(k) if math.isfinite(k) else None,
+                **dict(zip(axes, point, strict=True)),
+                "s_m": s,
+                "kappa": k if math.isfinite(k) else None,
             }
             for seq, (point, s, k) in enumerate(
-                zip(self.position, self.s, self.kappa, strict=True)
+                zip(self.position.tolist(), self.s.tolist(), self.kappa.tolist(), strict=True)
             )
         ]
 

@@ -31,7 +31,7 @@ import numpy as np
 from numpy.polynomial import chebyshev as cheb
 
 from planner.arclength import ArcLengthTable, ChebyshevPieces, approximate, chebyshev_values
-from planner.curve import CurveError
+from planner.curve import CurveError, clamp
 
 if TYPE_CHECKING:
     from planner.curve import Curve
@@ -61,6 +61,8 @@ APPROXIMATION_MARGIN = 16.0
 ROUNDING_ULPS = 64.0
 #: Default number of points in the displayed curvature profile.
 DEFAULT_PROFILE_SAMPLES = 200
+#: Double rounding unit, looked up once (np.finfo costs a microsecond a call).
+_EPS = float(np.finfo(float).eps)
 
 
 def curvature_from_derivatives(
@@ -127,7 +129,7 @@ def _rounding(
 ) -> tuple[np.ndarray, np.ndarray]:
     h1, h2 = bounds
     acceleration = np.sqrt(np.einsum("md,md->m", second, second))
-    unit = ROUNDING_ULPS * np.finfo(float).eps
+    unit = ROUNDING_ULPS * _EPS
     with np.errstate(divide="ignore", invalid="ignore"):
         kappa_error = unit * (h2 * speed + h1 * acceleration) / speed**3
     return unit * h1, kappa_error
@@ -158,9 +160,10 @@ class CurvatureProfile:
 
     def as_list(self) -> list[list[float | None]]:
         """``[[t, kappa], ...]`` with null where the curvature is undefined."""
+        # tolist() converts to Python floats in one call, far faster than float() per entry.
         return [
-            [float(t), float(k) if math.isfinite(k) else None]
-            for t, k in zip(self.t, self.kappa, strict=True)
+            [t, k if math.isfinite(k) else None]
+            for t, k in zip(self.t.tolist(), self.kappa.tolist(), strict=True)
         ]
 
 
@@ -230,22 +233,23 @@ def _polished_extremes(
     taken from three values :data:`EXTREMUM_STEP` apart (a parabola through them); a step is
     kept only if it raises the value, so the result is never worse than the grid's best.
     """
-    coefficients = np.repeat(pieces.coefficients[piece, :, 1], 3, axis=0).T
+    own = pieces.coefficients[piece, :, 1]
+    coefficients = np.repeat(own, 3, axis=0).T
     offsets = np.array([-EXTREMUM_STEP, 0.0, EXTREMUM_STEP])
     best = None
-    for _ in range(EXTREMUM_NEWTON_STEPS):
-        trial = np.clip(x[:, None] + offsets, -1.0, 1.0)
-        left, middle, right = (sign[:, None] * chebyshev_values(
-            trial.ravel(), coefficients).reshape(trial.shape)).T
-        if best is None:
-            best = middle
-        better = middle >= best
-        best, x = np.where(better, middle, best), np.where(better, trial[:, 1], x)
-        bend = left - 2.0 * middle + right
-        with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for _ in range(EXTREMUM_NEWTON_STEPS):
+            trial = clamp(x[:, None] + offsets, -1.0, 1.0)
+            left, middle, right = (sign[:, None] * chebyshev_values(
+                trial.ravel(), coefficients).reshape(trial.shape)).T
+            if best is None:
+                best = middle
+            better = middle >= best
+            best, x = np.where(better, middle, best), np.where(better, trial[:, 1], x)
+            bend = left - 2.0 * middle + right
             step = np.where(bend < 0, 0.5 * EXTREMUM_STEP * (left - right) / bend, 0.0)
-        x = np.clip(x + np.clip(step, -EXTREMUM_MAX_STEP, EXTREMUM_MAX_STEP), -1.0, 1.0)
-    final = sign * chebyshev_values(x, pieces.coefficients[piece, :, 1].T)
+            x = clamp(x + clamp(step, -EXTREMUM_MAX_STEP, EXTREMUM_MAX_STEP), -1.0, 1.0)
+    final = sign * chebyshev_values(x, own.T)
     return sign * np.maximum(best, final)
 
 
@@ -274,9 +278,12 @@ def _curvature_along(
     grid, tabulate = _summary_grid(pieces.coefficients.shape[1])
     dense = pieces.coefficients[:, :, 1] @ tabulate
     determined = pieces.resolved & (pieces.errors[:, 1] * length <= CURVATURE_UNDETERMINED)
-    samples = np.nan_to_num(pieces.values[:, :, 1], nan=np.inf)
-    straight = np.all(np.abs(samples) * length <= CURVATURE_ZERO_RTOL, axis=1)
-    dense[~determined] = np.where(straight[~determined, None], 0.0, np.nan)
+    undetermined = ~determined
+    if undetermined.any():
+        # A NaN sample compares False: its piece is no straight stop.
+        samples = pieces.values[undetermined, :, 1]
+        straight = np.all(np.abs(samples) * length <= CURVATURE_ZERO_RTOL, axis=1)
+        dense[undetermined] = np.where(straight[:, None], 0.0, np.nan)
     return dense, grid, determined
 
 
@@ -295,9 +302,13 @@ def summarize_curvature(curve: Curve) -> CurvatureSummary:
     if not length > 0:  # the curve never moves: no curvature anywhere
         return CurvatureSummary(math.nan, math.nan, math.nan, 0, math.nan, math.nan)
     dense, grid, determined = _curvature_along(pieces, length)
-    if np.isnan(dense).all():  # nothing but a stop with a turn: nothing doubles determine
+    undefined = np.isnan(dense)
+    unbounded = bool(undefined.any())
+    if unbounded and undefined.all():  # nothing but a stop with a turn: nothing doubles determine
         return CurvatureSummary(math.nan, math.nan, math.nan, 0, math.nan, math.inf)
-    piece, at = np.unravel_index([np.nanargmax(dense), np.nanargmin(dense)], dense.shape)
+    # nanargmax copies the array to mask its NaN: only worth it where there are some.
+    argmax, argmin = (np.nanargmax, np.nanargmin) if unbounded else (np.argmax, np.argmin)
+    piece, at = np.unravel_index([argmax(dense), argmin(dense)], dense.shape)
     extremes = dense[piece, at]
     polish = determined[piece]  # a straight stop's 0 has no polynomial worth polishing
     if polish.any():
@@ -311,7 +322,6 @@ def summarize_curvature(curve: Curve) -> CurvatureSummary:
     max_abs = max(abs(top), abs(bottom))
     sides = np.sign(dense[np.abs(dense) > zero[:, None]])  # in order; NaN is never > zero
     sign_changes = int(np.count_nonzero(sides[1:] != sides[:-1]))
-    unbounded = np.isnan(dense).any()
     energy = math.inf if unbounded else float(pieces.integrals()[:, 2].sum())
     return CurvatureSummary(
         max=top,

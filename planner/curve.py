@@ -19,7 +19,7 @@ request names it (``waypoints.spacing_m: must be a positive finite number, got -
 
 from __future__ import annotations
 
-from functools import cached_property
+from functools import cache, cached_property
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
@@ -87,6 +87,12 @@ def as_parameters(t: ArrayLike) -> np.ndarray:
     if not np.all((values >= 0.0) & (values <= 1.0)):
         raise CurveError("t", "curve parameters must lie in [0, 1]")
     return values
+
+
+def clamp(x: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """``x`` limited to ``[lo, hi]`` (NaN stays NaN): :func:`numpy.clip` without its
+    several microseconds of argument handling, which the small arrays here would notice."""
+    return np.minimum(np.maximum(x, lo), hi)
 
 
 def check_cell_size(cell_size_m: float) -> float:
@@ -212,6 +218,13 @@ class PolylineDistance:
 
     def __init__(self, polyline: np.ndarray) -> None:
         self._starts, self._ends = polyline[:-1], polyline[1:]
+        # For measuring every pair: the segments' starts and directions coordinate-major
+        # ``(d, k)``, and each segment's 1 / |b - a|^2 (0 for a repeated node: u = 0 there).
+        self._a = np.ascontiguousarray(self._starts.T)
+        self._ab = np.ascontiguousarray((self._ends - self._starts).T)
+        squared = (self._ab * self._ab).sum(axis=0)
+        with np.errstate(divide="ignore"):
+            self._inverse_squared = np.where(squared > 0, 1.0 / squared, 0.0)
 
     @cached_property
     def _pieces(self) -> tuple[np.ndarray, np.ndarray, float, cKDTree]:
@@ -245,12 +258,28 @@ class PolylineDistance:
             u = np.where(denom > 0, np.clip(along / denom, 0.0, 1.0), 0.0)
         return np.sqrt(sum((x - u * y) ** 2 for x, y in zip(ap, ab, strict=True)))
 
+    def _to_every_segment(self, points: np.ndarray) -> np.ndarray:
+        """Distances from points ``(m, d)`` to their nearest segment, measuring every pair
+        ``(m, k)`` at once, coordinate by coordinate and in place: short paths need only these
+        few array operations."""
+        offsets = [points[:, i, None] - a for i, a in enumerate(self._a)]
+        along = offsets[0] * self._ab[0]
+        for offset, ab in zip(offsets[1:], self._ab[1:], strict=True):
+            along += offset * ab
+        u = clamp(along * self._inverse_squared, 0.0, 1.0)
+        for offset, ab in zip(offsets, self._ab, strict=True):
+            offset -= u * ab
+            offset *= offset
+        squared = offsets[0]
+        for offset in offsets[1:]:
+            squared += offset
+        # sqrt is monotone and correctly rounded: the root of the least square is the least root.
+        return np.sqrt(squared.min(axis=1))
+
     def __call__(self, points: np.ndarray) -> np.ndarray:
         """Distance ``(m,)`` from each of ``points`` ``(m, d)`` to the polyline."""
         if len(points) * len(self._starts) <= self.BRUTE_FORCE_PAIRS:
-            return self._to_segments(
-                points[:, None, :], self._starts[None], self._ends[None]
-            ).min(axis=1)
+            return self._to_every_segment(points)
         a, b, half, tree = self._pieces
         k = min(self.NEIGHBOURS, tree.n)
         mid_dist, pieces = tree.query(points, k=k)
@@ -281,6 +310,14 @@ DEVIATION_REFINE_ROUNDS = 2
 DEVIATION_CANDIDATES = 16
 
 
+@cache
+def _refine_grid() -> np.ndarray:
+    """``DEVIATION_REFINE_POINTS`` even fractions from 0 to 1, read-only."""
+    grid = np.linspace(0.0, 1.0, DEVIATION_REFINE_POINTS)
+    grid.flags.writeable = False
+    return grid
+
+
 def max_deviation(curve: Curve, polyline: ArrayLike) -> float:
     r"""The largest distance from the curve to the polyline, in metres.
 
@@ -303,17 +340,17 @@ def max_deviation(curve: Curve, polyline: ArrayLike) -> float:
         )
     distance = PolylineDistance(nodes)
     table = curve.arc_length_table
-    step = float(np.median(np.linalg.norm(np.diff(nodes, axis=0), axis=1)))
+    legs = np.diff(nodes, axis=0)
+    step = float(np.median(np.sqrt((legs * legs).sum(axis=1))))
     step = step / DEVIATION_SAMPLES_PER_SEGMENT if step > 0 else table.length
     count = int(min(np.ceil(table.length / max(step, 1e-300)), DEVIATION_MAX_SAMPLES))
     along = table.approximate_parameters(np.linspace(0.0, table.length, max(count, 1) + 1))
-    t = np.unique(np.r_[along, curve.breakpoints])
+    t = np.unique(np.concatenate([along, curve.breakpoints]))
     d = distance(curve.evaluate(t))
     worst = float(d.max())
+    is_peak = np.ones(d.size, dtype=bool)
     if d.size > 2:
-        is_peak = np.r_[True, d[1:-1] >= np.maximum(d[:-2], d[2:]), True]
-    else:
-        is_peak = np.ones(d.size, dtype=bool)
+        is_peak[1:-1] = d[1:-1] >= np.maximum(d[:-2], d[2:])
     # Between samples the distance exceeds the larger neighbour by at most half the arc
     # between them: only peaks within that of the worst sample can hide a larger value.
     spacing = table.length / max(count, 1)
@@ -321,12 +358,20 @@ def max_deviation(curve: Curve, polyline: ArrayLike) -> float:
     peaks = peaks[np.argsort(d[peaks])[::-1][:DEVIATION_CANDIDATES]]
     lo = t[np.maximum(peaks - 1, 0)]
     hi = t[np.minimum(peaks + 1, t.size - 1)]
-    grid = np.linspace(0.0, 1.0, DEVIATION_REFINE_POINTS)
+    grid = _refine_grid()
+    # |z'| never exceeds this anywhere (convex hull of the hodograph, piece by piece).
+    speed_bound = float(np.max(curve.derivative_bounds(curve.breakpoints)[0]))
     for _ in range(DEVIATION_REFINE_ROUNDS):
         trial = lo[:, None] + (hi - lo)[:, None] * grid
         dt = distance(curve.evaluate(trial.ravel())).reshape(trial.shape)
-        worst = max(worst, float(dt.max()))
-        centre = trial[np.arange(len(peaks)), dt.argmax(axis=1)]
+        worst = float(dt.max(initial=worst))  # no bracket left: nothing changes
+        best = dt.argmax(axis=1)
+        centre = trial[np.arange(len(lo)), best]
         half = (hi - lo) / (DEVIATION_REFINE_POINTS - 1)
+        # The distance moves no faster than the curve: in the next bracket (within `half` of
+        # `centre`) it stays below d(centre) + speed_bound * half. Brackets where that is below
+        # the worst so far cannot change the answer, and are dropped: the result is the same.
+        keep = dt[np.arange(len(lo)), best] + speed_bound * half >= worst
+        centre, half = centre[keep], half[keep]
         lo, hi = np.maximum(centre - half, 0.0), np.minimum(centre + half, 1.0)
     return worst

@@ -99,7 +99,8 @@ def _corners(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if np.any((dots < 0) & (sines < COLLINEAR_SINE)):
         node = int(np.flatnonzero((dots < 0) & (sines < COLLINEAR_SINE))[0]) + 1
         raise CurveError("path.nodes", f"the path turns back on itself at vertex {node}")
-    turning = np.r_[True, sines >= COLLINEAR_SINE, True]
+    turning = np.ones(len(vertices), dtype=bool)  # the ends, and every real corner
+    turning[1:-1] = sines >= COLLINEAR_SINE
     vertices = vertices[turning]
     steps = np.diff(vertices, axis=0)
     lengths = np.linalg.norm(steps, axis=1)
@@ -132,7 +133,7 @@ class PiecewiseCurve(CurveMethods):
         d = self.dimension
         self._slices = (slice(0, d), slice(d, 2 * d), slice(2 * d, 3 * d))
         lengths = self._segment_lengths(first)
-        self._knots = np.r_[0.0, np.cumsum(lengths)] / lengths.sum()
+        self._knots = np.concatenate([[0.0], np.cumsum(lengths)]) / lengths.sum()
         self._knots[-1] = 1.0
         self._spans = np.diff(self._knots)
         # Per segment, in the global t: |z'| and |z''| never exceed these (convex hull).

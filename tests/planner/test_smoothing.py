@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
+from scipy.optimize import minimize_scalar
 from scipy.spatial import cKDTree
 
 from planner.bezier import BezierCurve
@@ -84,6 +87,33 @@ class TestCloseToThePath:
             u = np.clip(np.einsum("kd,kd->k", q - a, ab) / np.einsum("kd,kd->k", ab, ab), 0, 1)
             expected.append(np.linalg.norm(a + u[:, None] * ab - q, axis=1).min())
         np.testing.assert_allclose(PolylineDistance(polyline)(points), expected, rtol=1e-12)
+
+    @pytest.mark.parametrize("dimension", [2, 3])
+    def test_distance_to_a_short_polyline_is_exact(self, dimension: int) -> None:
+        # Few pairs: every (point, segment) pair is measured at once, a repeated node (a
+        # segment of zero length) included; against one point at a time with scipy.
+        rng = np.random.default_rng(10 + dimension)
+        polyline = np.cumsum(rng.normal(size=(8, dimension)), axis=0)
+        polyline = np.insert(polyline, 3, polyline[3], axis=0)
+        points = np.concatenate([
+            rng.uniform(polyline.min(axis=0) - 1, polyline.max(axis=0) + 1, (120, dimension)),
+            polyline,  # on the polyline: distance 0
+        ])
+        assert len(points) * (len(polyline) - 1) <= PolylineDistance.BRUTE_FORCE_PAIRS
+        expected = []
+        for q in points:
+            nearest = np.inf
+            for a, b in itertools.pairwise(polyline):
+                offset = minimize_scalar(
+                    lambda u, a=a, b=b, q=q: float(np.sum((a + u * (b - a) - q) ** 2)),
+                    bounds=(0.0, 1.0), method="bounded", options={"xatol": 1e-12},
+                )
+                ends = min(np.linalg.norm(a - q), np.linalg.norm(b - q))
+                nearest = min(nearest, ends, float(np.sqrt(offset.fun)))
+            expected.append(nearest)
+        np.testing.assert_allclose(
+            PolylineDistance(polyline)(points), expected, rtol=1e-9, atol=1e-9
+        )
 
     def test_deviation_of_a_curve_on_its_own_polyline_is_zero(self) -> None:
         nodes = np.array([[0.0, 0.0], [0.0, 3.0], [0.0, 7.0]])
