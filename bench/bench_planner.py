@@ -131,6 +131,8 @@ def bench_monotone(table: Table) -> dict[str, float]:
               f"{dijkstra_path / dp_path:.1f}x")
     table.add("NW solve() 1000x1000 (16 ties, Paths)", ms(full),
               f"ties: {solution.tie_count:.3e}")
+    table.add("NW solve() vs csgraph.dijkstra + predecessors", ms(full),
+              f"csgraph {ms(dijkstra_path)}", f"{dijkstra_path / full:.1f}x", "<= 25 ms, >= 8x")
     return {"dp": dp, "solve": full}
 
 

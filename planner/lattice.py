@@ -17,7 +17,7 @@ row the ``W`` term is a sequential dependency, which a prefix sum removes: with
 
     F_{r,c} = P_c + \\min_{j \\le c} (G_j - P_j),
 
-one ``cumsum`` over the whole array, then one add and one ``minimum.accumulate`` per row, each
+one ``cumsum`` over the whole array, then one add and one running minimum per row, each
 vectorised across the columns. A missing ``W`` edge (``inf``) cuts the row into segments, each
 scanned on its own.
 
@@ -31,21 +31,29 @@ paths from each node to the goal,
 
     K_{r,c} = [\\text{N tight}]\\, K_{r+1,c} + [\\text{W tight}]\\, K_{r,c+1}, \\qquad K_{goal} = 1,
 
-is again a row recurrence, solved with suffix sums over runs of tight ``W`` edges. It runs in
-float64, again in uint64 when a row sum may exceed 2**52, and in exact Python integers only when
-the count itself may exceed 2**62.
+needs only the *band*, the nodes with :math:`K > 0` (on some optimal path). On random weights
+that is a thin ribbon along the optimum, a few thousand of a million nodes, so
+:func:`count_on_band` walks it back from the goal one anti-diagonal at a time, with Python ints
+(exact at any size). When the band is too wide for that (uniform weights: every node),
+:func:`count_on_lattice` solves the recurrence over the whole lattice as a row recurrence, with
+suffix sums over runs of tight ``W`` edges: in float64, again in uint64 when a row sum may exceed
+2**52, and in exact Python integers only when the count itself may exceed 2**62. Either way the
+first tied paths come from one depth-first walk along the band (:func:`lexicographic_paths`).
 """
 
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from planner.paths import TIE_RTOL, Optimum, first_paths
+from planner.paths import TIE_RTOL, Optimum
 
 _CODE_N = 0  # index of "N" in DIRECTION_ORDER
 _CODE_W = 1  # index of "W"
+_MOVE_N = 1  # flag of a node whose tight N edge enters the band of optimal paths
+_MOVE_W = 2  # the same for its W edge
 _EXACT_FLOAT = 2.0**52  # row sums of counts below this are exact in float64 (with a margin)
 _EXACT_UINT64 = 2.0**62  # float estimates of counts below this are surely below 2**64
 
@@ -62,31 +70,36 @@ def monotone_costs(north: np.ndarray, west: np.ndarray) -> np.ndarray:
     :math:`D_{r-1} = P_{r-1} + n_{r-1} - P_r`.
     """
     rows, cols = west.shape[0], north.shape[1]
-    finite_west = np.isfinite(west)
     prefix = np.zeros((rows, cols))
-    cuts: dict[int, list[int]] = {}  # per row, the segment starts after each missing W edge
-    if finite_west.all():
-        np.cumsum(west, axis=1, out=prefix[:, 1:])
-    else:
+    np.cumsum(west, axis=1, out=prefix[:, 1:])
+    cuts: dict[int, list[tuple[int, int]]] = {}  # per row, its segments between missing W edges
+    if not np.isfinite(prefix[:, -1]).all():  # a missing W edge makes the rest of its row inf
+        finite_west = np.isfinite(west)
         np.cumsum(np.where(finite_west, west, 0.0), axis=1, out=prefix[:, 1:])
         cut_rows, cut_cols = np.nonzero(~finite_west)
+        starts: dict[int, list[int]] = {}
         for r, c in zip(cut_rows.tolist(), cut_cols.tolist(), strict=True):
-            cuts.setdefault(r, []).append(c + 1)
-    step = prefix[:-1] + north
-    step -= prefix[1:]
-    offset = np.empty((rows, cols))  # Q
+            starts.setdefault(r, [0]).append(c + 1)
+        cuts = {r: list(itertools.pairwise([*s, cols])) for r, s in starts.items()}
+    offset = np.empty((rows, cols))  # Q; rows 1.. hold D until the sweep reaches them
+    np.add(prefix[:-1], north, out=offset[1:])
+    offset[1:] -= prefix[1:]
     offset[0].fill(np.inf)
     offset[0, 0] = 0.0
-    for r in range(rows):
-        row = offset[r]
-        if r:
-            np.add(offset[r - 1], step[r - 1], out=row)
-        if r in cuts:
-            bounds = [0, *cuts[r], cols]
-            for lo, hi in itertools.pairwise(bounds):
-                np.minimum.accumulate(row[lo:hi], out=row[lo:hi])
+    # With every P finite no NaN can arise (D is finite or +inf, Q never -inf nor -0.0), and then
+    # fmin gives minimum's bits, faster: it skips minimum's NaN propagation. Sums that overflow
+    # to inf (weights near 1e308) keep minimum.
+    scan = (np.fmin if np.isfinite(prefix[:, -1]).all() else np.minimum).accumulate
+    below = itertools.chain([None], offset[:-1])  # the row before; none for the start's row
+    for r, (row, before) in enumerate(zip(offset, below, strict=True)):
+        if before is not None:
+            np.add(before, row, out=row)  # Q_{r-1} + D_{r-1}
+        segments = cuts.get(r)
+        if segments is None:
+            scan(row, out=row)
         else:
-            np.minimum.accumulate(row, out=row)
+            for lo, hi in segments:
+                scan(row[lo:hi], out=row[lo:hi])
     offset += prefix
     return offset
 
@@ -133,6 +146,110 @@ def count_to_goal(tight_north: np.ndarray, tight_west: np.ndarray,
     return count, largest_row
 
 
+def count_on_band(cost: np.ndarray, north: np.ndarray, west: np.ndarray,
+                  max_nodes: int) -> tuple[int, dict[int, int]] | None:
+    """The exact number of tight start-to-goal paths and the tight moves of the nodes they cross,
+    visiting only those nodes; ``None`` once they number more than ``max_nodes``.
+
+    ``cost`` is :func:`monotone_costs` of ``north`` and ``west``, with a finite goal. The walk goes
+    backwards from the goal one anti-diagonal (:math:`r + c = d`) at a time, keeping the nodes of
+    the band, those with :math:`K_{r,c} > 0`, with their counts as Python ints: exact at any size.
+    Tightness is the test of :func:`tight_edges`, in the same float64 operations (its reached
+    test holds by itself: only a finite :math:`F_u` can be tight into a finite one). On random
+    weights the band is a thin ribbon along the optimum (some 2,400 of 10**6 nodes at 1000 x 1000
+    for 10**15 ties), so this beats any sweep of the whole lattice; a band too wide for a Python
+    loop (uniform weights: every node) is left to :func:`count_on_lattice`.
+
+    Returns ``(K at the start, moves)``: ``moves[r * C + c]`` has bit ``1`` when the ``N`` edge
+    of ``(r, c)`` is tight and enters the band, bit ``2`` for the ``W`` edge; the goal and the
+    nodes off the band have no entry.
+    """
+    rows, cols = cost.shape
+    goal = rows * cols - 1
+    # memoryview items are Python floats: the same IEEE doubles, without numpy scalar overhead.
+    f = memoryview(np.ascontiguousarray(cost).reshape(-1))
+    n = memoryview(np.ascontiguousarray(north).reshape(-1))  # index r * C + c, the node's own
+    w = memoryview(np.ascontiguousarray(west).reshape(-1))  # index r * (C - 1) + c
+    slack = TIE_RTOL * f[goal]
+    moves: dict[int, int] = {}
+    level = {goal: 1}  # node -> K on the current anti-diagonal
+    visited = 1
+    for _ in range(rows + cols - 2):
+        below: dict[int, int] = {}
+        for v, paths in level.items():
+            r, c = divmod(v, cols)
+            limit = f[v] + slack
+            if r:
+                u = v - cols
+                if f[u] + n[u] <= limit:
+                    below[u] = below.get(u, 0) + paths
+                    moves[u] = moves.get(u, 0) | _MOVE_N
+            if c:
+                u = v - 1
+                if f[u] + w[u - r] <= limit:
+                    below[u] = below.get(u, 0) + paths
+                    moves[u] = moves.get(u, 0) | _MOVE_W
+        visited += len(below)
+        if visited > max_nodes:
+            return None
+        level = below
+    return level.get(0, 0), moves
+
+
+def count_on_lattice(cost: np.ndarray, north: np.ndarray,
+                     west: np.ndarray) -> tuple[int, memoryview]:
+    """What :func:`count_on_band` returns, from sweeps of the whole lattice: :func:`count_to_goal`
+    in float64 while exact, else in uint64 or Python ints. ``moves`` is a memoryview of uint8
+    flags, one per node (``0`` off the band)."""
+    rows, cols = cost.shape
+    tight_north, tight_west = tight_edges(cost, north, west)
+    count, largest_row = count_to_goal(tight_north, tight_west)
+    if not largest_row < _EXACT_FLOAT:
+        # The float count is inexact now but off by a tiny fraction (the rounding of at most
+        # rows * cols additions), far inside the factor 4 between 2**62 and 2**64: enough to choose.
+        exact = np.uint64 if count[0, 0] < _EXACT_UINT64 else object
+        count, _ = count_to_goal(tight_north, tight_west, dtype=exact)
+    on_band = count > 0
+    flags = np.zeros((rows, cols), dtype=np.uint8)
+    np.bitwise_or(flags[:-1], _MOVE_N, out=flags[:-1], where=tight_north & on_band[1:])
+    np.bitwise_or(flags[:, :-1], _MOVE_W, out=flags[:, :-1], where=tight_west & on_band[:, 1:])
+    return int(count[0, 0]), memoryview(flags.reshape(-1))
+
+
+def lexicographic_paths(moves: Mapping[int, int] | Sequence[int], cols: int, goal: int,
+                        limit: int) -> list[list[int]]:
+    """The first ``limit`` paths from node ``0`` to ``goal`` along ``moves`` (flags as
+    :func:`count_on_band` returns them, the start on the band), in lexicographic order.
+
+    A depth-first walk that prefers ``N``: the first path takes ``N`` wherever it can; each next
+    one leaves the previous at its deepest node where it went ``N`` and could have gone ``W``, goes
+    ``W`` there and then again ``N`` wherever it can. Every move stays on the band, so nothing is
+    walked in vain: O(limit * path length), in practice a few moves past the first path.
+    """
+    found: list[list[int]] = []
+    codes: list[int] = []
+    forks: list[tuple[int, int]] = []  # (depth, node) where the walk went N and W was open too
+    node = 0
+    while True:
+        while node != goal:
+            open_moves = moves[node]
+            if open_moves & _MOVE_N:
+                if open_moves & _MOVE_W:
+                    forks.append((len(codes), node))
+                codes.append(_CODE_N)
+                node += cols
+            else:
+                codes.append(_CODE_W)
+                node += 1
+        found.append(codes.copy())
+        if len(found) == limit or not forks:
+            return found
+        depth, node = forks.pop()
+        del codes[depth:]
+        codes.append(_CODE_W)
+        node += 1
+
+
 def optimum(north: np.ndarray, west: np.ndarray, tie_cap: int) -> Optimum:
     """The optimal cost, the exact number of optimal paths and the first ``tie_cap`` of them.
 
@@ -145,23 +262,19 @@ def optimum(north: np.ndarray, west: np.ndarray, tie_cap: int) -> Optimum:
     best = float(cost[-1, -1])
     if not np.isfinite(best):
         return Optimum(best, [], 0, None, edges)
-    tight_north, tight_west = tight_edges(cost, north, west)
-    count, largest_row = count_to_goal(tight_north, tight_west)
-    if not largest_row < _EXACT_FLOAT:
-        # The float count is inexact now but off by a tiny fraction (the rounding of at most
-        # rows * cols additions), far inside the factor 4 between 2**62 and 2**64: enough to choose.
-        exact = np.uint64 if count[0, 0] < _EXACT_UINT64 else object
-        count, _ = count_to_goal(tight_north, tight_west, dtype=exact)
-    goal = (rows - 1, cols - 1)
+    counted = count_on_band(cost, north, west, band_budget(rows, cols))
+    count, moves = counted if counted is not None else count_on_lattice(cost, north, west)
+    first = lexicographic_paths(moves, cols, rows * cols - 1, tie_cap) if count else []
+    return Optimum(best, first, count, None, edges)
 
-    def successors(node: tuple[int, int]) -> list[tuple[int, tuple[int, int]]]:
-        r, c = node
-        steps = []
-        if r < rows - 1 and tight_north[r, c] and count[r + 1, c] > 0:
-            steps.append((_CODE_N, (r + 1, c)))
-        if c < cols - 1 and tight_west[r, c] and count[r, c + 1] > 0:
-            steps.append((_CODE_W, (r, c + 1)))
-        return steps
 
-    first = first_paths((0, 0), goal, successors, tie_cap)
-    return Optimum(best, first, int(count[0, 0]), None, edges)
+def band_budget(rows: int, cols: int) -> int:
+    """How many band nodes :func:`optimum` lets :func:`count_on_band` visit on a ``rows x cols``
+    window before it sweeps the whole lattice instead.
+
+    A band node costs about 0.5 us of Python; the sweeps about 16 ns a node plus 10 us a row
+    (measured from 100 x 100 to 1000 x 1000). The budget, four path lengths plus one node in 64,
+    costs under half the sweeps, so a band that turns out too wide costs at most 1.5 times them;
+    windows up to 8 x 8, and thin ones, always take the band.
+    """
+    return 4 * (rows + cols) + rows * cols // 64

@@ -29,6 +29,10 @@ TIE_RTOL = 1e-9
 
 _DELTAS = np.array([DIRECTIONS[name] for name in DIRECTION_ORDER], dtype=np.int64)
 _TOKENS = tuple(name if len(name) == 1 else f"[{name}]" for name in DIRECTION_ORDER)
+#: Spells codes written as the characters chr(code): str.translate maps each to its token.
+_TOKEN_TABLE = str.maketrans({chr(code): token for code, token in enumerate(_TOKENS)})
+#: Whole numbers sum exactly in float64 while the total stays below this (see exact_sums).
+_EXACT_WHOLE_SUM = 2.0**53
 
 
 @dataclass(frozen=True)
@@ -63,25 +67,49 @@ def make_path(grid: Grid, start_rc: tuple[int, int], codes: Sequence[int],
     """The :class:`Path` that leaves ``start_rc`` with the moves ``codes``.
 
     ``weights`` (float64 ``(n_objectives,)``) defines ``scalar``. Totals are summed from the
-    grid's own weights with :func:`math.fsum`, so they do not depend on the solver.
+    grid's own weights, exactly rounded (:func:`exact_sums`), so they do not depend on the solver.
+    Node ids come from one cumulative sum of id steps: a move ``(dr, dc)`` adds
+    :math:`dr \\cdot \\mathrm{cols} + dc` to the id.
     """
-    code_array = np.asarray(codes, dtype=np.int64)
-    rc = np.empty((len(code_array) + 1, 2), dtype=np.int64)
-    rc[0] = start_rc
-    np.cumsum(_DELTAS[code_array], axis=0, out=rc[1:])
-    rc[1:] += rc[0]
-    values = np.empty((len(grid.objectives), len(code_array)))
-    for code in np.unique(code_array):
-        step = code_array == code
-        sources = rc[:-1][step]
-        values[:, step] = grid.edge_costs[DIRECTION_ORDER[code]][:, sources[:, 0], sources[:, 1]]
-    totals = [math.fsum(row) for row in values]
+    code_array = np.fromiter(codes, dtype=np.uint8, count=len(codes))
+    steps = np.empty(len(code_array) + 1, dtype=np.int64)
+    steps[0] = start_rc[0] * grid.cols + start_rc[1] + 1
+    np.take(_DELTAS.dot((grid.cols, 1)), code_array, out=steps[1:])
+    ids = np.cumsum(steps)
+    sources = ids[:-1] - 1  # flat (row, col) index of the node each move leaves
+    n_objectives = len(grid.objectives)
+    values = np.empty((n_objectives, len(code_array)))
+    counts = np.bincount(code_array, minlength=len(DIRECTION_ORDER)).tolist()
+    used = [code for code, count in enumerate(counts) if count]
+    for code in used:
+        costs = grid.edge_costs[DIRECTION_ORDER[code]].reshape(n_objectives, -1)
+        if code == used[0]:  # every move reads the first direction used; the others overwrite
+            costs.take(sources, axis=1, out=values)  # theirs (takes: boolean masks are slower)
+        else:
+            step = np.flatnonzero(code_array == code)
+            values[:, step] = costs.take(sources[step], axis=1)
+    totals = exact_sums(values)
     return Path(
-        nodes=tuple((rc[:, 0] * grid.cols + rc[:, 1] + 1).tolist()),
-        moves="".join(map(_TOKENS.__getitem__, code_array.tolist())),
+        nodes=tuple(ids.tolist()),
+        moves=code_array.tobytes().decode("ascii").translate(_TOKEN_TABLE),
         costs=dict(zip(grid.objectives, totals, strict=True)),
         scalar=math.fsum(w * total for w, total in zip(weights.tolist(), totals, strict=True)),
     )
+
+
+def exact_sums(values: np.ndarray) -> list[float]:
+    """The exactly rounded sum of each row of float64 ``(k, n)`` non-negative ``values``: what
+    :func:`math.fsum` gives.
+
+    Whole numbers whose total stays below :math:`2^{53}` sum exactly in any order (every partial
+    sum is a whole number below :math:`2^{53}`, hence a float64; a partial sum that rounds is above
+    it, and so is every sum after it), so numpy's pairwise sum gives fsum's bits, some ten times
+    sooner (a zero total is ``+0.0`` in both). Other values take fsum.
+    """
+    totals = values.sum(axis=1)
+    if totals.max() < _EXACT_WHOLE_SUM and (values == np.rint(values)).all():
+        return totals.tolist()
+    return [math.fsum(row) for row in values.tolist()]
 
 
 def first_paths(start: Hashable, goal: Hashable,

@@ -20,8 +20,10 @@ from planner import (
     Grid,
     PlannerError,
     UnreachableError,
+    lattice,
     solve,
 )
+from planner.paths import exact_sums
 
 NAMES = ("distance", "time", "fuel")
 TOKEN_OF = {delta: name for name, delta in DIRECTIONS.items()}
@@ -263,6 +265,114 @@ def test_uniform_grids_count_every_monotone_path_exactly(side: int, dtype: str,
         "N" * (side - 2) + "WWNW" + "W" * (side - 4),
     ]
     assert solution.ties_capped
+
+
+# ----------------------------------------------------------------------------- the DP's counts
+
+def monotone_window(grid: Grid, objective: object) -> tuple[np.ndarray, np.ndarray]:
+    """(north, west) scalar costs of the whole grid as a monotone window, start to goal."""
+    names = grid.objectives
+    if objective == "combined":
+        weights = np.ones(len(names))
+    elif isinstance(objective, dict):
+        weights = np.array([objective.get(name, 0.0) for name in names], dtype=float)
+    else:
+        weights = np.array([name == objective for name in names], dtype=float)
+    return (grid.scalar_costs("N", weights, slice(0, grid.rows - 1)),
+            grid.scalar_costs("W", weights, slice(None), slice(0, grid.cols - 1)))
+
+
+@settings(derandomize=True, deadline=None, max_examples=60)
+@given(raw=raw_grids("NW", max_side=9))
+def test_band_count_equals_the_whole_lattice_count(raw: RawGrid) -> None:
+    """Walking only the nodes on an optimal path gives the count, the tight moves and the tied
+    paths that the sweeps of the whole lattice give, and gives up just past its node budget."""
+    grid = raw.grid()
+    goal = raw.rows * raw.cols - 1
+    for objective in objectives_for(raw):
+        north, west = monotone_window(grid, objective)
+        cost = lattice.monotone_costs(north, west)
+        if not np.isfinite(cost[-1, -1]):
+            continue
+        count, moves = lattice.count_on_lattice(cost, north, west)
+        band = lattice.count_on_band(cost, north, west, max_nodes=raw.rows * raw.cols)
+        assert band is not None
+        assert band[0] == count
+        assert [band[1].get(node, 0) for node in range(goal + 1)] == list(moves)
+        assert (lattice.lexicographic_paths(band[1], raw.cols, goal, 7)
+                == lattice.lexicographic_paths(moves, raw.cols, goal, 7))
+        band_nodes = len(band[1]) + 1  # the goal has no moves
+        assert lattice.count_on_band(cost, north, west, max_nodes=band_nodes) == band
+        assert lattice.count_on_band(cost, north, west, max_nodes=band_nodes - 1) is None
+
+
+def test_band_count_is_exact_past_2_to_the_64() -> None:
+    side = 60
+    ones = np.ones((side, side))
+    grid = Grid.from_arrays(side, side, {"time": {"N": ones, "W": ones}})
+    north, west = monotone_window(grid, "time")
+    cost = lattice.monotone_costs(north, west)
+    count, moves = lattice.count_on_band(cost, north, west, max_nodes=side * side)
+    assert type(count) is int
+    assert count == math.comb(2 * side - 2, side - 1) > 2**64
+    assert len(moves) == side * side - 1  # every node but the goal lies on an optimal path
+
+
+@pytest.mark.parametrize("objective", ["distance", "combined", {"distance": 0.3, "time": 0.7}])
+def test_dp_on_a_large_grid_matches_dijkstra_with_the_band_or_the_whole_lattice(
+        objective: object, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Weights 1 or 2 on a 150 x 150 grid: up to 3.8e17 tied optima (past 2**53) on a band of a
+    few hundred nodes. The band and the sweeps of the whole lattice (forced by a zero band
+    budget) give the same solution as Dijkstra's."""
+    grid = Grid.random(150, 150, seed=7, high=2)
+    north, west = monotone_window(grid, objective)
+    counted = lattice.count_on_band(lattice.monotone_costs(north, west), north, west,
+                                    lattice.band_budget(150, 150))
+    assert counted is not None  # solve() takes the band
+    on_band = solve(grid, objective, "dp")
+    by_dijkstra = solve(grid, objective, "dijkstra")
+    monkeypatch.setattr(lattice, "band_budget", lambda rows, cols: 0)
+    on_lattice = solve(grid, objective, "dp")
+    assert on_band.tie_count == counted[0] > 16
+    for solution in (by_dijkstra, on_lattice):
+        assert solution.tie_count == on_band.tie_count
+        assert solution.ties == on_band.ties
+        assert solution.ties_capped
+
+
+@settings(derandomize=True, deadline=None, max_examples=40)
+@given(raw=raw_grids("8", max_side=5, min_weight=1), tenths=st.booleans())
+def test_path_totals_are_exactly_rounded_sums_of_the_grid_weights(raw: RawGrid,
+                                                                  tenths: bool) -> None:
+    """Each objective's total is math.fsum of the edge weights along the nodes, and the moves
+    spell the node steps, for whole and for fractional weights."""
+    edges = raw.edges
+    if tenths:  # not binary fractions: float sums of them round, fsum's exactly
+        edges = {key: {name: value / 10 for name, value in cost.items()}
+                 for key, cost in edges.items()}
+    grid = Grid.from_edges(raw.rows, raw.cols, edges, blocked=raw.blocked)
+    if not nx.has_path(raw.digraph("combined"), 1, raw.rows * raw.cols):
+        return
+    for path in solve(grid, "combined", moves="8", tie_cap=4).ties:
+        steps = list(itertools.pairwise(path.nodes))
+        for name in raw.objectives:
+            assert path.costs[name] == math.fsum(edges[step][name] for step in steps)
+        assert path.scalar == math.fsum(path.costs.values())
+        tokens = [DIRECTION_ORDER[code] for code in raw.moves_of(list(path.nodes))]
+        assert path.moves == "".join(t if len(t) == 1 else f"[{t}]" for t in tokens)
+
+
+@pytest.mark.parametrize("rows", [
+    [[2.0**53, 1.0, 1.0], [1.0, 2.0, 3.0]],      # whole numbers past 2**53: numpy's sum drops 2
+    [[0.1] * 10, [3.0] * 10],                    # tenths: not whole numbers
+    [[2.0**52, 2.0**52 - 1.0, 1.0], [7.0] * 3],  # a total of exactly 2**53
+    [[-0.0, -0.0, -0.0], [0.0, 5.0, 0.0]],       # zero totals are +0.0, as fsum gives
+])
+def test_exact_sums_are_fsum(rows: list[list[float]]) -> None:
+    totals = exact_sums(np.array(rows))
+    expected = [math.fsum(row) for row in rows]
+    assert totals == expected
+    assert [math.copysign(1, t) for t in totals] == [math.copysign(1, t) for t in expected]
 
 
 def test_start_and_goal_anywhere_with_4_moves() -> None:
