@@ -1,0 +1,116 @@
+"""The paper's figures for a plan, drawn with matplotlib's headless renderers.
+
+Four figures, each named as the routes and ``--out DIR`` name their files:
+
+* ``grid`` (the paper's Figures 2-5): the weighted grid, nodes numbered as the paper numbers
+  them, every edge weight written on its edge when the grid is small and a colour map of the
+  chosen objective's cost when it is not, blocked nodes, the chosen path, and tied paths and
+  Pareto alternatives in their own styles.
+* ``curve`` (Figures 1, 3 and 6): the curve inside its control polygon and convex hull, and the
+  waypoints sampled along it.
+* ``curvature`` (Figure 7): :math:`\\kappa` against the curve parameter and against arc length,
+  one profile per tied path on shared axes with the chosen one highlighted.
+* ``pareto``: the Pareto front, one objective against another, the chosen path labelled.
+
+:func:`build_figure` returns the :class:`matplotlib.figure.Figure` (tests read what it contains);
+:func:`render` turns it into PNG or SVG bytes that are identical for the same plan, every time.
+
+Big grids are drawn with one artist per kind of thing (an image for the cost map, one
+collection for all alternative paths), never one artist per edge: a 100 x 100 grid has 20,000
+edges and stays well under a second to draw.
+
+One job per module: :mod:`.plan` reads the plan once, :mod:`.style` holds the geometry, palette
+and layout every figure shares, :mod:`.grid`, :mod:`.curve`, :mod:`.curvature` and
+:mod:`.pareto` draw one figure each, :mod:`.output` encodes bytes deterministically, and
+:mod:`.catalogue` ties them together. Everything is imported from here.
+"""
+
+from .catalogue import (
+    FIGURE_NAMES,
+    applicable_figures,
+    build_figure,
+    render,
+    write_figures,
+)
+from .curvature import PROFILE_LEGEND_MAX, curvature_figure, sign_change_points
+from .curve import WAYPOINT_LABEL_MAX, curve_figure
+from .errors import FigureError, FigureNotApplicableError, UnknownFigureError
+from .grid import EDGE_LABEL_MAX_EDGES, grid_figure
+from .output import MEDIA_TYPES, SVG_HASH_SALT, figure_bytes
+from .pareto import pareto_figure, pareto_pairs
+from .plan import _Plan as _Plan  # the benchmark and tests read a plan's grid through it
+from .plan import objective_text
+from .style import (
+    AXIS_LABELS_IN,
+    BLOCKED_COLOUR,
+    CHOSEN_COLOUR,
+    COLORBAR_IN,
+    COST_CMAP,
+    EDGE_COLOUR,
+    FIGURE_WIDTH_IN,
+    GOAL_COLOUR,
+    GRID_PANEL_IN,
+    LEGEND_ROW_IN,
+    MARGIN_LEFT_IN,
+    MARGIN_RIGHT_IN,
+    MARGIN_TOP_IN,
+    MIN_DRAW_SAMPLES,
+    OTHER_PROFILE_COLOUR,
+    PARETO_COLOUR,
+    PNG_DPI,
+    POLYGON_COLOUR,
+    PROFILE_COLOURS,
+    SAMPLES_PER_PIECE,
+    START_COLOUR,
+    TIE_COLOUR,
+    TITLE_Y,
+    drawing_parameters,
+)
+
+__all__ = [
+    "AXIS_LABELS_IN",
+    "BLOCKED_COLOUR",
+    "CHOSEN_COLOUR",
+    "COLORBAR_IN",
+    "COST_CMAP",
+    "EDGE_COLOUR",
+    "EDGE_LABEL_MAX_EDGES",
+    "FIGURE_NAMES",
+    "FIGURE_WIDTH_IN",
+    "GOAL_COLOUR",
+    "GRID_PANEL_IN",
+    "LEGEND_ROW_IN",
+    "MARGIN_LEFT_IN",
+    "MARGIN_RIGHT_IN",
+    "MARGIN_TOP_IN",
+    "MEDIA_TYPES",
+    "MIN_DRAW_SAMPLES",
+    "OTHER_PROFILE_COLOUR",
+    "PARETO_COLOUR",
+    "PNG_DPI",
+    "POLYGON_COLOUR",
+    "PROFILE_COLOURS",
+    "PROFILE_LEGEND_MAX",
+    "SAMPLES_PER_PIECE",
+    "START_COLOUR",
+    "SVG_HASH_SALT",
+    "TIE_COLOUR",
+    "TITLE_Y",
+    "WAYPOINT_LABEL_MAX",
+    "FigureError",
+    "FigureNotApplicableError",
+    "UnknownFigureError",
+    "applicable_figures",
+    "build_figure",
+    "curvature_figure",
+    "curve_figure",
+    "drawing_parameters",
+    "figure_bytes",
+    "grid_figure",
+    "objective_text",
+    "pareto_figure",
+    "pareto_pairs",
+    "render",
+    "sign_change_points",
+    "write_figures",
+]

@@ -1,0 +1,111 @@
+"""The plan as the figures read it, once: the request's grid, every path as points in
+metres, the curves rebuilt from the document, and how paths, costs and objectives are
+written for a person."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+from planner.bezier import BezierCurve
+from planner.curve import Curve, make_curve
+from planner.smoothing import PiecewiseCurve
+from service.pipeline import build_grid
+from service.schemas import PlanRequest, WeightedObjective
+
+
+@dataclass(frozen=True)
+class _Route:
+    """One path of the plan as the figures need it."""
+
+    nodes: tuple[int, ...]
+    costs: Mapping[str, float]
+    curvature: Mapping[str, Any] | None
+    points: np.ndarray  # (n, 2) east, north metres
+
+    def label(self) -> str:
+        return _nodes_text(self.nodes)
+
+
+class _Plan:
+    """A plan document with its request: the grid, and every path as points in metres."""
+
+    def __init__(self, document: Mapping[str, Any], request: PlanRequest | Mapping[str, Any]):
+        self.document = document
+        self.request = (request if isinstance(request, PlanRequest)
+                        else PlanRequest.model_validate(request))
+        self.grid = build_grid(self.request)
+        self.objectives: tuple[str, ...] = tuple(document["objectives"])
+        self.chosen = self._route(document["path"])
+        chosen_nodes = self.chosen.nodes
+        self.ties = [self._route(p) for p in document.get("ties", ())
+                     if tuple(p["nodes"]) != chosen_nodes]
+        self.pareto = [self._route(p) for p in document.get("pareto", ())
+                       if tuple(p["nodes"]) != chosen_nodes]
+
+    def _route(self, path: Mapping[str, Any]) -> _Route:
+        nodes = tuple(int(n) for n in path["nodes"])
+        return _Route(nodes=nodes, costs=path["costs"], curvature=path.get("curvature"),
+                      points=self.grid.positions(nodes))
+
+    @property
+    def objective_text(self) -> str:
+        return objective_text(self.request.objective)
+
+    def objective_weights(self) -> np.ndarray:
+        """Float64 ``(n_objectives,)``: the weights of the scalar the cost map shows; the
+        request's objective (the document says only "weighted", not the weights), and the
+        plain sum for ``combined`` and ``pareto``."""
+        objective = self.request.objective
+        if isinstance(objective, WeightedObjective):
+            return np.array([float(objective.weighted.get(name, 0.0)) for name in self.objectives])
+        if objective in self.objectives:
+            return np.array([float(name == objective) for name in self.objectives])
+        return np.ones(len(self.objectives))
+
+    @cached_property
+    def curve_kind(self) -> str:
+        return self.document["curve"]["kind"]
+
+    @cached_property
+    def chosen_curve(self) -> Curve:
+        """The chosen path's curve, rebuilt from the document's own control points: exactly the
+        curve whose waypoints are flown."""
+        points = np.asarray(self.document["curve"]["control_points"], dtype=np.float64)
+        # In every dimension the plan has (an altitude too, if any): the figures draw east and
+        # north, and the curvature is the flown curve's own.
+        return BezierCurve(points) if self.curve_kind == "bezier" else PiecewiseCurve(points)
+
+    def curve_of(self, route: _Route) -> Curve:
+        """The curve through ``route``, built as the pipeline builds the chosen one."""
+        if route is self.chosen:
+            return self.chosen_curve
+        return make_curve(route.points, self.curve_kind, cell_size_m=self.grid.cell_size_m)
+
+
+def objective_text(objective: object) -> str:
+    """A request's objective as a person reads it: ``combined``, ``time``, or
+    ``weighted 0.7 × distance + 0.3 × time``."""
+    if isinstance(objective, WeightedObjective):
+        objective = objective.weighted
+    elif isinstance(objective, Mapping):
+        objective = objective.get("weighted", objective)
+    if isinstance(objective, Mapping):
+        return "weighted " + " + ".join(f"{w:g} × {name}" for name, w in objective.items())
+    return str(objective)
+
+
+def _nodes_text(nodes: Sequence[int], limit: int = 9) -> str:
+    """``1→5→6→…→16`` for display; long paths show their ends and their node count."""
+    if len(nodes) <= limit:
+        return "→".join(str(n) for n in nodes)
+    head, tail = "→".join(map(str, nodes[:3])), "→".join(map(str, nodes[-2:]))
+    return f"{head}→…→{tail} ({len(nodes)} nodes)"
+
+
+def _costs_text(costs: Mapping[str, float], objectives: Sequence[str]) -> str:
+    return ", ".join(f"{name} {costs[name]:g}" for name in objectives if name in costs)
