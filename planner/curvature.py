@@ -104,9 +104,10 @@ class CurveAnalysis:
 
 
 def curvature_rounding(
-    first: np.ndarray, second: np.ndarray, bounds: tuple[np.ndarray, np.ndarray]
+    speed: np.ndarray, second: np.ndarray, bounds: tuple[np.ndarray, np.ndarray]
 ) -> tuple[np.ndarray, np.ndarray]:
-    r"""Bounds ``(m,)`` on the rounding errors of the computed speed and curvature.
+    r"""Bounds ``(m,)`` on the rounding errors of the computed speed and curvature, from the
+    speed :math:`\lVert z' \rVert` ``(m,)`` and the second derivative ``(m, d)``.
 
     A derivative summed from control points bounded by :math:`H` carries an error of about
     :math:`\epsilon H` whatever its own size (a straight line's :math:`z''` may cancel to
@@ -121,12 +122,6 @@ def curvature_rounding(
     times :data:`ROUNDING_ULPS` for the sums' length. ``bounds`` is :math:`(H_1, H_2)` per
     parameter (:meth:`planner.curve.Curve.derivative_bounds`).
     """
-    return _rounding(np.sqrt(np.einsum("md,md->m", first, first)), second, bounds)
-
-
-def _rounding(
-    speed: np.ndarray, second: np.ndarray, bounds: tuple[np.ndarray, np.ndarray]
-) -> tuple[np.ndarray, np.ndarray]:
     h1, h2 = bounds
     acceleration = np.sqrt(np.einsum("md,md->m", second, second))
     unit = ROUNDING_ULPS * _EPS
@@ -141,7 +136,7 @@ def analyse(curve: Curve) -> CurveAnalysis:
     def speed_curvature_energy(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         _, first, second = curve.derivatives(t)
         speed, kappa = _speed_and_curvature(first, second, curve.stationary_speed)
-        speed_error, kappa_error = _rounding(speed, second, curve.derivative_bounds(t))
+        speed_error, kappa_error = curvature_rounding(speed, second, curve.derivative_bounds(t))
         energy = kappa**2 * speed
         energy_error = 2.0 * np.abs(kappa) * kappa_error * speed + kappa**2 * speed_error
         values = np.stack([speed, kappa, energy], axis=1)
