@@ -8,10 +8,12 @@ Three figures, each beside a baseline measured in the same run, and the ratio:
    p50 and p99 latency (targets: p50 <= 10 ms, p99 <= 30 ms), against ``make_plan`` alone (the
    pipeline without HTTP, validation or the store).
 2. The same request against a real ``uvicorn`` server on 127.0.0.1 (started here on a free port,
-   stopped at the end) with 32 concurrent clients: requests per second, errors and the server's
-   CPU per request (target: >= 300 req/s, no error), against ``GET /health`` on the same server
-   (HTTP alone). The load comes from a minimal keep-alive client, and once more from
-   ``httpx.AsyncClient``, whose own CPU use on a 2-core machine caps what it can measure.
+   stopped at the end) with 32 concurrent clients: requests per second, errors and the CPU per
+   request of the server and of its planning workers (target: >= 300 req/s, no error), against
+   ``GET /health`` on the same server (HTTP alone) and against a server that plans in its own
+   process (``CURVEPLAN_PLANNING_WORKERS=0``). The load comes from a minimal keep-alive client,
+   and once more from ``httpx.AsyncClient``, whose own CPU use on a 2-core machine caps what it
+   can measure.
 3. A 300 x 300 grid sent as dense arrays, answered end to end over loopback (target <= 1 s),
    against ``make_plan`` of the same request in-process.
 
@@ -99,11 +101,11 @@ def bench_in_process(count: int, store_dir: Path) -> None:
 class Server:
     """``curveplan``'s API under uvicorn in a child process, on a port the OS chose."""
 
-    def __init__(self, store: Path) -> None:
+    def __init__(self, store: Path, **settings: str) -> None:
         env = os.environ | {
             "CURVEPLAN_DATABASE": str(store),
             "CURVEPLAN_AUTOPILOT_EMBEDDED": "false",
-        }
+        } | {f"CURVEPLAN_{name.upper()}": value for name, value in settings.items()}
         # As `curveplan serve` runs it: info logging, the access log on (to /dev/null here).
         code = "from service.app import serve; serve(port=0)"
         self.process = subprocess.Popen(
@@ -121,6 +123,11 @@ class Server:
         else:
             raise RuntimeError("the server did not start")
 
+    def cpu_seconds(self) -> tuple[float, float]:
+        """CPU seconds so far of the server process and of its planning workers together."""
+        workers = sum(cpu_seconds(child) for child in children(self.process.pid))
+        return cpu_seconds(self.process.pid), workers
+
     def stop(self) -> None:
         self.process.terminate()
         self.process.wait(timeout=30)
@@ -130,6 +137,12 @@ def cpu_seconds(pid: int) -> float:
     """User + system CPU time of process ``pid`` so far (Linux ``/proc``)."""
     fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def children(pid: int) -> list[int]:
+    """The processes ``pid`` started (its planning workers), from Linux ``/proc``."""
+    found = Path(f"/proc/{pid}/task/{pid}/children")
+    return [int(child) for child in found.read_text().split()] if found.exists() else []
 
 
 async def httpx_load(url: str, method: str, path: str, body: bytes | None, total: int,
@@ -194,25 +207,31 @@ async def raw_load(url: str, method: str, path: str, body: bytes | None, total: 
     return total / (time.perf_counter() - started), errors
 
 
-def bench_server(server: Server, total: int, clients: int) -> None:
+def bench_server(server: Server, in_process: Server, total: int, clients: int) -> None:
     body = json.dumps(paper_example()).encode()
-    print(f"\n2. uvicorn on loopback, {clients} concurrent clients, {total} requests a row")
-    print(f"   {'':34}{'req/s':>8}{'errors':>8}{'server CPU ms/req':>19}")
+    print(f"\n2. uvicorn on loopback, {clients} concurrent clients, {total} requests a row; "
+          f"plans computed by {Settings().planning_workers} worker processes (the default)")
     rows = [
-        ("POST /plan, minimal client", raw_load, "POST", "/plan", body),
-        ("GET /health, minimal (baseline)", raw_load, "GET", "/health", None),
-        ("POST /plan, httpx.AsyncClient", httpx_load, "POST", "/plan", body),
+        ("POST /plan, minimal client", server, raw_load, "POST", "/plan", body),
+        ("GET /health, minimal (baseline)", server, raw_load, "GET", "/health", None),
+        ("POST /plan, httpx.AsyncClient", server, httpx_load, "POST", "/plan", body),
+        ("POST /plan, no workers", in_process, raw_load, "POST", "/plan", body),
     ]
+    print(f"   {'':34}{'req/s':>8}{'errors':>8}{'CPU ms/req: server':>20}{'workers':>9}")
     rates = {}
-    for name, run, method, path, payload in rows:
-        cpu = cpu_seconds(server.process.pid)
-        rate, errors = asyncio.run(run(server.url, method, path, payload, total, clients))
-        per_request = (cpu_seconds(server.process.pid) - cpu) * 1000 / (total + clients)
+    for name, target, run, method, path, payload in rows:
+        cpu = target.cpu_seconds()
+        rate, errors = asyncio.run(run(target.url, method, path, payload, total, clients))
+        server_ms, workers_ms = ((a - b) * 1000 / (total + clients)
+                                 for a, b in zip(target.cpu_seconds(), cpu, strict=True))
         rates[name] = rate
-        print(f"   {name:34}{rate:8.0f}{errors:8d}{per_request:19.2f}")
-    print("   (target: POST /plan >= 300 req/s, 0 errors)")
+        print(f"   {name:34}{rate:8.0f}{errors:8d}{server_ms:20.2f}{workers_ms:9.2f}")
+    print("   (target: POST /plan >= 300 req/s, 0 errors; \"no workers\": "
+          "CURVEPLAN_PLANNING_WORKERS=0, plans in a thread of the server)")
+    plans = rates["POST /plan, minimal client"]
     print(f"   ratio POST /plan / GET /health: "
-          f"{rates['POST /plan, minimal client'] / rates['GET /health, minimal (baseline)']:.2f}")
+          f"{plans / rates['GET /health, minimal (baseline)']:.2f}; "
+          f"workers / no workers: {plans / rates['POST /plan, no workers']:.2f}")
 
 
 def bench_big_grid(server: Server, size: int) -> None:
@@ -245,11 +264,13 @@ def main() -> None:
         store_dir = Path(folder)
         bench_in_process(args.requests, store_dir)
         server = Server(store_dir / "served.sqlite3")
+        in_process = Server(store_dir / "in-process.sqlite3", planning_workers="0")
         try:
-            bench_server(server, args.load, args.clients)
+            bench_server(server, in_process, args.load, args.clients)
             bench_big_grid(server, args.grid)
         finally:
             server.stop()
+            in_process.stop()
 
 
 if __name__ == "__main__":

@@ -31,6 +31,7 @@ words. Errors from third-party code (sockets, pymavlink) are mapped with ``raise
 
 from __future__ import annotations
 
+import copyreg
 from enum import IntEnum
 
 
@@ -75,6 +76,11 @@ class MissionTransferError(Exception):
         super().__init__(message)
         self.message = message
         self.result = result
+
+    def __reduce__(self) -> tuple:
+        # Pickled with its attributes, rebuilt without calling the constructor (whose
+        # arguments vary by subclass): the service re-raises errors of its worker processes.
+        return copyreg.__newobj__, (type(self), *self.args), self.__dict__
 
 
 class InvalidMission(MissionTransferError, ValueError):

@@ -16,9 +16,16 @@ accepts (``weights.edges[3].cost.time: must be finite and >= 0, got nan``), then
 
 from __future__ import annotations
 
+import copyreg
+
 
 class PlannerError(ValueError):
     """Base of every planner error; the message names the field and the reason."""
+
+    def __reduce__(self) -> tuple:
+        # Pickled with its attributes, rebuilt without calling the constructor (whose
+        # arguments vary by subclass): the service re-raises errors of its worker processes.
+        return copyreg.__newobj__, (type(self), *self.args), self.__dict__
 
 
 class GridError(PlannerError):

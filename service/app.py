@@ -12,7 +12,6 @@ from contextlib import ExitStack, asynccontextmanager
 from pathlib import Path
 from typing import Any
 
-import anyio
 import uvicorn
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
@@ -20,6 +19,7 @@ from fastapi.openapi.utils import get_openapi
 from mavlink.autopilot import MockAutopilot
 from service import views
 from service.http_problems import BodySizeLimit, add_problem_schemas, install_problem_handlers
+from service.planning import Planner
 from service.routes import autopilot, health, missions, plans
 from service.settings import Settings
 from service.store import PlanStore
@@ -47,10 +47,11 @@ def start_embedded_autopilot(settings: Settings) -> MockAutopilot:
 @asynccontextmanager
 async def _lifespan(app: FastAPI) -> AsyncIterator[None]:
     settings: Settings = app.state.settings
-    # Plans are computed by this many threads at a time; the others wait their turn.
-    app.state.planning_slots = anyio.CapacityLimiter(settings.planning_threads)
     with ExitStack() as stack:
         app.state.store = stack.enter_context(PlanStore(settings.database))
+        app.state.planner = stack.enter_context(
+            Planner(settings.planning_workers, settings.limits())
+        )
         app.state.autopilot = None
         if settings.autopilot_embedded:
             app.state.autopilot = start_embedded_autopilot(settings)

@@ -30,6 +30,7 @@ read-back differs, protocol broken      502     ``verification-failed``, ``proto
 link cannot be opened or was lost       502     ``link-error``
 the autopilot stopped answering         504     ``autopilot-timeout``
 the plan store fails (SQLite error)     503     ``store-unavailable`` (with ``Retry-After``)
+planning workers died on this request   503     ``planner-unavailable`` (with ``Retry-After``)
 a bug                                   500     ``internal-error`` (no details leak out)
 ======================================  ======  ==========================================
 
@@ -67,6 +68,7 @@ from mavlink.errors import (
 )
 from planner.curve import CurveError
 from planner.errors import PlannerError, TooManyPathsError
+from service.planning import PlanningUnavailableError
 from service.problems import error_messages
 
 PROBLEM_MEDIA_TYPE = "application/problem+json"
@@ -340,6 +342,16 @@ async def _on_store_error(request: Request, exc: sqlite3.Error) -> JSONResponse:
     )
 
 
+async def _on_planner_unavailable(
+    request: Request, exc: PlanningUnavailableError
+) -> JSONResponse:
+    logger.error("planning failed on %s %s: %s", request.method, request.url.path, exc)
+    return problem_response(
+        request.url.path, 503, PROBLEM_PREFIX + "planner-unavailable", "Planner unavailable",
+        str(exc), headers={"Retry-After": "1"},
+    )
+
+
 async def _on_bug(request: Request, exc: Exception) -> JSONResponse:
     # The server logs the traceback (Starlette re-raises after answering); the client learns
     # nothing of the internals.
@@ -357,6 +369,7 @@ def install_problem_handlers(app: FastAPI) -> None:
     app.add_exception_handler(PlannerError, _on_planner_error)
     app.add_exception_handler(CurveError, _on_planner_error)
     app.add_exception_handler(sqlite3.Error, _on_store_error)
+    app.add_exception_handler(PlanningUnavailableError, _on_planner_unavailable)
     app.add_exception_handler(MissionTransferError, _on_mavlink_error)
     app.add_exception_handler(Exception, _on_bug)
 
@@ -433,7 +446,8 @@ _RESPONSE_DESCRIPTIONS = {
     413: "The request body is larger than the service accepts.",
     502: "The autopilot refused the mission, broke the protocol, or could not be reached.",
     504: "The autopilot stopped answering, or the upload outran `timeout_s`.",
-    503: "The plan store cannot be used right now; retry after `Retry-After` seconds.",
+    503: "The plan store or the planning workers cannot be used right now; retry after "
+    "`Retry-After` seconds.",
     422: "An input is invalid; `errors` names each one and why.",
 }
 

@@ -12,7 +12,7 @@ variable                             default                    what it sets
 ``CURVEPLAN_MAX_PERMUTATION_PATHS``  ``5000000``                paths the paper's method may try
 ``CURVEPLAN_MAX_WAYPOINTS``          ``100000``                 waypoints of one plan
 ``CURVEPLAN_MAX_BODY_BYTES``         ``33554432`` (32 MiB)      raw request body size
-``CURVEPLAN_PLANNING_THREADS``       ``1``                      plans computed at once
+``CURVEPLAN_PLANNING_WORKERS``       one per CPU, at most 8     processes computing plans
 ===================================  =========================  ================================
 
 The routes receive the one :class:`Settings` the app was created with (see
@@ -22,6 +22,7 @@ own settings without touching ``os.environ``.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Annotated
 
@@ -32,6 +33,14 @@ from mavlink.link import parse_url
 from service.pipeline import Limits
 
 _DEFAULT_LIMITS = Limits()
+
+
+def available_cpus() -> int:
+    """The CPUs this process may run on (fewer than the machine's under a container's or
+    ``taskset``'s affinity mask)."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
 
 
 class Settings(BaseSettings):
@@ -68,12 +77,14 @@ class Settings(BaseSettings):
     max_permutation_paths: int = Field(default=_DEFAULT_LIMITS.max_permutation_paths, ge=1)
     max_waypoints: int = Field(default=_DEFAULT_LIMITS.max_waypoints, ge=2)
     max_body_bytes: int = Field(default=32 * 1024 * 1024, ge=1024)
-    # One by default: planning is CPU-bound Python, so within one process more threads only
-    # contend for the GIL. Measured with 32 clients, 4x4 plans queued for one thread cost 6 ms
-    # of CPU each and 8.5 ms when 40 threads planned at once (bench/bench_api.py's server).
-    # More threads let small plans overtake a big one, at that price.
-    planning_threads: int = Field(
-        default=1, ge=1, le=64, description="Plans computed at the same time."
+    # One per CPU, up to 8: each holds some 85 MB, and one server process's event loop cannot
+    # feed many more with small plans (it spends about 2 ms on each request it hands over).
+    planning_workers: int = Field(
+        default_factory=lambda: min(available_cpus(), 8),
+        ge=0,
+        le=64,
+        description="Processes that compute plans (default: one per CPU, at most 8); 0 plans "
+        "in a thread of the service's own process, one plan at a time.",
     )
 
     @field_validator("autopilot_address")

@@ -1,5 +1,5 @@
-"""What routes receive as dependencies: the app's settings, plan store, embedded autopilot and
-upload tracker, and the plan id path parameter they share.
+"""What routes receive as dependencies: the app's settings, plan store, planner, embedded
+autopilot and upload tracker, and the plan id path parameter they share.
 
 They live on ``app.state`` (set by :func:`service.app.create_app` and its lifespan), so a test
 that builds an app with its own :class:`~service.settings.Settings` gets exactly those. The
@@ -14,6 +14,7 @@ from typing import Annotated
 from fastapi import Depends, Path, Request
 
 from mavlink.autopilot import MockAutopilot
+from service.planning import Planner
 from service.settings import Settings
 from service.store import PlanStore
 from service.uploads import UploadTracker
@@ -27,6 +28,10 @@ async def get_store(request: Request) -> PlanStore:
     return request.app.state.store
 
 
+async def get_planner(request: Request) -> Planner:
+    return request.app.state.planner
+
+
 async def get_autopilot(request: Request) -> MockAutopilot | None:
     """The embedded mock autopilot, or ``None`` when the settings leave it off."""
     return request.app.state.autopilot
@@ -38,6 +43,7 @@ async def get_uploads(request: Request) -> UploadTracker:
 
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 StoreDep = Annotated[PlanStore, Depends(get_store)]
+PlannerDep = Annotated[Planner, Depends(get_planner)]
 EmbeddedAutopilot = Annotated[MockAutopilot | None, Depends(get_autopilot)]
 Uploads = Annotated[UploadTracker, Depends(get_uploads)]
 

@@ -16,8 +16,14 @@ from fastapi.responses import HTMLResponse, JSONResponse
 from pydantic import Field
 
 from service.http_problems import ProblemError, invalid_input, plan_not_found, problem_responses
-from service.pipeline import make_plan
-from service.routes.deps import EmbeddedAutopilot, PlanId, SettingsDep, StoreDep, Uploads
+from service.routes.deps import (
+    EmbeddedAutopilot,
+    PlanId,
+    PlannerDep,
+    SettingsDep,
+    StoreDep,
+    Uploads,
+)
 from service.routes.missions import (
     UploadRequest,
     mission_of,
@@ -27,8 +33,6 @@ from service.routes.missions import (
 from service.routes.models import PlanDocument, PlanPage
 from service.schemas import PlanRequest
 from service.security import ApiKey
-from service.settings import Settings
-from service.store import PlanStore, StoredPlan
 from service.views import plan_list_response
 
 router = APIRouter(tags=["plans"])
@@ -41,10 +45,6 @@ class PlanCreate(PlanRequest):
         description="Upload the mission when planned; the answer's `upload` says how it went. "
         "Needs an `origin`.",
     )
-
-
-def plan_and_store(body: PlanCreate, settings: Settings, store: PlanStore) -> StoredPlan:
-    return store.insert(body, make_plan(body, settings.limits()))
 
 
 @router.post(
@@ -66,6 +66,7 @@ async def create_plan(
     request: Request,
     settings: SettingsDep,
     store: StoreDep,
+    planner: PlannerDep,
     autopilot: EmbeddedAutopilot,
     uploads: Uploads,
     _: ApiKey,
@@ -78,11 +79,12 @@ async def create_plan(
         if body.origin is None:
             raise invalid_input("origin", "an upload needs a mission, and a mission an origin")
         url = resolve_target(body.upload.target, autopilot, "upload.target")
-    stored = await anyio.to_thread.run_sync(
-        plan_and_store, body, settings, store, limiter=request.app.state.planning_slots
-    )
+    document = await planner.plan(body)
+    stored = await anyio.to_thread.run_sync(store.insert, body, document)
     plan_id = stored.document["id"]
-    headers = {"Location": str(request.app.url_path_for("get_plan", plan_id=plan_id))}
+    # Spelt out: the router's url_path_for tries every route in turn, a tenth of this
+    # handler's own time. The id is a UUID, nothing to escape.
+    headers = {"Location": f"/plans/{plan_id}"}
     if body.upload is None:
         # The text the store wrote is the answer: a plan document is not encoded twice.
         return Response(stored.json, 201, headers, media_type="application/json")

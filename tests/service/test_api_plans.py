@@ -7,7 +7,8 @@ import json
 import pytest
 
 from service.cli import main as cli_main
-from service.pipeline import make_plan
+from service.pipeline import Limits, make_plan
+from service.planning import Planner
 from service.schemas import PlanRequest, paper_example
 
 
@@ -320,14 +321,12 @@ def test_a_failing_store_is_a_503_problem_asking_to_retry(client, assert_problem
     assert_problem(client.get("/plans"), 503)
 
 
-def test_a_bug_is_a_500_problem_that_tells_nothing_of_the_internals(
-    make_client, monkeypatch, assert_problem
-):
+def test_a_bug_is_a_500_problem_that_tells_nothing_of_the_internals(make_client, assert_problem):
     def broken(request, limits):
         raise RuntimeError("internal secret: /srv/curveplan/private.py line 42")
 
-    monkeypatch.setattr("service.routes.plans.make_plan", broken)
     client = make_client()
+    client.app.state.planner = Planner(0, Limits(), plan=broken)
     client_without_raise = type(client)(client.app, raise_server_exceptions=False)
     response = client_without_raise.post("/plan", json=paper_example())
     problem = assert_problem(response, 500)
