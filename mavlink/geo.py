@@ -56,6 +56,10 @@ __all__ = [
 ]
 
 
+# pymap3d's default ellipsoid, made once instead of twice per call.
+_WGS84 = pymap3d.Ellipsoid.from_name("wgs84")
+
+
 class GeoError(InvalidMission):
     """A bad origin, rotation or point array (a ``ValueError`` in :mod:`mavlink.errors`' tree).
     ``field`` names the offending request field, ``reason`` says what is wrong with it."""
@@ -73,6 +77,11 @@ def finite_number(value: object, field: str) -> float:
     if not math.isfinite(number):
         raise GeoError(field, f"must be a finite number, got {number!r}")
     return number
+
+
+#: Altitudes a mission may use, metres (AMSL, or relative to home): below the Dead Sea shore to
+#: above Everest; anything outside is a unit or sign mistake.
+ALTITUDE_RANGE_M = (-500.0, 10_000.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,6 +103,9 @@ class Origin:
             raise GeoError("origin.lat", f"must be within [-90, 90] degrees, got {lat!r}")
         if not -180.0 <= lon <= 180.0:
             raise GeoError("origin.lon", f"must be within [-180, 180] degrees, got {lon!r}")
+        low, high = ALTITUDE_RANGE_M
+        if not low <= alt_m <= high:
+            raise GeoError("origin.alt_m", f"must be within [{low:g}, {high:g}] m, got {alt_m!r}")
         object.__setattr__(self, "lat", lat)
         object.__setattr__(self, "lon", lon)
         object.__setattr__(self, "alt_m", alt_m)
@@ -125,10 +137,16 @@ def rotate_en(east_north: NDArray[np.float64], rotation_deg: float) -> NDArray[n
     >>> rotate_en(np.array([[1.0, 0.0]]), 90.0).round(12).tolist()
     [[0.0, 1.0]]
     """
+    return np.column_stack(_rotated(east_north[:, 0], east_north[:, 1], rotation_deg))
+
+
+def _rotated(
+    east: NDArray[np.float64], north: NDArray[np.float64], rotation_deg: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`rotate_en` as separate ``(n,)`` east and north columns."""
     theta = math.radians(finite_number(rotation_deg, "rotation_deg"))
     cos, sin = math.cos(theta), math.sin(theta)
-    east, north = east_north[:, 0], east_north[:, 1]
-    return np.column_stack((cos * east - sin * north, sin * east + cos * north))
+    return cos * east - sin * north, sin * east + cos * north
 
 
 def enu_to_geodetic(
@@ -147,14 +165,23 @@ def enu_to_geodetic(
     (100.0, 0.0)
     """
     array = as_points(points_enu, "points_enu")
-    east_north = rotate_en(array[:, :2], rotation_deg)
-    up = array[:, 2] if array.shape[1] == 3 else np.zeros(len(array))
-    lat, lon, alt = pymap3d.enu2geodetic(
-        east_north[:, 0], east_north[:, 1], up, origin.lat, origin.lon, origin.alt_m
-    )
-    lon = np.where(lon == -180.0, 180.0, lon)  # atan2 gives -180 for a -0.0 y: one meridian
+    lat, lon, alt = _geodetic_columns(array, origin, rotation_deg)
     columns = (lat, lon, alt) if array.shape[1] == 3 else (lat, lon)
     return np.column_stack(columns).astype(np.float64, copy=False)
+
+
+def _geodetic_columns(
+    array: NDArray[np.float64], origin: Origin, rotation_deg: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`enu_to_geodetic` of an array :func:`as_points` has checked, as separate ``(n,)``
+    latitude, longitude and altitude columns (for a builder that needs them apart)."""
+    east, north = _rotated(array[:, 0], array[:, 1], rotation_deg)
+    up = array[:, 2] if array.shape[1] == 3 else np.zeros(len(array))
+    lat, lon, alt = pymap3d.enu2geodetic(
+        east, north, up, origin.lat, origin.lon, origin.alt_m, _WGS84
+    )
+    lon = np.where(lon == -180.0, 180.0, lon)  # atan2 gives -180 for a -0.0 y: one meridian
+    return lat, lon, alt
 
 
 def geodetic_to_enu(

@@ -9,8 +9,13 @@ from __future__ import annotations
 
 import math
 import struct
-from dataclasses import astuple, dataclass, replace
+from collections.abc import Sequence
+from dataclasses import astuple, dataclass, fields, replace
 from enum import IntEnum
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
 
 
 class MissionType(IntEnum):
@@ -48,8 +53,18 @@ _FLOAT32_FIELDS = ("param1", "param2", "param3", "param4", "z")
 _INT_FIELDS = ("seq", "frame", "command", "current", "autocontinue", "x", "y", "mission_type")
 
 
-def _as_float32(value: float) -> float:
+def as_float32(value: float) -> float:
+    """``value`` rounded to the nearest float32 (as the wire carries it), as a Python float.
+    Raises ``OverflowError`` if it is finite but beyond the float32 range."""
     return struct.unpack("<f", struct.pack("<f", float(value)))[0]
+
+
+def as_float32_list(values: ArrayLike) -> list[float]:
+    """:func:`as_float32` of each of ``values`` (shape ``(n,)``), in one array cast.
+
+    The values must fit a float32 (no overflow check here): the cast rounds to nearest even,
+    exactly as :func:`as_float32` does, so both give the same floats bit for bit."""
+    return np.asarray(values, dtype=np.float64).astype(np.float32).astype(np.float64).tolist()
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -82,9 +97,20 @@ class MissionItem:
         # The wire carries params and z as float32: store them rounded the same way, so an item
         # compares equal to itself after a trip through a vehicle or a file.
         for name in _FLOAT32_FIELDS:
-            object.__setattr__(self, name, _as_float32(getattr(self, name)))
+            object.__setattr__(self, name, as_float32(getattr(self, name)))
         for name in _INT_FIELDS:
             object.__setattr__(self, name, int(getattr(self, name)))
+
+    @classmethod
+    def _from_checked(cls, values: Sequence[Any]) -> MissionItem:
+        """The item with ``values`` in field order, taken as they are: for builders that made
+        them what ``__post_init__`` would (plain ``int`` for the integer fields, float32-exact
+        ``float`` for params and ``z``) and checked them in bulk. Several times faster than the
+        validating constructor."""
+        item = object.__new__(cls)
+        for name, value in zip(_FIELD_NAMES, values, strict=True):
+            object.__setattr__(item, name, value)
+        return item
 
     @property
     def lat_deg(self) -> float:
@@ -107,3 +133,6 @@ class MissionItem:
 
     def __hash__(self) -> int:
         return hash(self._key())
+
+
+_FIELD_NAMES = tuple(field.name for field in fields(MissionItem))

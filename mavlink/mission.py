@@ -45,10 +45,11 @@ built.
 
 from __future__ import annotations
 
+import functools
+import itertools
 import math
 import struct
-from collections.abc import Collection, Iterable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -56,8 +57,15 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mavlink.errors import InvalidMission
-from mavlink.geo import GeoError, Origin, as_points, enu_to_geodetic, finite_number
-from mavlink.items import Command, Frame, MissionItem, MissionType
+from mavlink.geo import (
+    ALTITUDE_RANGE_M,
+    GeoError,
+    Origin,
+    _geodetic_columns,
+    as_points,
+    finite_number,
+)
+from mavlink.items import Command, Frame, MissionItem, MissionType, as_float32, as_float32_list
 from mavlink.wire import GLOBAL_FRAMES
 
 __all__ = [
@@ -83,7 +91,6 @@ __all__ = [
 
 FLAVOURS = ("ardupilot", "px4")
 END_ACTIONS = ("rtl", "land", "none")
-ALTITUDE_RANGE_M = (-500.0, 10_000.0)
 DEFAULT_ACCEPTANCE_RADIUS_M = 2.0  # ArduPilot's WPNAV_RADIUS default; PX4 multicopters use 2 m
 MAX_ITEMS = 65_535  # MISSION_COUNT.count is a uint16
 # Farther than this from the origin the tangent-plane grid (see mavlink.geo) distorts by metres.
@@ -125,7 +132,20 @@ def compact_float32(value: float) -> float | None:
     """
     if math.isnan(value):
         return None
+    if type(value) is float:  # what items hold; other numbers (numpy scalars, ints) are rare
+        # ±0.0 is its own shortest decimal, and the cache would take -0.0 for 0.0 (equal keys)
+        return _shortest_float32(value) if value else value
+    return _format_float32(value)
+
+
+def _format_float32(value: float) -> float:
     return float(str(np.float32(value)))
+
+
+# A mission repeats a few values (the radii, the altitude, -1, 1) over and over, and formatting a
+# float32 costs ~20 times a cache hit. Keys are non-zero, non-NaN plain floats only, so equal
+# keys are the same number; bounded for a long-running server.
+_shortest_float32 = functools.lru_cache(maxsize=4096)(_format_float32)
 
 
 def check_float32(value: float, field: str) -> float:
@@ -239,6 +259,19 @@ class Mission:
         """A validated mission from items (e.g. downloaded from a vehicle or read from a file)."""
         return cls(tuple(items), flavour, home)
 
+    @classmethod
+    def _from_checked(
+        cls, items: tuple[MissionItem, ...], flavour: str, home: Origin | None
+    ) -> Mission:
+        """The mission taken as it is, without ``__post_init__``: for :func:`build_mission`,
+        which checked every value its items are made of and made ``home`` as the wire carries
+        it (what ``__post_init__`` would store)."""
+        mission = object.__new__(cls)
+        object.__setattr__(mission, "items", items)
+        object.__setattr__(mission, "flavour", flavour)
+        object.__setattr__(mission, "home", home)
+        return mission
+
     @property
     def mission_type(self) -> MissionType:
         return MissionType(self.items[0].mission_type) if self.items else MissionType.MISSION
@@ -268,19 +301,17 @@ def _check_choice(value: object, choices: Sequence[str], field: str) -> str:
     return str(value)
 
 
-@contextmanager
-def _as_mission_error() -> Iterator[None]:
-    """Raise the geo helpers' GeoError as a MissionError (same field, same reason), so that the
-    builder raises one class."""
-    try:
-        yield
-    except GeoError as exc:
-        raise MissionError(exc.field, exc.reason) from exc
+def _mission_error(exc: GeoError) -> MissionError:
+    """The geo helpers' GeoError as a MissionError (same field, same reason), so that the
+    builder raises one class. (A plain ``except``: a context manager costs more than the check.)"""
+    return MissionError(exc.field, exc.reason)
 
 
 def _check_number(value: object, field: str) -> float:
-    with _as_mission_error():
+    try:
         return finite_number(value, field)
+    except GeoError as exc:
+        raise _mission_error(exc) from exc
 
 
 def _check_positive(value: object, field: str) -> float:
@@ -308,9 +339,25 @@ def _check_altitude(altitude: float, field: str, what: str) -> None:
         raise MissionError(field, f"{what} {altitude!r} m is outside [{low:g}, {high:g}] m")
 
 
-def _spec(frame: int, command: int, **values: float) -> dict[str, Any]:
-    """The fields of one item but its ``seq`` and ``current``, which are set once all are known."""
-    return {"frame": frame, "command": command, **values}
+def _built_item(
+    seq: int,
+    frame: int,
+    command: int,
+    *,
+    param1: float = 0.0,
+    param2: float = 0.0,
+    param3: float = 0.0,
+    param4: float = 0.0,
+    x: int = 0,
+    y: int = 0,
+    z: float = 0.0,
+) -> MissionItem:
+    """One item of :func:`build_mission` from values it checked (floats already float32-exact),
+    ``current`` on seq 0, ``autocontinue`` everywhere, type MISSION, without validating it again."""
+    current = int(seq == 0)
+    return MissionItem._from_checked(
+        (seq, int(frame), int(command), current, 1, param1, param2, param3, param4, x, y, z, 0)
+    )
 
 
 def build_mission(
@@ -350,8 +397,10 @@ def build_mission(
     radius = _check_positive(acceptance_radius_m, "mission.acceptance_radius_m")
     if not isinstance(origin, Origin):
         raise MissionError("origin", f"expected an Origin, got {type(origin).__name__}")
-    with _as_mission_error():
+    try:
         waypoints = as_points(waypoints_enu, "waypoints")
+    except GeoError as exc:
+        raise _mission_error(exc) from exc
     if len(waypoints) == 0:
         raise MissionError("waypoints", "at least one waypoint is needed, got none")
     distance = np.hypot(waypoints[:, 0], waypoints[:, 1])
@@ -378,44 +427,73 @@ def build_mission(
     limit = MAX_ITEMS if capacity is None else _check_capacity(capacity)
     if count > limit:
         raise MissionError("mission", _too_many(count, limit))
-    with _as_mission_error():
-        latlon = enu_to_geodetic(waypoints[:, :2], origin, rotation_deg=rotation_deg)
+    try:
+        lat_deg, lon_deg, _ = _geodetic_columns(waypoints[:, :2], origin, rotation_deg)
+    except GeoError as exc:
+        raise _mission_error(exc) from exc
 
-    x = np.rint(latlon[:, 0] * _DEG_E7).astype(np.int64).tolist()
-    y = np.rint(latlon[:, 1] * _DEG_E7).astype(np.int64).tolist()
-    relative_frame, nan = Frame.GLOBAL_RELATIVE_ALT, math.nan
-    specs: list[dict[str, Any]] = []
+    x = np.rint(lat_deg * _DEG_E7).astype(np.int64).tolist()
+    y = np.rint(lon_deg * _DEG_E7).astype(np.int64).tolist()
+    z = as_float32_list(relative)
+    altitude32, radius32 = as_float32_list([altitude, radius])
+    pass_radius32 = 0.0 if pass_through else radius32
+    # Every value below was checked above, is a constant, or is a position that pymap3d keeps
+    # within [-90, 90] x [-180, 180]: the items are made as they are, without validating each
+    # again. The exception is home, made from the caller's origin altitude: it is built by the
+    # validating constructor and, as item 0 of an ardupilot mission, checked as Mission would.
+    home = home_item(origin)
     if flavour == "ardupilot":
-        home = home_item(origin)
-        specs.append(_spec(home.frame, home.command, x=home.x, y=home.y, z=home.z))
+        check_item(home, "mission.items[0]")
+    relative_frame, nan = Frame.GLOBAL_RELATIVE_ALT, math.nan
+    items = [home] if flavour == "ardupilot" else []
+    seqs = itertools.count(len(items))
     if takeoff:
         # ArduPilot takes off where it stands (x = y = 0); PX4 takes the takeoff position.
         tx, ty = (x[0], y[0]) if flavour == "px4" else (0, 0)
-        specs.append(_spec(relative_frame, Command.NAV_TAKEOFF, param4=nan, x=tx, y=ty, z=altitude))
-    if speed is not None:
-        specs.append(
-            _spec(Frame.MISSION, Command.DO_CHANGE_SPEED, param1=1.0, param2=speed, param3=-1.0)
+        items.append(
+            _built_item(
+                next(seqs),
+                relative_frame,
+                Command.NAV_TAKEOFF,
+                param4=nan,
+                x=tx,
+                y=ty,
+                z=altitude32,
+            )
         )
-    pass_radius = 0.0 if pass_through else radius
-    specs.extend(
-        _spec(
+    if speed is not None:
+        speed32 = as_float32(speed)
+        items.append(
+            _built_item(
+                next(seqs),
+                Frame.MISSION,
+                Command.DO_CHANGE_SPEED,
+                param1=1.0,
+                param2=speed32,
+                param3=-1.0,
+            )
+        )
+    items.extend(
+        _built_item(
+            next(seqs),
             relative_frame,
             Command.NAV_WAYPOINT,
-            param2=radius,
-            param3=pass_radius,
+            param2=radius32,
+            param3=pass_radius32,
             param4=nan,
             x=lat,
             y=lon,
-            z=z,
+            z=alt,
         )
-        for lat, lon, z in zip(x, y, relative.tolist(), strict=True)
+        for lat, lon, alt in zip(x, y, z, strict=True)
     )
     if end == "rtl":
-        specs.append(_spec(Frame.MISSION, Command.NAV_RETURN_TO_LAUNCH))
+        items.append(_built_item(next(seqs), Frame.MISSION, Command.NAV_RETURN_TO_LAUNCH))
     elif end == "land":
-        specs.append(_spec(relative_frame, Command.NAV_LAND, param4=nan, x=x[-1], y=y[-1]))
-    items = (MissionItem(seq=seq, current=int(seq == 0), **spec) for seq, spec in enumerate(specs))
-    return Mission.from_items(items, flavour=flavour, home=origin)
+        items.append(
+            _built_item(next(seqs), relative_frame, Command.NAV_LAND, param4=nan, x=x[-1], y=y[-1])
+        )
+    return Mission._from_checked(tuple(items), flavour, _home_of(home))
 
 
 # --- comparing ---------------------------------------------------------------------------------
@@ -482,11 +560,24 @@ _ITEM_DEFAULTS = {"current": 0, "autocontinue": 1, "mission_type": int(MissionTy
 def item_to_dict(item: MissionItem) -> dict[str, Any]:
     """One item as JSON-ready data: the MISSION_ITEM_INT field names, plus ``lat``/``lon`` in
     degrees for readers (``x``/``y`` stay the truth); NaN becomes ``None``."""
-    data: dict[str, Any] = {name: getattr(item, name) for name in _ITEM_INTS}
-    data.update({name: compact_float32(getattr(item, name)) for name in _ITEM_FLOATS})
-    data["lat"] = item.lat_deg
-    data["lon"] = item.lon_deg
-    return data
+    # Spelt out (the keys of _ITEM_INTS, then _ITEM_FLOATS): a literal is twice as fast as a loop.
+    return {
+        "seq": item.seq,
+        "frame": item.frame,
+        "command": item.command,
+        "current": item.current,
+        "autocontinue": item.autocontinue,
+        "x": item.x,
+        "y": item.y,
+        "mission_type": item.mission_type,
+        "param1": compact_float32(item.param1),
+        "param2": compact_float32(item.param2),
+        "param3": compact_float32(item.param3),
+        "param4": compact_float32(item.param4),
+        "z": compact_float32(item.z),
+        "lat": item.lat_deg,
+        "lon": item.lon_deg,
+    }
 
 
 def item_from_dict(data: Mapping[str, Any], field: str = "item") -> MissionItem:

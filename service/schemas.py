@@ -31,6 +31,11 @@ def _example(*keys: str | int) -> ConfigDict:
     return ConfigDict(json_schema_extra={"examples": [part]})
 
 
+#: A node's height above node 1: within 10 km either way, more than any terrain differs from
+#: node 1 and far from where squared distances overflow.
+Height = Annotated[float, Field(ge=-10_000, le=10_000, allow_inf_nan=False)]
+
+
 class _Strict(BaseModel):
     # Unknown fields are refused rather than ignored: a misspelt "objectve" must not silently
     # plan with the default objective. strict: nor is a value of another JSON type coerced
@@ -54,12 +59,13 @@ class GridSpec(_Strict):
         allow_inf_nan=False,
         description="Distance between neighbouring nodes, metres.",
     )
-    up_m: list[list[Annotated[float, Field(allow_inf_nan=False)]]] | None = Field(
+    up_m: list[list[Height]] | None = Field(
         default=None,
         description=(
-            "Height of every node above node 1, metres, shape (rows, cols) indexed [row][col]: "
-            "the curve becomes 3-D (curvature is then its unsigned magnitude), each waypoint "
-            "carries `up_m`, and the mission flies `mission.altitude_m` plus it."
+            "Height of every node above node 1, metres (within ±10 000), shape (rows, cols) "
+            "indexed [row][col]: the curve becomes 3-D (curvature is then its unsigned "
+            "magnitude), each waypoint carries `up_m`, and the mission flies "
+            "`mission.altitude_m` plus it."
         ),
     )
 
@@ -189,7 +195,9 @@ class OriginSpec(_Strict):
 
     lat: float = Field(ge=-90, le=90, allow_inf_nan=False, description="Latitude, degrees.")
     lon: float = Field(ge=-180, le=180, allow_inf_nan=False, description="Longitude, degrees.")
-    alt_m: float = Field(default=0.0, allow_inf_nan=False, description="Altitude AMSL of node 1.")
+    alt_m: float = Field(
+        default=0.0, ge=-500, le=10_000, description="Altitude AMSL of node 1, metres."
+    )
 
 
 class MissionSpec(_Strict):

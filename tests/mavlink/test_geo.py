@@ -79,6 +79,8 @@ class TestOrigin:
             (0.0, 0.0, math.nan, "origin.alt_m: must be a finite number, got nan"),
             (0.0, 0.0, math.inf, "origin.alt_m: must be a finite number, got inf"),
             (0.0, 0.0, None, "origin.alt_m: expected a number, got None"),
+            (0.0, 0.0, 1e39, "origin.alt_m: must be within [-500, 10000] m, got 1e+39"),
+            (0.0, 0.0, -501.0, "origin.alt_m: must be within [-500, 10000] m, got -501.0"),
         ],
     )
     def test_rejects_bad_fields_by_name(

@@ -160,6 +160,12 @@ BAD_REQUESTS = {
         "invalid-request",
     ),
     "unknown method": (lambda r: r.update(method="guess"), "method", "invalid-request"),
+    # Beyond float32, where the mission's geodesy overflowed.
+    "origin aloft": (lambda r: r["origin"].update(alt_m=1e39), "origin.alt_m", "invalid-request"),
+    # Squared distances overflowed and left infinities in the document.
+    "height beyond overflow": (
+        lambda r: r["grid"].update(up_m=[[1e300] * 4] * 4), "grid.up_m[0][0]", "invalid-request"
+    ),
     "permutations over the limit": (
         lambda r: r.update(
             grid={"rows": 16, "cols": 16},
