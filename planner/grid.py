@@ -26,7 +26,8 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import cached_property
 from types import MappingProxyType
 from typing import Any
 
@@ -136,8 +137,6 @@ class Grid:
     edge_costs: Mapping[str, np.ndarray]
     blocked: np.ndarray
     cell_size_m: float = 1.0
-    # Per direction, bool (rows, cols): the edge does not exist or touches a blocked node.
-    _closed: Mapping[str, np.ndarray] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         rows = _check_count("grid.rows", self.rows)
@@ -156,7 +155,6 @@ class Grid:
                 f"blocked: shape {blocked.shape} does not match the grid {(rows, cols)}"
             )
         costs: dict[str, np.ndarray] = {}
-        closed: dict[str, np.ndarray] = {}
         for direction in DIRECTION_ORDER:  # canonical order, whatever order the caller used
             if direction not in self.edge_costs:
                 continue
@@ -174,23 +172,64 @@ class Grid:
                 raise GridError(f"{where}: weights must be finite and >= 0 (NaN = no edge)")
             if not np.all(absent[:, ~_inside(rows, cols, direction)]):
                 raise GridError(f"{where}: edges leaving the grid must be NaN")
-            array.setflags(write=False)
             costs[direction] = array
-            target_blocked = shifted(blocked, *DIRECTIONS[direction], fill=True)
-            closed_here = absent[0] | blocked | target_blocked
-            closed_here.setflags(write=False)
-            closed[direction] = closed_here
         unknown = set(self.edge_costs) - set(DIRECTION_ORDER)
         if unknown:
             raise GridError(f"edge_costs: unknown directions {sorted(unknown)}")
-        blocked.setflags(write=False)
+        self._freeze(rows, cols, objectives, costs, blocked, cell)
+
+    @classmethod
+    def _trusted(cls, rows: int, cols: int, objectives: tuple[str, ...],
+                 costs: Mapping[str, np.ndarray], blocked: np.ndarray, cell_size_m: float) -> Grid:
+        """A grid from fresh arrays that one of the constructors below built and validated
+        itself: taken as they are, without the copies and the checks of ``__post_init__`` (every
+        one of which those constructors already guarantee), which cost more than building a
+        small grid."""
+        grid = object.__new__(cls)
+        grid._freeze(rows, cols, objectives, costs, blocked, cell_size_m)
+        return grid
+
+    def _freeze(self, rows: int, cols: int, objectives: tuple[str, ...],
+                costs: Mapping[str, np.ndarray], blocked: np.ndarray, cell_size_m: float) -> None:
+        """Set the fields from validated values: the arrays read-only, the directions in
+        canonical order whatever order they were built in."""
+        canonical = {d: costs[d] for d in DIRECTION_ORDER if d in costs}
+        for array in (*canonical.values(), blocked):
+            array.setflags(write=False)
         object.__setattr__(self, "rows", rows)
         object.__setattr__(self, "cols", cols)
-        object.__setattr__(self, "cell_size_m", cell)
+        object.__setattr__(self, "cell_size_m", cell_size_m)
         object.__setattr__(self, "objectives", objectives)
         object.__setattr__(self, "blocked", blocked)
-        object.__setattr__(self, "edge_costs", MappingProxyType(costs))
-        object.__setattr__(self, "_closed", MappingProxyType(closed))
+        object.__setattr__(self, "edge_costs", MappingProxyType(canonical))
+
+    @cached_property
+    def _closed(self) -> Mapping[str, np.ndarray]:
+        """Per direction, bool ``(rows, cols)``: the edge does not exist or touches a blocked
+        node. Derived once, when a solver first asks (the grid is immutable)."""
+        closed: dict[str, np.ndarray] = {}
+        any_blocked = bool(self.blocked.any())
+        for direction, costs in self.edge_costs.items():
+            # An edge leaving the grid is absent (NaN), so with nothing blocked absence is all.
+            closed_here = np.isnan(costs[0])
+            if any_blocked:
+                closed_here |= self.blocked
+                closed_here |= shifted(self.blocked, *DIRECTIONS[direction], fill=True)
+            closed_here.setflags(write=False)
+            closed[direction] = closed_here
+        return MappingProxyType(closed)
+
+    @cached_property
+    def _flat_costs(self) -> tuple[memoryview | None, ...]:
+        """Per direction code (index into :data:`DIRECTION_ORDER`): the edge weights as one flat
+        memoryview, objective ``k`` of the edge leaving node ``u = r * cols + c`` at
+        ``k * rows * cols + u`` (``None`` for a direction without edges). Its items are Python
+        floats, the same doubles, read without numpy's per-item overhead: what path
+        totals of a few moves read (see :func:`planner.paths.make_path`)."""
+        return tuple(
+            memoryview(self.edge_costs[d].reshape(-1)) if d in self.edge_costs else None
+            for d in DIRECTION_ORDER
+        )
 
     # ----------------------------------------------------------------- constructors
 
@@ -222,41 +261,25 @@ class Grid:
                 names.update(dict.fromkeys(cost))
         objectives = tuple(names)
         index = {name: k for k, name in enumerate(objectives)}
-        costs: dict[str, np.ndarray] = {}
+        # Per direction: flat indices into its (n_objectives, rows, cols) array, and the weights.
+        slots: dict[str, tuple[list[int], list[float]]] = {}
         seen: dict[tuple[int, int], int] = {}
         for i, (source, target, cost) in enumerate(items):
-            where = f"weights.edges[{i}]"
-            r1, c1 = cls._rc_of(rows, cols, f"{where}.from", source)
-            r2, c2 = cls._rc_of(rows, cols, f"{where}.to", target)
-            direction = _DELTA_TO_DIRECTION.get((r2 - r1, c2 - c1))
-            if direction is None:
-                raise GridError(
-                    f"{where}.to: node {target} is not a neighbour of node {source} "
-                    "(an edge joins a node to one of its 8 neighbours)"
-                )
-            if (source, target) in seen:
-                raise GridError(
-                    f"{where}: duplicates weights.edges[{seen[source, target]}] "
-                    f"(edge {source} -> {target})"
-                )
+            direction, r1, c1, weights = cls._checked_edge(rows, cols, objectives, seen, i,
+                                                           source, target, cost)
             seen[source, target] = i
-            if not isinstance(cost, Mapping):
-                raise GridError(f"{where}.cost: must map objective names to numbers, got {cost!r}")
-            for name in cost:
-                _check_objective_name(f"{where}.cost", name)
-            for name in objectives:
-                if name not in cost:
-                    known = ", ".join(repr(n) for n in objectives)
-                    raise GridError(
-                        f"{where}.cost: missing objective {name!r} (every edge must carry every "
-                        f"objective that any edge carries: {known})"
-                    )
-            array = costs.get(direction)
-            if array is None:
-                array = costs[direction] = np.full((len(objectives), rows, cols), np.nan)
-            for name, value in cost.items():
-                array[index[name], r1, c1] = _check_weight(f"{where}.cost.{name}", value)
-        return cls(rows, cols, objectives, costs, cls._blocked_mask(rows, cols, blocked), cell)
+            positions, values = slots.setdefault(direction, ([], []))
+            node = r1 * cols + c1
+            positions.extend(index[name] * rows * cols + node for name in cost)
+            values.extend(weights)
+        mask = cls._blocked_mask(rows, cols, blocked)
+        if not objectives:  # every cost was empty: __post_init__ names the error
+            return cls(rows, cols, objectives, {}, mask, cell)
+        costs: dict[str, np.ndarray] = {}
+        for direction, (positions, values) in slots.items():
+            costs[direction] = np.full((len(objectives), rows, cols), np.nan)
+            costs[direction].put(positions, values)
+        return cls._trusted(rows, cols, objectives, costs, mask, cell)
 
     @classmethod
     def from_arrays(
@@ -362,7 +385,8 @@ class Grid:
         costs = {}
         for d, direction in enumerate(directions):
             costs[direction] = np.where(_inside(rows, cols, direction), draw[d], np.nan)
-        return cls(rows, cols, tuple(names), costs, cls._blocked_mask(rows, cols, blocked), cell)
+        return cls._trusted(rows, cols, tuple(names), costs,
+                            cls._blocked_mask(rows, cols, blocked), cell)
 
     # ----------------------------------------------------------------- node numbering
 
@@ -435,10 +459,11 @@ class Grid:
         costs = self.edge_costs.get(direction)
         if costs is None:
             return np.full(self._window(rows, cols), np.inf)
-        nonzero = np.flatnonzero(weights)
-        if len(nonzero) == 1 and weights[nonzero[0]] == 1.0:
+        listed = weights.tolist()  # a few Python floats: cheaper to inspect than the array
+        nonzero = [k for k, weight in enumerate(listed) if weight]
+        if len(nonzero) == 1 and listed[nonzero[0]] == 1.0:
             out = costs[nonzero[0], rows, cols].copy()
-        elif np.all(weights == 1.0):  # the combined objective: plain sums, no multiplications
+        elif all(weight == 1.0 for weight in listed):  # combined: plain sums, no multiplications
             out = costs[:, rows, cols].sum(axis=0)
         else:
             out = np.tensordot(weights, costs[:, rows, cols], axes=1)
@@ -471,6 +496,8 @@ class Grid:
 
     @staticmethod
     def _rc_of(rows: int, cols: int, where: str, node_id: object) -> tuple[int, int]:
+        if type(node_id) is int and 0 < node_id <= rows * cols:  # the common case, by exact type
+            return divmod(node_id - 1, cols)
         if not _is_integer(node_id):
             raise GridError(f"{where}: must be an integer node id, got {node_id!r}")
         if not 1 <= node_id <= rows * cols:
@@ -488,6 +515,40 @@ class Grid:
             mask[cls._rc_of(rows, cols, f"blocked[{i}]", node_id)] = True
         return mask
 
+    @classmethod
+    def _checked_edge(cls, rows: int, cols: int, objectives: tuple[str, ...],
+                      seen: Mapping[tuple[Any, Any], int], i: int, source: Any, target: Any,
+                      cost: Any) -> tuple[str, int, int, list[float]]:
+        """``(direction, row, col, weights in cost order)`` of edge ``i``, every check in order:
+        :class:`GridError` naming the field that fails first."""
+        where = f"weights.edges[{i}]"
+        r1, c1 = cls._rc_of(rows, cols, f"{where}.from", source)
+        r2, c2 = cls._rc_of(rows, cols, f"{where}.to", target)
+        direction = _DELTA_TO_DIRECTION.get((r2 - r1, c2 - c1))
+        if direction is None:
+            raise GridError(
+                f"{where}.to: node {target} is not a neighbour of node {source} "
+                "(an edge joins a node to one of its 8 neighbours)"
+            )
+        if (source, target) in seen:
+            raise GridError(
+                f"{where}: duplicates weights.edges[{seen[source, target]}] "
+                f"(edge {source} -> {target})"
+            )
+        if not isinstance(cost, Mapping):
+            raise GridError(f"{where}.cost: must map objective names to numbers, got {cost!r}")
+        for name in cost:
+            _check_objective_name(f"{where}.cost", name)
+        for name in objectives:
+            if name not in cost:
+                known = ", ".join(repr(n) for n in objectives)
+                raise GridError(
+                    f"{where}.cost: missing objective {name!r} (every edge must carry every "
+                    f"objective that any edge carries: {known})"
+                )
+        weights = [_check_weight(f"{where}.cost.{name}", value) for name, value in cost.items()]
+        return direction, r1, c1, weights
+
     @staticmethod
     def _edge_items(edges: Any) -> list[tuple[Any, Any, Any]]:
         if isinstance(edges, Mapping):
@@ -499,6 +560,9 @@ class Grid:
         elif isinstance(edges, Iterable) and not isinstance(edges, str | bytes):
             items = []
             for i, edge in enumerate(edges):
+                if type(edge) is tuple and len(edge) == 3:  # the common case, by exact type
+                    items.append(edge)
+                    continue
                 if not isinstance(edge, Sequence) or isinstance(edge, str) or len(edge) != 3:
                     raise GridError(f"weights.edges[{i}]: must be (from, to, cost), got {edge!r}")
                 items.append(tuple(edge))

@@ -28,6 +28,11 @@ from planner.grid import DIRECTION_ORDER, DIRECTIONS, Grid
 TIE_RTOL = 1e-9
 
 _DELTAS = np.array([DIRECTIONS[name] for name in DIRECTION_ORDER], dtype=np.int64)
+_DELTA_PAIRS = tuple(DIRECTIONS[name] for name in DIRECTION_ORDER)
+#: Paths of at most this many moves are walked in plain Python (see :func:`_make_short_path`).
+#: Measured with 3 objectives: 6 moves 6 us against 20 us for numpy, 32 moves 15 against 21,
+#: even at about 48.
+SHORT_PATH = 40
 _TOKENS = tuple(name if len(name) == 1 else f"[{name}]" for name in DIRECTION_ORDER)
 #: Spells codes written as the characters chr(code): str.translate maps each to its token.
 _TOKEN_TABLE = str.maketrans({chr(code): token for code, token in enumerate(_TOKENS)})
@@ -69,8 +74,11 @@ def make_path(grid: Grid, start_rc: tuple[int, int], codes: Sequence[int],
     ``weights`` (float64 ``(n_objectives,)``) defines ``scalar``. Totals are summed from the
     grid's own weights, exactly rounded (:func:`exact_sums`), so they do not depend on the solver.
     Node ids come from one cumulative sum of id steps: a move ``(dr, dc)`` adds
-    :math:`dr \\cdot \\mathrm{cols} + dc` to the id.
+    :math:`dr \\cdot \\mathrm{cols} + dc` to the id. Paths of at most :data:`SHORT_PATH` moves
+    take :func:`_make_short_path`, the same values from a plain Python walk.
     """
+    if len(codes) <= SHORT_PATH:
+        return _make_short_path(grid, start_rc, codes, weights)
     code_array = np.fromiter(codes, dtype=np.uint8, count=len(codes))
     steps = np.empty(len(code_array) + 1, dtype=np.int64)
     steps[0] = start_rc[0] * grid.cols + start_rc[1] + 1
@@ -92,6 +100,35 @@ def make_path(grid: Grid, start_rc: tuple[int, int], codes: Sequence[int],
     return Path(
         nodes=tuple(ids.tolist()),
         moves=code_array.tobytes().decode("ascii").translate(_TOKEN_TABLE),
+        costs=dict(zip(grid.objectives, totals, strict=True)),
+        scalar=math.fsum(w * total for w, total in zip(weights.tolist(), totals, strict=True)),
+    )
+
+
+def _make_short_path(grid: Grid, start_rc: tuple[int, int], codes: Sequence[int],
+                     weights: np.ndarray) -> Path:
+    """:func:`make_path` of a short path, walked move by move in Python: below
+    :data:`SHORT_PATH` moves the dozen numpy calls of the vectorised walk cost more than the
+    walk. Totals are :func:`math.fsum` of the same weights, which is what :func:`exact_sums`
+    gives."""
+    if isinstance(codes, np.ndarray):
+        codes = codes.tolist()
+    cols, plane = grid.cols, grid.rows * grid.cols
+    flat = grid._flat_costs
+    node = start_rc[0] * cols + start_rc[1]  # 0-based: the id less one
+    ids = [node + 1]
+    per_objective: list[list[float]] = [[] for _ in grid.objectives]
+    for code in codes:
+        costs = flat[code]
+        for k, values in enumerate(per_objective):
+            values.append(costs[k * plane + node])
+        drow, dcol = _DELTA_PAIRS[code]
+        node += drow * cols + dcol
+        ids.append(node + 1)
+    totals = [math.fsum(values) for values in per_objective]
+    return Path(
+        nodes=tuple(ids),
+        moves=bytes(codes).decode("ascii").translate(_TOKEN_TABLE),
         costs=dict(zip(grid.objectives, totals, strict=True)),
         scalar=math.fsum(w * total for w, total in zip(weights.tolist(), totals, strict=True)),
     )

@@ -22,10 +22,20 @@ in blocks of at most :data:`BLOCK_LEAVES` leaves, so memory stays bounded whatev
 Every leaf is a distinct path and every one is costed and compared: this is the paper's
 enumeration, with the shared prefix and suffix sums a tree gives for free. Paths through blocked
 nodes or missing edges cost ``inf``; they are examined all the same.
+
+Small windows (the paper's 4 x 4 has 20 paths) spend nearly all that time in the per-level numpy
+calls of growing the trees, not in costing. Up to :data:`SMALL_TABLE_ENTRIES` path edges, the
+trees' shape, which depends only on the window's size, is therefore kept in a table
+(:func:`_small_table`): each path's edges as indices into the window's costs, in lexicographic
+order. Costing is then one gather and one addition per move, in the same order the trees add
+(each half from the left, then the two halves), so every sum, hence the optimum, the ties and
+their order, is bit for bit what the trees give; so are ``paths_examined`` and ``edges_relaxed``,
+the table's tree-node count coming from the trees themselves.
 """
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 import numbers
@@ -40,6 +50,14 @@ from planner.paths import TIE_RTOL, Optimum, monotone_children, trace_back
 #: Leaves costed per block: 2 MiB of float64, small enough to stay in cache, large enough that
 #: numpy's per-call overhead is negligible.
 BLOCK_LEAVES = 1 << 18
+#: Windows whose paths hold at most this many edges in all (paths x moves) are costed from a
+#: table (:func:`_small_table`): up to 9 x 9 windows (12,870 paths of 16 moves) and thin ones.
+#: Measured: 4x4 0.015 ms against 0.32 ms for the trees, 8x8 0.09 against 1.2, 9x9 0.4 against
+#: 1.5, and 10x10 (875,160 entries) 3.1 against 1.9, where the gather outgrows the cache.
+SMALL_TABLE_ENTRIES = 1 << 18
+#: Tables kept, one per window size, least recently used dropped: each at most 1.25 MiB (int32
+#: indices and int8 codes), so 20 MiB at most.
+SMALL_TABLES_KEPT = 16
 
 
 def path_count(n_north: int, n_west: int) -> int:
@@ -104,6 +122,24 @@ def _expand(north: np.ndarray, west: np.ndarray, row: int, col: int, max_north: 
     return _Tree(cost, used, parents, codes, nodes)
 
 
+def _trees(north: np.ndarray,
+           west: np.ndarray) -> tuple[_Tree, list[tuple[np.ndarray, np.ndarray, _Tree]]]:
+    """The prefix tree to the split depth and, per north count ``k`` of its last level, the
+    group ``(prefix indices in lexicographic order, prefix costs, suffix tree)``."""
+    rows, cols = north.shape
+    n_north, n_west = rows - 1, cols - 1
+    length = n_north + n_west
+    split = length // 2
+    prefixes = _expand(north, west, 0, 0, n_north, n_west, split)
+    groups = []
+    for k in np.unique(prefixes.north_used).tolist():
+        members = np.flatnonzero(prefixes.north_used == k)
+        suffixes = _expand(north, west, k, split - k, n_north - k, n_west - (split - k),
+                           length - split)
+        groups.append((members, prefixes.cost[members], suffixes))
+    return prefixes, groups
+
+
 @dataclass(frozen=True)
 class _Block:
     """Leaves ``prefixes[lo:hi] x suffixes[first:last]`` of one group, and their least cost."""
@@ -137,15 +173,9 @@ def optimum(north: np.ndarray, west: np.ndarray, tie_cap: int, max_paths: int) -
             "exactly in linear time, or raise max_permutation_paths",
             count=total, limit=max_paths,
         )
-    split = length // 2
-    prefixes = _expand(north, west, 0, 0, n_north, n_west, split)
-    groups = []  # (prefix indices in lexicographic order, prefix costs, suffix tree)
-    for k in np.unique(prefixes.north_used).tolist():
-        members = np.flatnonzero(prefixes.north_used == k)
-        suffixes = _expand(north, west, k, split - k, n_north - k, n_west - (split - k),
-                           length - split)
-        groups.append((members, prefixes.cost[members], suffixes))
-
+    if total * length <= SMALL_TABLE_ENTRIES:
+        return _small_optimum(north, west, tie_cap)
+    prefixes, groups = _trees(north, west)
     buffer = np.empty(BLOCK_LEAVES)
     blocks: list[_Block] = []
     examined = 0
@@ -189,3 +219,57 @@ def optimum(north: np.ndarray, west: np.ndarray, tie_cap: int, max_paths: int) -
         tail = groups[group][2].codes_of(np.array([suffix]))[0]
         first.append([*head.tolist(), *tail.tolist()])
     return Optimum(best, first, count, examined, work)
+
+
+@dataclass(frozen=True)
+class _Table:
+    """Every monotone path of an ``R x C`` window, in lexicographic order, as :func:`optimum`'s
+    trees would cost them (read-only arrays: a table is shared)."""
+
+    edges: np.ndarray  # int32 (L, P): move j of path p reads entry edges[j, p] of [north, west]
+    codes: np.ndarray  # int8 (P, L): the moves of each path, 0 = N, 1 = W
+    split: int         # the trees' split depth: moves [0, split) are the prefix
+    tree_nodes: int    # tree nodes the trees create (one addition each)
+
+
+@functools.lru_cache(maxsize=SMALL_TABLES_KEPT)
+def _small_table(rows: int, cols: int) -> _Table:
+    """The :class:`_Table` of an ``rows x cols`` window, grown once with the trees themselves (on
+    zero costs: the shape does not depend on them)."""
+    n_north, n_west = rows - 1, cols - 1
+    length = n_north + n_west
+    zeros = np.zeros((rows, cols))
+    full = _expand(zeros, zeros, 0, 0, n_north, n_west, length)
+    codes = full.codes_of(np.arange(len(full.cost)))  # (P, L), lexicographic
+    is_north = codes == 0
+    row = np.cumsum(is_north, axis=1) - is_north  # the row each move leaves
+    col = np.arange(length) - row
+    edges = ((codes * rows + row) * cols + col).T.astype(np.int32)  # C-contiguous (L, P)
+    prefixes, groups = _trees(zeros, zeros)
+    tree_nodes = prefixes.nodes + sum(suffixes.nodes for _, _, suffixes in groups)
+    codes = codes.astype(np.int8)
+    for array in (edges, codes):
+        array.setflags(write=False)
+    return _Table(edges, codes, length // 2, tree_nodes)
+
+
+def _small_optimum(north: np.ndarray, west: np.ndarray, tie_cap: int) -> Optimum:
+    """:func:`optimum` of a window with a :func:`_small_table`: each path costed as
+    :math:`(\\ldots(0 + e_1) + \\ldots + e_s) + (\\ldots(0 + e_{s+1}) + \\ldots + e_L)`,
+    the trees' sums in the trees' order."""
+    table = _small_table(*north.shape)
+    steps = np.concatenate((north, west), axis=None).take(table.edges)  # (L, P)
+    prefix = np.zeros(steps.shape[1])
+    for step in steps[:table.split]:
+        prefix += step
+    leaves = np.zeros(steps.shape[1])
+    for step in steps[table.split:]:
+        leaves += step
+    leaves += prefix  # cost(p || q) = cost(q) + cost(p): IEEE addition commutes
+    examined = len(leaves)
+    work = table.tree_nodes + examined
+    best = float(leaves.min())
+    if not math.isfinite(best):
+        return Optimum(best, [], 0, examined, work)
+    tied = np.flatnonzero(leaves <= best + TIE_RTOL * best)
+    return Optimum(best, table.codes[tied[:tie_cap]].tolist(), len(tied), examined, work)
