@@ -87,13 +87,21 @@ def chebyshev_values(x: np.ndarray, coefficients: np.ndarray) -> np.ndarray:
     cosines.
     """
     if x.size <= TRIGONOMETRIC_MAX_POINTS:
-        angles = np.arccos(clamp(x, -1.0, 1.0))
-        return (np.cos(angles[:, None] * _orders(len(coefficients))) * coefficients.T).sum(axis=1)
+        return (chebyshev_cosines(x, len(coefficients)) * coefficients.T).sum(axis=1)
     return cheb.chebval(x, coefficients, tensor=False)
 
 
+def chebyshev_cosines(x: np.ndarray, q: int) -> np.ndarray:
+    r""":math:`T_j(x_k) = \cos(j \arccos x_k)` for ``j < q``: ``(m, q)`` for ``x`` ``(m,)``.
+
+    One matrix serves every series evaluated at the same points (a series of fewer terms
+    takes its first columns), which is how :func:`chebyshev_values` evaluates few points.
+    """
+    return np.cos(np.arccos(clamp(x, -1.0, 1.0))[:, None] * chebyshev_orders(q))
+
+
 @cache
-def _orders(q: int) -> np.ndarray:
+def chebyshev_orders(q: int) -> np.ndarray:
     """``0 .. q - 1`` as floats, read-only: the orders ``j`` of a ``q``-term series."""
     orders = np.arange(q, dtype=np.float64)
     orders.flags.writeable = False
@@ -133,16 +141,14 @@ class ChebyshevPieces:
     @cached_property
     def half_widths(self) -> np.ndarray:
         """``(P,)`` half the width of each piece: ``dt = h dx``."""
-        return 0.5 * np.diff(self.breaks)
+        return 0.5 * (self.breaks[1:] - self.breaks[:-1])
 
     def integrals(self) -> np.ndarray:
         r"""``(P, C)`` the integral of every component over every piece.
 
         .. math:: \int_{-1}^{1} T_j = \frac{2}{1 - j^2} \text{ for even } j, \; 0 \text{ odd}.
         """
-        q = self.coefficients.shape[1]
-        j = np.arange(0, q, 2)
-        weights = 2.0 / (1.0 - j**2)
+        weights = _even_integrals(self.coefficients.shape[1])
         return self.half_widths[:, None] * np.einsum(
             "pjc,j->pc", self.coefficients[:, ::2], weights
         )
@@ -157,6 +163,15 @@ class ChebyshevPieces:
         """One component of the approximation at parameters ``t`` ``(m,)``."""
         piece, x = self.locate(t)
         return chebyshev_values(x, self.coefficients[piece, :, component].T)
+
+
+@cache
+def _even_integrals(q: int) -> np.ndarray:
+    """``2 / (1 - j^2)`` for the even ``j < q``: the integrals of the even ``T_j``, read-only."""
+    j = np.arange(0, q, 2)
+    weights = 2.0 / (1.0 - j**2)
+    weights.flags.writeable = False
+    return weights
 
 
 def approximate(
@@ -179,34 +194,48 @@ def approximate(
     scale: np.ndarray | None = None
     total = 0
     while lo.size:
-        nodes = 0.5 * (lo + hi)[:, None] + 0.5 * (hi - lo)[:, None] * x
+        half = 0.5 * (hi - lo)
+        nodes = 0.5 * (lo + hi)[:, None] + half[:, None] * x
         values, errors = function(nodes.ravel())
         values = values.reshape(*nodes.shape, -1)
         errors = errors.reshape(values.shape)
         if not np.isfinite(errors).all():  # rare (a stop): spare the common case the copy
             errors = np.nan_to_num(errors, nan=0.0, posinf=0.0)
         finite = np.isfinite(values)
-        cleaned = np.where(finite, values, 0.0)
+        # Undefined samples are rare (a stop): spare the common case the masking.
+        all_finite = bool(finite.all())
+        cleaned = values if all_finite else np.where(finite, values, 0.0)
         # The function's size, from samples that are more than rounding noise.
-        magnitude = np.where(np.abs(cleaned) > errors, np.abs(cleaned), 0.0).max(axis=(0, 1))
+        size = np.abs(cleaned)
+        magnitude = np.where(size > errors, size, 0.0).reshape(-1, size.shape[-1]).max(axis=0)
         scale = magnitude if scale is None else np.maximum(scale, magnitude)
         coefficients = np.matmul(transform, cleaned)
-        tail = np.abs(coefficients[:, -TAIL_COEFFICIENTS:]).max(axis=1)
+        absolute = np.abs(coefficients)
+        tail = absolute[:, -TAIL_COEFFICIENTS:].max(axis=1)
         # Samples at t carry the rounding of t itself (eps absolute, eps / h in x) times the
         # slope, bounded by sum j^2 |a_j|; a tail below that noise cannot shrink by splitting.
-        slope = _orders(CHEBYSHEV_POINTS) ** 2 @ np.abs(coefficients)
-        noise = PARAMETER_NOISE * _EPS / (0.5 * (hi - lo))[:, None] * slope
-        noise += errors.max(axis=1)
+        slope = chebyshev_orders(CHEBYSHEV_POINTS) ** 2 @ absolute
+        noise = PARAMETER_NOISE * _EPS / half[:, None] * slope
+        largest_error = errors.max(axis=1)
+        noise += largest_error
         tolerance = rtol * scale + noise
-        resolved = (tail <= tolerance).all(axis=1) & finite.all(axis=(1, 2))
+        resolved = (tail <= tolerance).all(axis=1)
         total += lo.size
-        # Splitting isolates a point where the function is undefined, but a piece undefined
-        # throughout (a curve that never moves) has nothing to resolve.
-        undefined = (~finite).all(axis=1).any(axis=1)
-        accept = resolved | undefined | (hi - lo <= MIN_PIECE_WIDTH) | (total >= MAX_PIECES)
+        accept = resolved | (hi - lo <= MIN_PIECE_WIDTH) | (total >= MAX_PIECES)
+        if not all_finite:
+            resolved &= finite.all(axis=(1, 2))
+            # Splitting isolates a point where the function is undefined, but a piece
+            # undefined throughout (a curve that never moves) has nothing to resolve.
+            undefined = (~finite).all(axis=1).any(axis=1)
+            accept = resolved | undefined | (hi - lo <= MIN_PIECE_WIDTH) | (total >= MAX_PIECES)
+        if not done and accept.all():  # resolved at once, the usual case: already in order
+            return ChebyshevPieces(
+                breaks=np.concatenate([lo, hi[-1:]]), coefficients=coefficients, nodes=nodes,
+                values=values, errors=largest_error, tolerance=tolerance, resolved=resolved,
+            )
         done.append(
             (lo[accept], hi[accept], coefficients[accept], nodes[accept], values[accept],
-             errors.max(axis=1)[accept], tolerance[accept], resolved[accept])
+             largest_error[accept], tolerance[accept], resolved[accept])
         )
         mid = 0.5 * (lo + hi)[~accept]
         lo, hi = np.concatenate([lo[~accept], mid]), np.concatenate([mid, hi[~accept]])
@@ -248,22 +277,30 @@ class ArcLengthTable:
         self._breaks = pieces.breaks
         self._h = pieces.half_widths
         self._speed = pieces.coefficients[:, :, component]
-        integrate, grid, tabulate = _integration_matrices(self._speed.shape[1])
+        integrate, _, _ = _integration_matrices(self._speed.shape[1])
         # Antiderivatives from x = -1, in units of x; times h they are metres.
         self._integral = self._speed @ integrate
         piece_lengths = self._h * self._integral.sum(axis=1)  # T_j(1) = 1
-        self.cumulative = np.concatenate([[0.0], np.cumsum(piece_lengths)])
+        self.cumulative = np.zeros(piece_lengths.size + 1)
+        np.add.accumulate(piece_lengths, out=self.cumulative[1:])  # cumsum, without its wrapper
         self.length = float(self.cumulative[-1])
-        # s(t) on a grid of every piece, for first guesses: linear interpolation in it is
-        # within ~1e-3 of a piece, so Newton needs two or three steps from there.
+
+    @cached_property
+    def _guesses(self) -> tuple[np.ndarray, np.ndarray]:
+        """``s(t)`` on a grid of every piece, ``(s, t)``, for first guesses: linear
+        interpolation in it is within ~1e-3 of a piece, so Newton needs two or three steps
+        from there. Built on first use: a tie-break's losers are never sampled."""
+        _, grid, tabulate = _integration_matrices(self._speed.shape[1])
         along = self._integral @ tabulate
-        self._guess_t = (self._breaks[:-1, None] + self._h[:, None] * (grid + 1.0)).ravel()
-        self._guess_s = (self.cumulative[:-1, None] + self._h[:, None] * along).ravel()
+        guess_t = (self._breaks[:-1, None] + self._h[:, None] * (grid + 1.0)).ravel()
+        guess_s = (self.cumulative[:-1, None] + self._h[:, None] * along).ravel()
+        return guess_s, guess_t
 
     def approximate_parameters(self, s: np.ndarray) -> np.ndarray:
         """Parameters at arc positions ``s`` to about 1e-3 of a piece: enough to place samples
         evenly, and the first guess of :meth:`parameters`."""
-        return np.interp(s, self._guess_s, self._guess_t)
+        guess_s, guess_t = self._guesses
+        return np.interp(s, guess_s, guess_t)
 
     def arc_length(self, t: np.ndarray) -> np.ndarray:
         """``s(t)`` in metres for parameters ``t`` ``(m,)``."""
@@ -286,21 +323,32 @@ class ArcLengthTable:
         )
         h = self._h[piece]
         target = (s - self.cumulative[piece]) / h
-        integral, speed = self._integral[piece].T, self._speed[piece].T
+        integral, speed = self._integral[piece], self._speed[piece]
+        terms = integral.shape[1]
         x = clamp((self.approximate_parameters(s) - self._breaks[piece]) / h - 1.0, -1.0, 1.0)
         lo, hi = np.full_like(x, -1.0), np.ones_like(x)
         tolerance = NEWTON_RTOL * max(self.length, _TINY)
         active = np.arange(x.size)
         for _ in range(NEWTON_MAX_STEPS):
             xa = x[active]
-            residual = chebyshev_values(xa, integral[:, active]) - target[active]
+            # Few points: one matrix of T_j(x) serves s(x) and, in its first columns, s'(x)
+            # (what chebyshev_values would compute twice); many points: Clenshaw, twice.
+            few = xa.size <= TRIGONOMETRIC_MAX_POINTS
+            if few:
+                cosines = chebyshev_cosines(xa, terms)
+                residual = (cosines * integral[active]).sum(axis=1) - target[active]
+            else:
+                residual = chebyshev_values(xa, integral.T[:, active]) - target[active]
             moving = np.abs(residual) * h[active] > tolerance
             active, xa, residual = active[moving], xa[moving], residual[moving]
             if not active.size:
                 break
             hi[active] = np.where(residual > 0, xa, hi[active])
             lo[active] = np.where(residual < 0, xa, lo[active])
-            slope = chebyshev_values(xa, speed[:, active])
+            if few:
+                slope = (cosines[moving, : terms - 1] * speed[active]).sum(axis=1)
+            else:
+                slope = chebyshev_values(xa, speed.T[:, active])
             with np.errstate(divide="ignore", invalid="ignore"):
                 step = xa - residual / slope
             inside = (slope > 0) & (step >= lo[active]) & (step <= hi[active])

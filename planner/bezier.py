@@ -26,7 +26,7 @@ matrix then gives position, first and second derivative in a single matrix produ
 from __future__ import annotations
 
 import math
-from functools import cache, cached_property
+from functools import cache, lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -51,6 +51,12 @@ DIRECT_MAX_DEGREE = 30
 #: Basis entries below exp(-NEGLIGIBLE_LOG) / (n + 1) are left out of the band: their sum is
 #: below 2e-22 of the largest control point, far under double rounding.
 NEGLIGIBLE_LOG = 50.0
+#: Direct bases of up to this many entries are kept, keyed by degree and parameters: every curve
+#: of one degree is analysed at the same parameters (its breakpoints' Chebyshev points), and a
+#: plan's profile and drawn points share theirs; recomputing them costs far more than a look-up.
+BASIS_MEMO_ENTRIES = 1 << 13
+#: How many such bases are kept (at most 64 kB each, 4 MB in all).
+BASIS_MEMO_SIZE = 64
 #: Log-basis values below this are set to exactly 0 (e^-700 ~ 1e-304, never visible in a sum
 #: whose terms add up to 1), which also keeps exp() away from slow subnormal results.
 LOG_UNDERFLOW = -700.0
@@ -107,6 +113,21 @@ def _bernstein_direct(degree: int, t: np.ndarray) -> np.ndarray:
     return _binomials(degree) * t[:, None] ** i * (1.0 - t)[:, None] ** (degree - i)
 
 
+def _direct_basis(degree: int, t: np.ndarray) -> np.ndarray:
+    """:func:`_bernstein_direct`, from the memo when the basis is small (read-only then)."""
+    if t.size * (degree + 1) <= BASIS_MEMO_ENTRIES:
+        return _memoised_direct_basis(degree, t.tobytes())
+    return _bernstein_direct(degree, t)
+
+
+@lru_cache(maxsize=BASIS_MEMO_SIZE)
+def _memoised_direct_basis(degree: int, parameters: bytes) -> np.ndarray:
+    """The direct basis at the float64 parameters whose bytes are ``parameters``, read-only."""
+    basis = _bernstein_direct(degree, np.frombuffer(parameters, dtype=np.float64))
+    basis.flags.writeable = False
+    return basis
+
+
 @cache
 def _binomials(degree: int) -> np.ndarray:
     """``C(degree, i)`` as exact floats (only used up to :data:`DIRECT_MAX_DEGREE`)."""
@@ -143,12 +164,22 @@ def elevate(nodes: np.ndarray) -> np.ndarray:
     Leading axes, if any, index separate curves (the segments of a piecewise curve).
     """
     m = nodes.shape[-2] - 1
-    w = (np.arange(1, m + 1) / (m + 1))[:, None]
+    w, rest = _elevation_weights(m)
     raised = np.empty((*nodes.shape[:-2], m + 2, nodes.shape[-1]))
     raised[..., 0, :] = nodes[..., 0, :]
     raised[..., -1, :] = nodes[..., -1, :]
-    raised[..., 1:-1, :] = w * nodes[..., :-1, :] + (1.0 - w) * nodes[..., 1:, :]
+    raised[..., 1:-1, :] = w * nodes[..., :-1, :] + rest * nodes[..., 1:, :]
     return raised
+
+
+@cache
+def _elevation_weights(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """The weights ``j / (m + 1)`` and ``1 - j / (m + 1)``, ``j = 1 .. m``, as read-only
+    columns ``(m, 1)``: :func:`elevate` of degree ``m``."""
+    w = (np.arange(1, m + 1) / (m + 1))[:, None]
+    rest = 1.0 - w
+    w.flags.writeable = rest.flags.writeable = False
+    return w, rest
 
 
 def derivative_nodes(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -163,10 +194,12 @@ def derivative_nodes(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     that shape.
     """
     n = nodes.shape[-2] - 1
-    first = elevate(n * np.diff(nodes, axis=-2))
+    # Differences by slicing: what np.diff computes, without its generality's overhead.
+    steps = nodes[..., 1:, :] - nodes[..., :-1, :]
+    first = elevate(n * steps)
     if n < 2:
         return first, np.zeros_like(nodes)
-    return first, elevate(elevate(n * (n - 1) * np.diff(nodes, n=2, axis=-2)))
+    return first, elevate(elevate(n * (n - 1) * (steps[..., 1:, :] - steps[..., :-1, :])))
 
 
 def evaluate_stacked(nodes: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -181,12 +214,23 @@ def evaluate_stacked(nodes: np.ndarray, t: np.ndarray) -> np.ndarray:
     for start in range(0, t.size, chunk):
         rows = slice(start, start + chunk)
         if degree <= DIRECT_MAX_DEGREE:
-            out[rows] = _bernstein_direct(degree, t[rows]) @ nodes
+            out[rows] = _direct_basis(degree, t[rows]) @ nodes
             continue
         first, band = _bernstein_band(degree, t[rows])
         windows = np.lib.stride_tricks.sliding_window_view(nodes, band.shape[1], axis=0)
         out[rows] = np.einsum("mw,mkw->mk", band, windows[first])
     return out
+
+
+@cache
+def _chebyshev_breakpoints(degree: int) -> np.ndarray:
+    """:attr:`BezierCurve.breakpoints` of every curve of ``degree`` (read-only, kept per degree:
+    the same for all of them, so their analyses sample the same parameters)."""
+    pieces = max(1, int(np.ceil(PIECES_PER_ROOT_DEGREE * np.sqrt(degree))))
+    breaks = 0.5 * (1.0 - np.cos(np.pi * np.arange(pieces + 1) / pieces))
+    breaks[0], breaks[-1] = 0.0, 1.0
+    breaks.flags.writeable = False
+    return breaks
 
 
 class BezierCurve(CurveMethods):
@@ -210,8 +254,10 @@ class BezierCurve(CurveMethods):
         d = self.dimension
         self._stacked = np.concatenate([self._nodes, first, second], axis=1)
         self._slices = (slice(0, d), slice(d, 2 * d), slice(2 * d, 3 * d))
-        # Convex hull property of the hodographs: |z'| and |z''| never exceed these.
-        self._bounds = tuple(float(np.linalg.norm(n, axis=1).max()) for n in (first, second))
+        # Convex hull property of the hodographs: |z'| and |z''| never exceed these. (The root
+        # of the largest square: sqrt is monotone and correctly rounded, so this is the
+        # largest norm exactly.)
+        self._bounds = tuple(float(np.sqrt((n * n).sum(axis=1).max())) for n in (first, second))
         self.stationary_speed = STATIONARY_RTOL * self._bounds[0]
 
     @property
@@ -227,13 +273,10 @@ class BezierCurve(CurveMethods):
     def dimension(self) -> int:
         return self._nodes.shape[1]
 
-    @cached_property
+    @property
     def breakpoints(self) -> np.ndarray:
-        """Chebyshev-spaced: ``(1 - cos(pi j / M)) / 2`` with ``M ~ sqrt(n)``."""
-        pieces = max(1, int(np.ceil(PIECES_PER_ROOT_DEGREE * np.sqrt(self.degree))))
-        breaks = 0.5 * (1.0 - np.cos(np.pi * np.arange(pieces + 1) / pieces))
-        breaks[0], breaks[-1] = 0.0, 1.0
-        return breaks
+        """Chebyshev-spaced: ``(1 - cos(pi j / M)) / 2`` with ``M ~ sqrt(n)``; read-only."""
+        return _chebyshev_breakpoints(self.degree)
 
     def evaluate(self, t: ArrayLike) -> np.ndarray:
         """Points ``(m, d)`` at parameters ``t`` ``(m,)``."""

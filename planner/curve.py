@@ -69,8 +69,9 @@ def as_points(points: ArrayLike, field: str = "curve.control_points") -> np.ndar
         )
     if array.shape[0] < 2:
         raise CurveError("curve", f"needs at least 2 control points, got {array.shape[0]}")
-    bad_rows = np.flatnonzero(~np.isfinite(array).all(axis=1))
-    if bad_rows.size:
+    finite = np.isfinite(array)
+    if not finite.all():
+        bad_rows = np.flatnonzero(~finite.all(axis=1))
         row = int(bad_rows[0])
         raise CurveError(
             field, f"coordinates must be finite, row {row} is {array[row].tolist()}"
@@ -84,7 +85,8 @@ def as_parameters(t: ArrayLike) -> np.ndarray:
     values = np.atleast_1d(np.asarray(t, dtype=np.float64))
     if values.ndim != 1:
         raise CurveError("t", f"expected a scalar or a 1-D array, got shape {values.shape}")
-    if not np.all((values >= 0.0) & (values <= 1.0)):
+    # Two reductions cost a third of np.all over two comparisons; NaN fails both tests.
+    if values.size and not (values.min() >= 0.0 and values.max() <= 1.0):
         raise CurveError("t", "curve parameters must lie in [0, 1]")
     return values
 
@@ -219,12 +221,15 @@ class PolylineDistance:
     def __init__(self, polyline: np.ndarray) -> None:
         self._starts, self._ends = polyline[:-1], polyline[1:]
         # For measuring every pair: the segments' starts and directions coordinate-major
-        # ``(d, k)``, and each segment's 1 / |b - a|^2 (0 for a repeated node: u = 0 there).
-        self._a = np.ascontiguousarray(self._starts.T)
-        self._ab = np.ascontiguousarray((self._ends - self._starts).T)
+        # ``(d, k, 1)``, and each segment's 1 / |b - a|^2 ``(k, 1)`` (0 for a repeated node:
+        # u = 0 there). Segments run down the first axis so that the nearest is a reduction
+        # across rows, several times faster than one along each short row.
+        self._a = np.ascontiguousarray(self._starts.T)[:, :, None]
+        self._ab = np.ascontiguousarray((self._ends - self._starts).T)[:, :, None]
         squared = (self._ab * self._ab).sum(axis=0)
-        with np.errstate(divide="ignore"):
-            self._inverse_squared = np.where(squared > 0, 1.0 / squared, 0.0)
+        self._inverse_squared = np.divide(
+            1.0, squared, out=np.zeros_like(squared), where=squared > 0
+        )
 
     @cached_property
     def _pieces(self) -> tuple[np.ndarray, np.ndarray, float, cKDTree]:
@@ -260,9 +265,9 @@ class PolylineDistance:
 
     def _to_every_segment(self, points: np.ndarray) -> np.ndarray:
         """Distances from points ``(m, d)`` to their nearest segment, measuring every pair
-        ``(m, k)`` at once, coordinate by coordinate and in place: short paths need only these
+        ``(k, m)`` at once, coordinate by coordinate and in place: short paths need only these
         few array operations."""
-        offsets = [points[:, i, None] - a for i, a in enumerate(self._a)]
+        offsets = [points[:, i] - a for i, a in enumerate(self._a)]
         along = offsets[0] * self._ab[0]
         for offset, ab in zip(offsets[1:], self._ab[1:], strict=True):
             along += offset * ab
@@ -274,7 +279,7 @@ class PolylineDistance:
         for offset in offsets[1:]:
             squared += offset
         # sqrt is monotone and correctly rounded: the root of the least square is the least root.
-        return np.sqrt(squared.min(axis=1))
+        return np.sqrt(squared.min(axis=0))
 
     def __call__(self, points: np.ndarray) -> np.ndarray:
         """Distance ``(m,)`` from each of ``points`` ``(m, d)`` to the polyline."""
@@ -318,6 +323,16 @@ def _refine_grid() -> np.ndarray:
     return grid
 
 
+def _median(values: np.ndarray) -> float:
+    """:func:`numpy.median` of a 1-D array, bit for bit (the middle value, or the mean of the
+    two middle values), without the microseconds of its generality."""
+    ordered = np.sort(values)
+    middle = ordered.size // 2
+    if ordered.size % 2:
+        return float(ordered[middle])
+    return float((ordered[middle - 1] + ordered[middle]) / 2.0)
+
+
 def max_deviation(curve: Curve, polyline: ArrayLike) -> float:
     r"""The largest distance from the curve to the polyline, in metres.
 
@@ -330,8 +345,10 @@ def max_deviation(curve: Curve, polyline: ArrayLike) -> float:
     polyline segment, and at every joint between the curve's pieces; then it resamples a
     narrowing bracket around each of the worst local maxima. The distance changes by at most
     the arc length moved, so a peak no refinement visits is under-reported by at most half a
-    sample spacing (an eighth of a cell for a grid path); the refined peaks are exact to
-    rounding.
+    sample spacing (an eighth of a cell for a grid path). A refined peak is located to
+    1/2048 of its bracket (two sample spacings), so it is under-reported by at most about a
+    thousandth of a sample spacing where the peak is a kink (the nearest segment changes
+    there, as it usually does on a grid path), and by far less where it is smooth.
     """
     nodes = as_points(polyline, "path.nodes")
     if nodes.shape[1] != curve.dimension:
@@ -340,8 +357,8 @@ def max_deviation(curve: Curve, polyline: ArrayLike) -> float:
         )
     distance = PolylineDistance(nodes)
     table = curve.arc_length_table
-    legs = np.diff(nodes, axis=0)
-    step = float(np.median(np.sqrt((legs * legs).sum(axis=1))))
+    legs = nodes[1:] - nodes[:-1]
+    step = _median(np.sqrt((legs * legs).sum(axis=1)))
     step = step / DEVIATION_SAMPLES_PER_SEGMENT if step > 0 else table.length
     count = int(min(np.ceil(table.length / max(step, 1e-300)), DEVIATION_MAX_SAMPLES))
     along = table.approximate_parameters(np.linspace(0.0, table.length, max(count, 1) + 1))
@@ -360,18 +377,22 @@ def max_deviation(curve: Curve, polyline: ArrayLike) -> float:
     hi = t[np.minimum(peaks + 1, t.size - 1)]
     grid = _refine_grid()
     # |z'| never exceeds this anywhere (convex hull of the hodograph, piece by piece).
-    speed_bound = float(np.max(curve.derivative_bounds(curve.breakpoints)[0]))
-    for _ in range(DEVIATION_REFINE_ROUNDS):
+    speed_bound = float(curve.derivative_bounds(curve.breakpoints)[0].max())
+    for last in range(DEVIATION_REFINE_ROUNDS - 1, -1, -1):
         trial = lo[:, None] + (hi - lo)[:, None] * grid
         dt = distance(curve.evaluate(trial.ravel())).reshape(trial.shape)
         worst = float(dt.max(initial=worst))  # no bracket left: nothing changes
+        if not last:
+            break
         best = dt.argmax(axis=1)
-        centre = trial[np.arange(len(lo)), best]
+        rows = np.arange(len(lo))
+        centre = trial[rows, best]
         half = (hi - lo) / (DEVIATION_REFINE_POINTS - 1)
         # The distance moves no faster than the curve: in the next bracket (within `half` of
         # `centre`) it stays below d(centre) + speed_bound * half. Brackets where that is below
         # the worst so far cannot change the answer, and are dropped: the result is the same.
-        keep = dt[np.arange(len(lo)), best] + speed_bound * half >= worst
+        keep = dt[rows, best] + speed_bound * half >= worst
         centre, half = centre[keep], half[keep]
         lo, hi = np.maximum(centre - half, 0.0), np.minimum(centre + half, 1.0)
     return worst
+

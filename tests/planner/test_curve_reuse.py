@@ -1,0 +1,87 @@
+"""What the curve numerics keep between calls (bases per degree and parameters, breakpoints,
+profile parameters) never leaks from one curve into another, nor into a caller's hands."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from planner.bezier import BezierCurve, _memoised_direct_basis
+from planner.curvature import curvature_profile, summarize_curvature
+from planner.curve import _median, make_curve
+from planner.tiebreak import rank_by_curvature
+
+from .conftest import monotone_path, nodes_of
+
+
+def de_casteljau(points: np.ndarray, t: float) -> np.ndarray:
+    """The textbook recursion, independent of the basis functions under test."""
+    work = np.array(points, dtype=float)
+    while len(work) > 1:
+        work = (1.0 - t) * work[:-1] + t * work[1:]
+    return work[0]
+
+
+def test_curves_of_one_degree_evaluated_at_the_same_parameters_keep_their_own_points() -> None:
+    # Both curves read the one remembered basis of degree 6 at these parameters.
+    t = np.linspace(0.0, 1.0, 41)
+    first, second = nodes_of("NWNWNW", 10.0), nodes_of("WNNWNW", 10.0)
+    for points in (first, second, first):
+        expected = np.array([de_casteljau(points, u) for u in t])
+        np.testing.assert_allclose(BezierCurve(points).evaluate(t), expected, atol=1e-12)
+
+
+def test_points_handed_out_are_the_callers_to_change() -> None:
+    curve = BezierCurve(nodes_of("NNWW"))
+    t = np.linspace(0.0, 1.0, 9)
+    points = curve.evaluate(t)
+    points[:] = 123.0
+    _, first, _ = curve.derivatives(t)
+    first[:] = -1.0
+    np.testing.assert_array_equal(curve.evaluate(t)[[0, -1]], [[0.0, 0.0], [-2.0, 2.0]])
+    assert not np.any(curve.derivatives(t)[1] == -1.0)
+
+
+def test_a_forgotten_basis_gives_the_same_figures_bit_for_bit() -> None:
+    nodes = monotone_path(8, seed=3)
+    remembered = summarize_curvature(BezierCurve(nodes))
+    _memoised_direct_basis.cache_clear()
+    fresh = summarize_curvature(BezierCurve(nodes))
+    assert fresh == remembered
+
+
+def test_tied_candidates_rank_as_if_each_were_alone() -> None:
+    paths = [nodes_of("NWNWNW", 10.0), nodes_of("WNNWNW", 10.0), nodes_of("NNNWWW", 10.0)]
+    ranked = rank_by_curvature(paths, cell_size_m=10.0)
+    for report, path in zip(ranked.reports, paths, strict=True):
+        _memoised_direct_basis.cache_clear()
+        assert report.summary == summarize_curvature(BezierCurve(path))
+
+
+def test_profiles_share_their_parameters_but_not_their_curvature() -> None:
+    left = curvature_profile(make_curve(nodes_of("NW"), cell_size_m=1.0), 50)
+    right = curvature_profile(make_curve(nodes_of("WN"), cell_size_m=1.0), 50)
+    np.testing.assert_array_equal(left.t, np.linspace(0.0, 1.0, 50))
+    np.testing.assert_allclose(left.kappa, -right.kappa[::-1], rtol=1e-12)
+    with pytest.raises(ValueError, match="read-only"):
+        left.t[0] = 0.5
+
+
+def test_breakpoints_of_a_degree_cannot_be_changed_by_a_caller() -> None:
+    breaks = BezierCurve(nodes_of("NWNW")).breakpoints
+    with pytest.raises(ValueError, match="read-only"):
+        breaks[1] = 0.5
+    assert BezierCurve(nodes_of("WWNN")).breakpoints[0] == 0.0
+
+
+@settings(derandomize=True, deadline=None, max_examples=60)
+@given(
+    st.lists(
+        st.floats(min_value=0.0, max_value=1e6, allow_nan=False), min_size=1, max_size=12
+    )
+)
+def test_median_of_leg_lengths_is_numpys_bit_for_bit(values: list[float]) -> None:
+    array = np.array(values)
+    assert _median(array) == float(np.median(array))
