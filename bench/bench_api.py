@@ -210,7 +210,7 @@ async def raw_load(url: str, method: str, path: str, body: bytes | None, total: 
 def bench_server(server: Server, in_process: Server, total: int, clients: int) -> None:
     body = json.dumps(paper_example()).encode()
     print(f"\n2. uvicorn on loopback, {clients} concurrent clients, {total} requests a row; "
-          f"plans computed by {Settings().planning_workers} worker processes (the default)")
+          f"planning workers: {Settings().planning_workers} (the default)")
     rows = [
         ("POST /plan, minimal client", server, raw_load, "POST", "/plan", body),
         ("GET /health, minimal (baseline)", server, raw_load, "GET", "/health", None),

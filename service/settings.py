@@ -12,7 +12,7 @@ variable                             default                    what it sets
 ``CURVEPLAN_MAX_PERMUTATION_PATHS``  ``5000000``                paths the paper's method may try
 ``CURVEPLAN_MAX_WAYPOINTS``          ``100000``                 waypoints of one plan
 ``CURVEPLAN_MAX_BODY_BYTES``         ``33554432`` (32 MiB)      raw request body size
-``CURVEPLAN_PLANNING_WORKERS``       one per CPU, at most 8     processes computing plans
+``CURVEPLAN_PLANNING_WORKERS``       CPUs - 1, in [1, 8]        processes computing plans
 ===================================  =========================  ================================
 
 The routes receive the one :class:`Settings` the app was created with (see
@@ -77,14 +77,16 @@ class Settings(BaseSettings):
     max_permutation_paths: int = Field(default=_DEFAULT_LIMITS.max_permutation_paths, ge=1)
     max_waypoints: int = Field(default=_DEFAULT_LIMITS.max_waypoints, ge=2)
     max_body_bytes: int = Field(default=32 * 1024 * 1024, ge=1024)
-    # One per CPU, up to 8: each holds some 85 MB, and one server process's event loop cannot
-    # feed many more with small plans (it spends about 2 ms on each request it hands over).
+    # One per CPU but the one the server's event loop needs: it spends about 2 ms on each
+    # request it hands over. Measured on 2 cores with 32 clients of 4x4 plans: one worker
+    # answers about 410 plans/s, two 320 (bench/bench_api.py). At most 8: each worker holds
+    # some 85 MB, and one event loop cannot feed many more with small plans.
     planning_workers: int = Field(
-        default_factory=lambda: min(available_cpus(), 8),
+        default_factory=lambda: min(max(available_cpus() - 1, 1), 8),
         ge=0,
         le=64,
-        description="Processes that compute plans (default: one per CPU, at most 8); 0 plans "
-        "in a thread of the service's own process, one plan at a time.",
+        description="Processes that compute plans (default: one per CPU but one, at least 1 "
+        "and at most 8); 0 plans in a thread of the service's own process, one at a time.",
     )
 
     @field_validator("autopilot_address")
