@@ -84,14 +84,7 @@ def curvature_from_derivatives(
     >>> curvature_from_derivatives(np.array([[1.0, 0.0]]), np.array([[0.0, 2.0]]), 1e-12)
     array([2.])
     """
-    return _speed_and_curvature(first, second, stationary_speed)[1]
-
-
-def _speed_and_curvature(
-    first: np.ndarray, second: np.ndarray, stationary_speed: float
-) -> tuple[np.ndarray, np.ndarray]:
-    speed, _, kappa = _speed_cube_and_curvature(first, second, stationary_speed)
-    return speed, kappa
+    return _speed_cube_and_curvature(first, second, stationary_speed)[2]
 
 
 def _speed_cube_and_curvature(
@@ -122,10 +115,14 @@ class CurveAnalysis:
 
 
 def curvature_rounding(
-    speed: np.ndarray, second: np.ndarray, bounds: tuple[np.ndarray, np.ndarray]
+    speed: np.ndarray,
+    speed_cubed: np.ndarray,
+    second: np.ndarray,
+    bounds: tuple[np.ndarray, np.ndarray],
 ) -> tuple[np.ndarray, np.ndarray]:
     r"""Bounds ``(m,)`` on the rounding errors of the computed speed and curvature, from the
-    speed :math:`\lVert z' \rVert` ``(m,)`` and the second derivative ``(m, d)``.
+    speed :math:`\lVert z' \rVert` ``(m,)``, its cube (which the curvature needed too) and the
+    second derivative ``(m, d)``.
 
     A derivative summed from control points bounded by :math:`H` carries an error of about
     :math:`\epsilon H` whatever its own size (a straight line's :math:`z''` may cancel to
@@ -140,19 +137,11 @@ def curvature_rounding(
     times :data:`ROUNDING_ULPS` for the sums' length. ``bounds`` is :math:`(H_1, H_2)` per
     parameter (:meth:`planner.curve.Curve.derivative_bounds`).
     """
-    return _curvature_rounding(speed, speed**3, second, bounds)
-
-
-def _curvature_rounding(
-    speed: np.ndarray, cube: np.ndarray, second: np.ndarray,
-    bounds: tuple[np.ndarray, np.ndarray],
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`curvature_rounding` given the speed's cube as well."""
     h1, h2 = bounds
     acceleration = np.sqrt(np.einsum("md,md->m", second, second))
     unit = ROUNDING_ULPS * _EPS
     with np.errstate(divide="ignore", invalid="ignore"):
-        kappa_error = unit * (h2 * speed + h1 * acceleration) / cube
+        kappa_error = unit * (h2 * speed + h1 * acceleration) / speed_cubed
     return unit * h1, kappa_error
 
 
@@ -162,7 +151,7 @@ def analyse(curve: Curve) -> CurveAnalysis:
     def speed_curvature_energy(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         _, first, second = curve.derivatives(t)
         speed, cube, kappa = _speed_cube_and_curvature(first, second, curve.stationary_speed)
-        speed_error, kappa_error = _curvature_rounding(
+        speed_error, kappa_error = curvature_rounding(
             speed, cube, second, curve.derivative_bounds(t)
         )
         # Written column by column into the results: two stacks cost as much as the sums.

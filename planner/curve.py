@@ -378,12 +378,12 @@ def max_deviation(curve: Curve, polyline: ArrayLike) -> float:
     grid = _refine_grid()
     # |z'| never exceeds this anywhere (convex hull of the hodograph, piece by piece).
     speed_bound = float(curve.derivative_bounds(curve.breakpoints)[0].max())
-    for last in range(DEVIATION_REFINE_ROUNDS - 1, -1, -1):
+    for refinement in range(1, DEVIATION_REFINE_ROUNDS + 1):
         trial = lo[:, None] + (hi - lo)[:, None] * grid
         dt = distance(curve.evaluate(trial.ravel())).reshape(trial.shape)
         worst = float(dt.max(initial=worst))  # no bracket left: nothing changes
-        if not last:
-            break
+        if refinement == DEVIATION_REFINE_ROUNDS:
+            break  # no round left to sample narrower brackets
         best = dt.argmax(axis=1)
         rows = np.arange(len(lo))
         centre = trial[rows, best]
@@ -395,4 +395,3 @@ def max_deviation(curve: Curve, polyline: ArrayLike) -> float:
         centre, half = centre[keep], half[keep]
         lo, hi = np.maximum(centre - half, 0.0), np.minimum(centre + half, 1.0)
     return worst
-

@@ -13,8 +13,8 @@ A worker is a fresh interpreter that imports the script the server was started f
 spawned Python process does: a script that starts the service must do so under
 ``if __name__ == "__main__":`` (``curveplan serve`` and ``uvicorn`` do).
 
-The workers start with the service and each plans the paper's example once before the service
-answers, so the first request waits for neither the process nor its imports. If a worker dies
+The workers start with the service, and each plans the paper's example once before it takes a
+request, so no request waits for a process to start or for its imports. If a worker dies
 (killed, out of memory), the pool is replaced and its plans are planned again (see
 :meth:`Planner.plan`).
 """
@@ -44,7 +44,8 @@ QUEUED_PER_WORKER = 2
 
 
 class PlanningUnavailableError(Exception):
-    """A planning worker stopped before it answered (the pool has been replaced)."""
+    """Plans cannot be computed now: the workers could not start, or one request's workers
+    died twice (the pool has been replaced)."""
 
 
 def _start_worker() -> None:
