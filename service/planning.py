@@ -40,6 +40,8 @@ logger = logging.getLogger(__name__)
 
 #: Requests handed to the workers at once, per worker: two keep a worker busy while the event
 #: loop collects its last result; more would only wait in the pool's queue, holding memory.
+#: (One worker, 32 clients of 4x4 plans: 290 plans/s with one at a time, 380 with two, 365 with
+#: four.)
 QUEUED_PER_WORKER = 2
 
 
