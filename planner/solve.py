@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner import graph, lattice, pareto, permutation
-from planner.errors import PlannerError, UnreachableError
+from planner.errors import GridError, PlannerError, UnreachableError
 from planner.grid import Grid, check_moves
 from planner.paths import Optimum, Path, make_path
 
@@ -36,6 +36,10 @@ __all__ = ["METHODS", "Path", "Solution", "pareto_front", "solve"]
 METHODS = ("auto", "permutation", "dp", "dijkstra")
 #: The method that objective="pareto" reports: label-setting, see :mod:`planner.pareto`.
 PARETO_METHOD = "pareto-labels"
+#: The smallest positive double. Objective weights times this times any edge weight (both at
+#: most ~1.8e308) are finite, and so are their sums over any path: a grid whose optimum is
+#: infinite becomes finite under this scale exactly when only overflow made it infinite.
+OVERFLOW_SCALE = math.ldexp(1.0, -1074)
 
 
 @dataclass(frozen=True)
@@ -96,6 +100,16 @@ def solve(
     best = _run(chosen, grid, weights, start_rc, goal_rc, directions, tie_cap,
                 max_permutation_paths)
     if not np.isfinite(best.value):
+        # Scaled down, every open edge's cost and every sum is finite, and closed edges stay
+        # infinite: a finite optimum then means the sums overflowed, not that no path exists.
+        scaled = _run(chosen, grid, weights * OVERFLOW_SCALE, start_rc, goal_rc, directions, 1,
+                      max_permutation_paths)
+        if np.isfinite(scaled.value):
+            raise GridError(
+                f"weights: every path from node {grid.node_id(*start_rc)} to node "
+                f"{grid.node_id(*goal_rc)} costs more than the largest float (about 1.8e308); "
+                "scale the weights down"
+            )
         raise _unreachable(grid, start_rc, goal_rc, moves)
     ties = tuple(make_path(grid, start_rc, codes, weights) for codes in best.first)
     front: tuple[Path, ...] = ()

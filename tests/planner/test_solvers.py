@@ -18,6 +18,7 @@ from planner import (
     DIRECTIONS,
     MOVE_SETS,
     Grid,
+    GridError,
     PlannerError,
     UnreachableError,
     lattice,
@@ -443,6 +444,23 @@ def test_an_unreachable_goal_names_start_goal_and_moves() -> None:
             solve(grid, method=method)
     with pytest.raises(UnreachableError, match=r"with moves '4'$"):
         solve(grid, moves="4")
+
+
+@pytest.mark.parametrize("method", ["dp", "dijkstra", "permutation"])
+def test_costs_beyond_the_largest_float_are_named_as_such_not_as_unreachable(method) -> None:
+    huge = np.full((4, 4), 1e308).tolist()
+    grid = Grid.from_arrays(4, 4, {"distance": {"N": huge, "W": huge}})
+    overflow = r"^weights: every path from node 1 to node 16 costs more than the largest float"
+    with pytest.raises(GridError, match=overflow):
+        solve(grid, "distance", method)
+    # Paths that do exist but would overflow, beside blocked nodes that cut them all: unreachable.
+    cut = Grid.from_arrays(4, 4, {"distance": {"N": huge, "W": huge}}, blocked=(2, 5, 6))
+    with pytest.raises(UnreachableError):
+        solve(cut, "distance", method)
+    # Small weights times huge multipliers overflow the same way.
+    small = Grid.random(4, 4, ("distance", "time"), seed=1)
+    with pytest.raises(GridError, match=overflow):
+        solve(small, {"distance": 1e308, "time": 1e308}, method)
 
 
 def test_solve_wants_a_grid() -> None:

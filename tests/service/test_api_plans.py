@@ -160,6 +160,12 @@ BAD_REQUESTS = {
         "invalid-request",
     ),
     "unknown method": (lambda r: r.update(method="guess"), "method", "invalid-request"),
+    "sums beyond the largest float": (
+        lambda r: [edge.update(cost={"distance": 1e308, "time": 1e308})
+                   for edge in r["weights"]["edges"]],
+        "weights",
+        "invalid-request",
+    ),
     # Beyond float32, where the mission's geodesy overflowed.
     "origin aloft": (lambda r: r["origin"].update(alt_m=1e39), "origin.alt_m", "invalid-request"),
     # Squared distances overflowed and left infinities in the document.
