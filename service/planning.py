@@ -25,6 +25,7 @@ import asyncio
 import logging
 import multiprocessing
 import os
+import queue
 import signal
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -43,6 +44,8 @@ logger = logging.getLogger(__name__)
 #: (One worker, 32 clients of 4x4 plans: 290 plans/s with one at a time, 380 with two, 365 with
 #: four.)
 QUEUED_PER_WORKER = 2
+#: How long a worker may take to start and warm up (about a second on an idle machine).
+WORKER_START_TIMEOUT_S = 120.0
 
 
 class PlanningUnavailableError(Exception):
@@ -50,8 +53,8 @@ class PlanningUnavailableError(Exception):
     died twice (the pool has been replaced)."""
 
 
-def _start_worker() -> None:
-    """Ready a worker: deaf to Ctrl-C, and warmed up.
+def _start_worker(ready: multiprocessing.Queue) -> None:
+    """Ready a worker: deaf to Ctrl-C, and warmed up; then say so on ``ready``.
 
     Ctrl-C in a terminal interrupts the server's whole process group; the server then stops
     its workers itself, once their plans are done, so an interrupt there would only print a
@@ -60,6 +63,17 @@ def _start_worker() -> None:
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     make_plan(PlanRequest.model_validate(paper_example()))
+    ready.put(os.getpid())
+
+
+def _only_the_plan_request(request: PlanRequest) -> PlanRequest:
+    """``request`` as a plain :class:`PlanRequest`, without a subclass's fields (the API's
+    ``upload``): unpickling the subclass would make every worker import its module, the whole
+    web app with the figures' matplotlib, some 60 MB a worker. Already validated: not again."""
+    if type(request) is PlanRequest:
+        return request
+    fields = {name: getattr(request, name) for name in PlanRequest.model_fields}
+    return PlanRequest.model_construct(request.model_fields_set & fields.keys(), **fields)
 
 
 class Planner:
@@ -92,16 +106,18 @@ class Planner:
         self.close()
 
     def start(self) -> None:
-        """Start the workers; returns once one of them is ready to plan."""
+        """Start the workers; returns once every one of them is ready to plan."""
         if self.workers == 0 or self._executor is not None:
             return
-        self._executor = self._new_executor()
-        # Each submit finds no idle worker and starts one; a worker takes a task only once
-        # its initializer has warmed it up.
+        self._executor, ready = self._new_executor()
+        # The pool starts a worker for each task that finds none idle: these tasks, submitted
+        # at once, start them all (and fail if one of them dies starting).
         try:
             for started in [self._executor.submit(os.getpid) for _ in range(self.workers)]:
                 started.result()
-        except BrokenProcessPool as exc:
+            for _ in range(self.workers):
+                ready.get(timeout=WORKER_START_TIMEOUT_S)
+        except (BrokenProcessPool, queue.Empty) as exc:
             self.close()
             raise PlanningUnavailableError(
                 "the planning workers could not start (their error is printed above); "
@@ -115,12 +131,16 @@ class Planner:
             self._executor.shutdown(wait=True, cancel_futures=True)
             self._executor = None
 
-    def _new_executor(self) -> ProcessPoolExecutor:
+    def _new_executor(self) -> tuple[ProcessPoolExecutor, multiprocessing.Queue]:
+        """A pool, and the queue on which each of its workers says it is ready."""
         # "spawn": a fresh interpreter on every platform. Forking the server, which runs
         # threads (uvicorn's, the embedded autopilot's), could copy a lock held mid-operation.
-        return ProcessPoolExecutor(
-            self.workers, mp_context=multiprocessing.get_context("spawn"), initializer=_start_worker
+        context = multiprocessing.get_context("spawn")
+        ready = context.Queue()
+        executor = ProcessPoolExecutor(
+            self.workers, mp_context=context, initializer=_start_worker, initargs=(ready,)
         )
+        return executor, ready
 
     async def plan(self, request: PlanRequest) -> dict[str, Any]:
         """The plan document of ``request``; the planner's and the mission's errors are raised
@@ -133,6 +153,7 @@ class Planner:
         async with self._slots:
             if self._executor is None:
                 return await anyio.to_thread.run_sync(self._plan, request, self.limits)
+            request = _only_the_plan_request(request)
             for _ in range(2):
                 executor = self._executor
                 try:
@@ -152,4 +173,4 @@ class Planner:
             return
         logger.error("a planning worker stopped; starting %d new workers", self.workers)
         broken.shutdown(wait=False, cancel_futures=True)
-        self._executor = self._new_executor()
+        self._executor, _ = self._new_executor()  # its workers start with the next plans

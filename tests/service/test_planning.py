@@ -10,9 +10,7 @@ import re
 import signal
 import subprocess
 import sys
-import time
 from collections.abc import Callable, Iterator
-from pathlib import Path
 
 import httpx
 import pytest
@@ -23,31 +21,11 @@ from planner.errors import PlannerError
 from service.app import create_app
 from service.pipeline import Limits, make_plan
 from service.planning import Planner
+from service.routes.plans import PlanCreate
 from service.schemas import PlanRequest, paper_example
 from service.settings import Settings
 from tests.service.test_api_plans import BAD_REQUESTS, without_timings
-
-#: Where :func:`_stuck_once` leaves its worker's pid (an environment variable, because the
-#: workers inherit the environment and nothing else of the test).
-STUCK_FLAG = "CURVEPLAN_TEST_STUCK_FLAG"
-
-
-def _stuck_once(request: PlanRequest, limits: Limits) -> dict:
-    """Plans, except in the first worker that calls it: that one writes its pid to the flag
-    file and hangs until it is killed."""
-    flag = Path(os.environ[STUCK_FLAG])
-    try:
-        with flag.open("x") as file:
-            file.write(str(os.getpid()))
-    except FileExistsError:
-        return make_plan(request, limits)
-    time.sleep(120)
-    raise AssertionError("the stuck worker was not killed")
-
-
-def _die(request: PlanRequest, limits: Limits) -> dict:
-    """What running out of memory does to a worker: it ends at once, without a word."""
-    os._exit(1)
+from tests.service.worker_probes import STUCK_FLAG, die, stuck_once, what_the_worker_imported
 
 
 def plan(planner: Planner, request: PlanRequest) -> dict:
@@ -111,7 +89,7 @@ def test_a_plan_whose_worker_is_killed_is_planned_again_in_a_new_worker(tmp_path
     request = PlanRequest.model_validate(paper_example())
 
     async def kill_the_stuck_worker_while_it_plans() -> dict:
-        with Planner(1, Limits(), plan=_stuck_once) as planner:
+        with Planner(1, Limits(), plan=stuck_once) as planner:
             planning = asyncio.ensure_future(planner.plan(request))
             while not flag.exists() or not flag.read_text():
                 await asyncio.sleep(0.01)
@@ -122,11 +100,19 @@ def test_a_plan_whose_worker_is_killed_is_planned_again_in_a_new_worker(tmp_path
     assert without_timings(document) == without_timings(make_plan(request))
 
 
+def test_an_api_request_reaches_the_worker_as_a_plain_plan_request():
+    # Unpickling the API's PlanCreate would import the whole web app (and matplotlib) into
+    # every worker: some 60 MB each.
+    body = PlanCreate.model_validate(paper_example() | {"upload": {"target": "embedded"}})
+    with Planner(1, Limits(), plan=what_the_worker_imported) as planner:
+        assert plan(planner, body) == {"request": "PlanRequest", "web app": False}
+
+
 def test_a_request_that_kills_its_workers_twice_is_a_503_and_the_service_lives_on(
     pooled, assert_problem
 ):
     working = pooled.app.state.planner
-    with Planner(1, Limits(), plan=_die) as dying:
+    with Planner(1, Limits(), plan=die) as dying:
         pooled.app.state.planner = dying
         try:
             problem = assert_problem(pooled.post("/plan", json=paper_example()), 503)
