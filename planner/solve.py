@@ -97,8 +97,11 @@ def solve(
     else:
         weights, label = _objective_weights(grid, objective)
     chosen = _choose_method(method, moves)
-    best = _run(chosen, grid, weights, start_rc, goal_rc, directions, tie_cap,
-                max_permutation_paths)
+    # Sums beyond the largest float are an answer, not a fault: they leave an infinite (or,
+    # as inf - inf, NaN) optimum, which is named below; numpy need not warn of them.
+    with np.errstate(over="ignore", invalid="ignore"):
+        best = _run(chosen, grid, weights, start_rc, goal_rc, directions, tie_cap,
+                    max_permutation_paths)
     if not np.isfinite(best.value):
         # Scaled down, every open edge's cost and every sum is finite, and closed edges stay
         # infinite: a finite optimum then means the sums overflowed, not that no path exists.
