@@ -113,13 +113,13 @@ class Problem(BaseModel):
                     "type": "urn:curveplan:problem:invalid-request",
                     "title": "Invalid request",
                     "status": 422,
-                    "detail": "goal: node 16 is unreachable from node 1 with moves NW",
+                    "detail": "goal: node 16 is unreachable from start node 1 with moves 'NW'",
                     "instance": "/plan",
                     "errors": [
                         {
                             "field": "goal",
                             "in": "body",
-                            "reason": "node 16 is unreachable from node 1 with moves NW",
+                            "reason": "node 16 is unreachable from start node 1 with moves 'NW'",
                         }
                     ],
                 }
