@@ -30,6 +30,11 @@ from mavlink.timing import Timing
 ZURICH = Origin(47.3977507, 8.5456074, 488.0)
 SQUARE = np.array([[0.0, 0.0], [-40.0, 0.0], [-40.0, 40.0], [0.0, 40.0]])
 
+#: Times read from a :class:`FakeClock` are sums of a few float delays (0.01 s, 0.25 s, ...):
+#: they carry rounding of ~1e-16 s, while a wrong timeout or a missed resend is off by a
+#: millisecond at least.
+CLOCK_TOLERANCE_S = 1e-9
+
 #: The fields of ``MISSION_ITEM_INT`` after its two target ids, as pymavlink's message
 #: definition names them: the tests build and read items of the other implementations (pymavlink,
 #: MAVSDK) by these names, independently of the argument order in :mod:`mavlink.wire`.

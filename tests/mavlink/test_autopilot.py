@@ -16,7 +16,10 @@ from mavlink.items import MissionType
 from mavlink.link import configure_signing, mavlink
 from mavlink.timing import Timing
 
-from .conftest import item_fields, make_items
+from .conftest import CLOCK_TOLERANCE_S, item_fields, make_items
+
+# Missions compare exactly (==) here: a MissionItem holds lat/lon as the wire's int32 and params
+# and z as the float32 it carries, so the wire and the store must give them back bit for bit.
 
 GCS = (255, 190)
 QUIET = {"HEARTBEAT", "MISSION_CURRENT"}  # streamed at 1 Hz whatever happens
@@ -198,7 +201,8 @@ def test_the_mock_re_requests_a_lost_item_at_the_adaptive_pace(make_sim):
         assert report.retries == 1  # the client answered the re-request
         durations[adaptive] = report.duration_s
     clean = 7 * 0.02  # COUNT and six items, one 20 ms round trip each
-    assert durations[False] == pytest.approx(clean + 0.25)  # the devguide's item timeout
+    # the devguide's item timeout
+    assert durations[False] == pytest.approx(clean + 0.25, abs=CLOCK_TOLERANCE_S)
     assert durations[True] < clean + 0.1  # a few round trips, not 250 ms
 
 
@@ -212,7 +216,9 @@ def test_the_mock_abandons_an_upload_after_its_patience(make_sim):
         sim.client.upload(make_items(4))
     assert sim.autopilot.events[-1][0] == "upload-abandoned"
     # the mock waited item_timeout * (retries + 1) after its first request for item 1
-    assert sim.clock.monotonic() == pytest.approx(timing.item_timeout * (timing.retries + 1))
+    assert sim.clock.monotonic() == pytest.approx(
+        timing.item_timeout * (timing.retries + 1), abs=CLOCK_TOLERANCE_S
+    )
 
 
 def test_a_mission_set_current_out_of_range_gets_a_statustext(make_sim):

@@ -18,6 +18,9 @@ from mavlink.timing import Timing
 
 from .conftest import make_items
 
+# Missions compare exactly (==) here: a MissionItem holds lat/lon as the wire's int32 and params
+# and z as the float32 it carries, so a transfer must give them back bit for bit.
+
 
 @pytest.mark.parametrize(
     ("url", "canonical"),

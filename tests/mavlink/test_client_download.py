@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from mavlink.autopilot import DEFAULT_HOME
@@ -18,7 +19,10 @@ from mavlink.faults import Faults
 from mavlink.items import Command, Frame, MissionType
 from mavlink.timing import Timing
 
-from .conftest import make_items
+from .conftest import CLOCK_TOLERANCE_S, make_items
+
+# Missions compare exactly (==) here: a MissionItem holds lat/lon as the wire's int32 and params
+# and z as the float32 it carries, so a download must give them back bit for bit.
 
 FIXED = Timing(adaptive=False)
 
@@ -41,7 +45,12 @@ def test_download_from_an_empty_ardupilot_is_its_home_at_seq_0(make_sim):
     [home] = make_sim(flavour="ardupilot").client.download()
     lat, lon, alt = DEFAULT_HOME
     assert (home.seq, home.frame, home.command) == (0, Frame.GLOBAL, Command.NAV_WAYPOINT)
-    assert (home.x, home.y, home.z) == (round(lat * 1e7), round(lon * 1e7), pytest.approx(alt))
+    # z is the float32 of the home altitude, carried unchanged: bit-exact by protocol
+    assert (home.x, home.y, home.z) == (
+        round(lat * 1e7),
+        round(lon * 1e7),
+        float(np.float32(alt)),
+    )
 
 
 def test_download_marks_the_vehicles_current_item(make_sim):
@@ -97,7 +106,7 @@ def test_download_ends_with_an_accepted_ack(scripted):
 
     client, vehicle, clock = scripted(script)
     [item] = client.download()
-    assert (item.x, item.y, item.z) == (1, 2, 3.0)
+    assert (item.x, item.y, item.z) == (1, 2, 3.0)  # as the script encoded them: exact
     clock.advance(0.01)  # deliver the ACK
     [ack] = vehicle.of_type("MISSION_ACK")
     assert ack.type == MissionResult.ACCEPTED
@@ -108,7 +117,9 @@ def test_download_resends_the_request_list_then_times_out(scripted):
     with pytest.raises(TransferTimeout, match="no answer to MISSION_REQUEST_LIST"):
         client.download()
     assert len(vehicle.of_type("MISSION_REQUEST_LIST")) == 1 + FIXED.retries
-    assert clock.monotonic() == pytest.approx(FIXED.timeout * (FIXED.retries + 1))
+    assert clock.monotonic() == pytest.approx(
+        FIXED.timeout * (FIXED.retries + 1), abs=CLOCK_TOLERANCE_S
+    )
 
 
 def test_download_re_requests_a_missing_item_at_the_item_timeout(scripted):
@@ -120,7 +131,9 @@ def test_download_re_requests_a_missing_item_at_the_item_timeout(scripted):
     with pytest.raises(TransferTimeout, match="request for item 0 of 2"):
         client.download()
     assert [m.seq for m in vehicle.of_type("MISSION_REQUEST_INT")] == [0] * (1 + FIXED.retries)
-    assert clock.monotonic() == pytest.approx(FIXED.item_timeout * (FIXED.retries + 1))
+    assert clock.monotonic() == pytest.approx(
+        FIXED.item_timeout * (FIXED.retries + 1), abs=CLOCK_TOLERANCE_S
+    )
 
 
 def test_download_refused_by_the_vehicle_raises_the_typed_error(scripted):
@@ -223,4 +236,4 @@ def test_set_current_resends_the_command_with_a_growing_confirmation(scripted):
         client.set_current(1)
     commands = vehicle.of_type("COMMAND_LONG")
     assert [c.confirmation for c in commands] == list(range(1 + FIXED.retries))
-    assert {(c.command, c.param1) for c in commands} == {(224, 1.0)}
+    assert {(c.command, c.param1) for c in commands} == {(224, 1.0)}  # seq 1 as float32: exact

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 from mavlink.errors import (
@@ -26,7 +27,10 @@ from mavlink.faults import Faults
 from mavlink.items import MissionItem, MissionType
 from mavlink.timing import Timing
 
-from .conftest import item_fields, make_items
+from .conftest import CLOCK_TOLERANCE_S, item_fields, make_items
+
+# Missions compare exactly (==) here: a MissionItem holds lat/lon as the wire's int32 and params
+# and z as the float32 it carries, so a transfer must give them back bit for bit.
 
 ACCEPTED = MissionResult.ACCEPTED
 FIXED = Timing(adaptive=False)  # the devguide's schedule, to count resends exactly
@@ -77,7 +81,7 @@ def test_upload_duration_counts_every_round_trip_of_upload_and_read_back(make_si
     sim = make_sim(uplink=Faults(delay=delay), downlink=Faults(delay=delay))
     report = sim.client.upload(make_items(n))
     # COUNT + n items each wait one round trip; the read-back likewise (REQUEST_LIST + n)
-    assert report.duration_s == pytest.approx(2 * (n + 1) * 2 * delay)
+    assert report.duration_s == pytest.approx(2 * (n + 1) * 2 * delay, abs=CLOCK_TOLERANCE_S)
 
 
 def test_upload_reports_progress_as_the_vehicle_confirms_items(make_sim):
@@ -238,7 +242,9 @@ def test_upload_resends_count_then_times_out(scripted):
     with pytest.raises(TransferTimeout, match="no answer to MISSION_COUNT"):
         client.upload(make_items(2))
     assert len(vehicle.of_type("MISSION_COUNT")) == 1 + FIXED.retries
-    assert clock.monotonic() == pytest.approx(FIXED.timeout * (FIXED.retries + 1))
+    assert clock.monotonic() == pytest.approx(
+        FIXED.timeout * (FIXED.retries + 1), abs=CLOCK_TOLERANCE_S
+    )
 
 
 def test_upload_prompts_a_silent_vehicle_with_its_last_item_then_times_out(scripted):
@@ -385,7 +391,9 @@ def test_verify_catches_a_vehicle_that_stores_something_else(make_sim):
         sim.client.upload(mission)
     assert caught.value.report.verified is False
     [(seq, sent, stored)] = caught.value.differences
-    assert (seq, sent.z, stored.z) == (1, pytest.approx(30.4), 30.0)
+    # Exact: an item holds z as the float32 the wire carries (30.4 rounded to float32 once), and
+    # the tampering vehicle stored the whole number 30.
+    assert (seq, sent.z, stored.z) == (1, float(np.float32(30.4)), 30.0)
 
 
 def test_without_verify_the_report_says_unchecked(make_sim):

@@ -45,6 +45,13 @@ from mavlink.mission import Mission, MissionError, build_mission
 from .conftest import SQUARE, ZURICH, item_fields, item_from, sendable_items, square_mission
 
 MAVWP_DECIMALS = 6  # MAVWPLoader.save() writes "%f"
+#: GeoJSON coordinates are written rounded to 8 decimals (1.1 mm of latitude): a written value is
+#: within half of this of the exact one, and two correctly rounded ones differ by 0 or by this.
+GEOJSON_QUANTUM_DEG = 1e-8
+
+# Missions and items compare exactly (==) in this file: an item holds lat/lon as the wire's int32
+# and params and z as float32, and a mission file must give them back bit for bit (the formats are
+# lossless); a number parsed from text this test wrote is the same double as its literal.
 
 
 missions = st.builds(
@@ -176,6 +183,7 @@ def pymavlink_wire(item: MissionItem) -> MissionItem:
 
 
 def same_float32(a: float, b: float) -> bool:
+    # Exact: our files write each float32 with the digits that read back to it, bit for bit.
     return np.float32(a) == np.float32(b) or (math.isnan(a) and math.isnan(b))
 
 
@@ -318,7 +326,7 @@ class TestPlanStructure:
     def test_a_qgc_shaped_plan_reads_as_expected(self) -> None:
         mission = loads_plan(json.dumps(QGC_SHAPED_PLAN))
         assert mission.flavour == "px4"
-        assert mission.home == Origin(46.5197, 6.6323, 372.25)
+        assert mission.home == Origin(46.5197, 6.6323, 372.25)  # on the wire's grid: exact
         takeoff, speed, waypoint = mission.items
         assert (takeoff.command, takeoff.frame, takeoff.current, takeoff.z) == (22, 3, 1, 25.0)
         assert math.isnan(takeoff.param4)
@@ -367,6 +375,7 @@ class TestPlanStructure:
         plan = document["mission"]
         assert (plan["version"], plan["vehicleType"], plan["globalPlanAltitudeMode"]) == (2, 2, 1)
         assert plan["firmwareType"] == {"ardupilot": 3, "px4": 12}[flavour]
+        # ZURICH lies on the 1e-7 degree grid: its int32 over 1e7 is the literal, bit for bit.
         assert plan["plannedHomePosition"] == [47.3977507, 8.5456074, 488]
         # Home is never an item: ArduPilot's seq 0 is plannedHomePosition.
         flown = mission.items[1:] if flavour == "ardupilot" else mission.items
@@ -380,6 +389,7 @@ class TestPlanStructure:
                 True,
             )
             assert len(entry["params"]) == 7
+            # One correctly rounded division of the wire's int32: the same double everywhere.
             assert entry["params"][4:6] == [item.x / 1e7, item.y / 1e7]
             if item.frame == Frame.GLOBAL_RELATIVE_ALT:
                 assert (entry["AltitudeMode"], entry["Altitude"], entry["AMSLAltAboveTerrain"]) == (
@@ -406,10 +416,16 @@ class TestGeoJson:
         assert document["type"] == "FeatureCollection"
         line, *points = document["features"]
         assert line["geometry"]["type"] == "LineString"
-        assert line["geometry"]["coordinates"][0] == [8.5456074, 47.3977507]  # lon, lat
+        # lon, lat of the curve's first point, (0, 0): the origin, through the geodesy
+        assert line["geometry"]["coordinates"][0] == pytest.approx(
+            [8.5456074, 47.3977507], rel=0, abs=GEOJSON_QUANTUM_DEG / 2
+        )
         expected = enu_to_geodetic(curve, ZURICH)
         np.testing.assert_allclose(
-            np.array(line["geometry"]["coordinates"])[:, ::-1], expected, atol=5e-9
+            np.array(line["geometry"]["coordinates"])[:, ::-1],
+            expected,
+            rtol=0,
+            atol=GEOJSON_QUANTUM_DEG,
         )
         assert all(
             len(str(c).split(".")[1]) <= 8 for pair in line["geometry"]["coordinates"] for c in pair
@@ -417,6 +433,8 @@ class TestGeoJson:
         # Home, four waypoints and the landing; not the takeoff at 0, 0 ("here").
         assert [p["properties"]["seq"] for p in points] == [0, 2, 3, 4, 5, 6]
         home, first = points[0]["properties"], points[1]["properties"]
+        # Exact: whole metres in float32 and their sums, and positions from the wire's int32
+        # (the first waypoint is at (0, 0): the origin, which lies on the 1e-7 degree grid).
         assert home == {
             "seq": 0,
             "command": 16,
@@ -432,9 +450,12 @@ class TestGeoJson:
         mission = square_mission(flavour="px4", rotation_deg=45.0)
         latlon = np.array([[47.0, 8.0], [47.001, 8.002]])
         direct = geojson_document(mission, curve_latlon=latlon)
+        # The caller's coordinates, rounded to 8 decimals they do not have: unchanged, exactly.
         assert direct["features"][0]["geometry"]["coordinates"] == [[8.0, 47.0], [8.002, 47.001]]
         rotated = geojson_document(mission, curve_enu=SQUARE, rotation_deg=45.0)
         corner = rotated["features"][0]["geometry"]["coordinates"][1]
+        # The item is the corner quantised to the wire's 1e-7 degree (half of it by rounding),
+        # the curve point is the corner rounded to 8 decimals: within 1.1e-7 of each other.
         assert corner == pytest.approx(
             [mission.items[2].lon_deg, mission.items[2].lat_deg], abs=1.1e-7
         )

@@ -64,6 +64,7 @@ class TestOrigin:
     @pytest.mark.parametrize("lat", [-90.0, 0.0, 90.0])
     @pytest.mark.parametrize("lon", [-180.0, 0.0, 180.0])
     def test_accepts_the_closed_ranges(self, lat: float, lon: float) -> None:
+        # Exact: an Origin stores the numbers it is given, unchanged.
         assert Origin(lat, lon, 0.0) == Origin(lat=lat, lon=lon, alt_m=0.0)
 
     @pytest.mark.parametrize(
@@ -141,6 +142,8 @@ class TestKnownAnswers:
         origin = Origin(60.0, 25.0, 10.0)
         flat = enu_to_geodetic([[30_000.0, -20_000.0]], origin)
         raised = enu_to_geodetic([[30_000.0, -20_000.0, 0.0]], origin)
+        # Exact: a pair is documented as the point at up = 0, and it is the identical computation
+        # (the same pymap3d call with an up column of zeros), so the same bits come out.
         np.testing.assert_array_equal(flat[0], raised[0, :2])
 
     def test_empty_arrays_give_empty_arrays(self) -> None:
@@ -212,6 +215,7 @@ class TestInputs:
         geodetic = enu_to_geodetic(points, Origin(1.0, 2.0, 3.0), rotation_deg=30.0)
         geodetic_before = geodetic.copy()
         geodetic_to_enu(geodetic, Origin(1.0, 2.0, 3.0), rotation_deg=30.0)
+        # Exact: nothing may write to a caller's array, not even in the last bit.
         np.testing.assert_array_equal(points, copy)
         np.testing.assert_array_equal(geodetic, geodetic_before)
 

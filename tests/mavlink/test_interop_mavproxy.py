@@ -108,6 +108,8 @@ def test_mavproxy_loads_lists_and_saves_a_mission_through_the_mock(tmp_path):
             console.expect("Detected vehicle")
             console.type("wp load mission.txt")
             console.expect("Got MISSION_ACK: TYPE_MISSION: ACCEPTED")
+            # Exact: what MAVProxy read from the file goes as the wire's int32 lat/lon and
+            # float32 params and z, which the mock stores unchanged.
             assert mock.mission() == [as_item(row) for row in WAYPOINTS]
             console.type("wp list")
             console.expect(f"Saved {len(WAYPOINTS)} waypoints to way.txt")

@@ -21,6 +21,9 @@ from mavlink.items import MissionItem, MissionType
 
 from .conftest import item_fields, item_from, make_items
 
+# Missions compare exactly (==) here: a MissionItem holds lat/lon as the wire's int32 and params
+# and z as the float32 it carries, so a transfer must give them back bit for bit.
+
 pytest.importorskip(
     "mavsdk.asyncio", reason="needs MAVSDK 4 (pip install 'mavsdk>=4'), the native binding"
 )

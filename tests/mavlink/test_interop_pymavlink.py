@@ -20,6 +20,9 @@ from mavlink.link import mavutil
 
 from .conftest import item_fields, item_from, make_items
 
+# Missions compare exactly (==) here: a MissionItem holds lat/lon as the wire's int32 and params
+# and z as the float32 it carries, so a transfer must give them back bit for bit.
+
 pytestmark = pytest.mark.interop
 
 

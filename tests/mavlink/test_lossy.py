@@ -13,6 +13,9 @@ from mavlink.items import MissionType
 
 from .conftest import make_items
 
+# Missions compare exactly (==) here: a MissionItem holds lat/lon as the wire's int32 and params
+# and z as the float32 it carries, so a transfer must give them back bit for bit.
+
 LATENCY = 0.005  # one way, seconds: a short radio hop
 
 

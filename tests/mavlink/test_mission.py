@@ -34,6 +34,11 @@ from .conftest import SQUARE, ZURICH, sendable_items, square_mission
 WIRE_TOLERANCE_M = 0.01  # 1e-7 degree on the wire is 1.1 cm at most; half of it by rounding
 NAN = math.nan
 
+# Items, homes and parameters compare exactly (==) in this file, and rightly: an item holds lat/lon
+# as the wire's int32 and params and z as float32, and every float compared is a caller's value
+# float32 holds exactly (30, 7.25, 3.5, ...), a sum of such, or a position on the 1e-7 degree grid
+# (ZURICH itself, and the square's first waypoint at (0, 0)); JSON gives every float back unchanged.
+
 
 def commands(mission: Mission) -> list[int]:
     return [item.command for item in mission.items]
@@ -132,10 +137,12 @@ class TestItemSequence:
         mission = build_mission(
             waypoints, ZURICH, altitude_m=30.0, flavour="px4", takeoff=False, end="none"
         )
+        # Exact: sums of halves and whole metres are exact in binary floating point.
         assert [item.z for item in mission.items] == [30.0, 35.0, 20.0, 32.5]
         flat = build_mission(
             SQUARE, ZURICH, altitude_m=30.0, flavour="px4", takeoff=False, end="none"
         )
+        # Exact: the builder geo-references the same two columns either way (determinism).
         assert [(i.x, i.y) for i in mission.items] == [(i.x, i.y) for i in flat.items]
 
     def test_the_callers_waypoints_are_not_modified(self) -> None:
@@ -143,7 +150,7 @@ class TestItemSequence:
         waypoints.flags.writeable = False
         before = waypoints.copy()
         build_mission(waypoints, ZURICH, altitude_m=30.0, rotation_deg=15.0)
-        np.testing.assert_array_equal(waypoints, before)
+        np.testing.assert_array_equal(waypoints, before)  # exact: nothing may write to it
 
     def test_a_single_waypoint_is_a_mission(self) -> None:
         mission = build_mission(
@@ -214,6 +221,7 @@ class TestPositions:
         turned = square_mission(flavour="px4", takeoff=False, end="none", rotation_deg=90.0)
         # Grid west (-east) of 40 m turned counter-clockwise by 90 degrees points south.
         west, south = plain.items[1], turned.items[1]
+        # Within one wire quantum (1e-7 degree) of the origin's meridian and parallel.
         assert south.y == pytest.approx(ZURICH.lon * 1e7, abs=1)
         assert south.x < plain.items[0].x
         assert (plain.items[0].x, plain.items[0].y) == (turned.items[0].x, turned.items[0].y)
@@ -399,6 +407,8 @@ class TestMissionValue:
         mission = Mission.from_items(
             [], flavour="px4", home=Origin(47.123456789, 8.98765432123, 500.123456)
         )
+        # Exact: as documented, the home is quantised as the wire does it (int32 over 1e7 is one
+        # correctly rounded division; the altitude one float32 rounding).
         assert mission.home == Origin(47.1234568, 8.9876543, float(np.float32(500.123456)))
 
     def test_an_empty_or_homeless_px4_mission_is_valid(self) -> None:
@@ -418,6 +428,7 @@ class TestMissionValue:
             mission.check_capacity(6)
 
     def test_equality_holds_through_nan(self) -> None:
+        # Exact: the same build of the same inputs, twice (determinism).
         assert square_mission(speed_mps=3.0) == square_mission(speed_mps=3.0)
         assert square_mission(speed_mps=3.0) != square_mission(speed_mps=3.5)
 

@@ -7,6 +7,11 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
+#: The double rounding unit. A computed float is compared within a few of these times the scale
+#: of the quantity (another numpy, BLAS or CPU may round differently: FMA, SIMD, pairwise sums)
+#: or within the accuracy planner/ documents for it; an exact comparison says why in a comment.
+EPS = float(np.finfo(float).eps)
+
 #: (row, col) step of every move: north adds a row, west adds a column.
 STEPS_4 = {"N": (1, 0), "S": (-1, 0), "W": (0, 1), "E": (0, -1)}
 STEPS_8 = {**STEPS_4, "NW": (1, 1), "NE": (1, -1), "SW": (-1, 1), "SE": (-1, -1)}

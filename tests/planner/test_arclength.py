@@ -11,13 +11,22 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import integrate
 
-from planner.arclength import DEFAULT_MAX_WAYPOINTS, sample_by_arclength
+from planner.arclength import (
+    CHEBYSHEV_RTOL,
+    DEFAULT_MAX_WAYPOINTS,
+    NEWTON_RTOL,
+    sample_by_arclength,
+)
 from planner.bezier import BezierCurve
 from planner.curve import CurveError, make_curve
 
 from .conftest import monotone_path
 
 KINDS = ["bezier", "piecewise"]
+#: What planner.arclength promises of arc positions, and of the parameters and points found
+#: from them, as a fraction of the curve's length: its speed fit is accepted at CHEBYSHEV_RTOL
+#: and Newton stops at NEWTON_RTOL (1e-13 each, ~450 ulps); a misplaced waypoint is off by more.
+ARC_RTOL = CHEBYSHEV_RTOL + NEWTON_RTOL
 
 
 def speed(curve, t: float) -> float:
@@ -93,9 +102,13 @@ class TestWaypoints:
         curve = make_curve(nodes, kind, cell_size_m=2.5)
         waypoints = curve.sample(count=37)
         assert len(waypoints) == 37
+        # Exact: sample_by_arclength promises "the first and last waypoints are the curve's ends
+        # exactly" (t pinned to 0 and 1, s[-1] to the length), and both kinds interpolate their
+        # end nodes exactly (planner.bezier, planner.smoothing docstrings).
         assert np.array_equal(waypoints.position[0], nodes[0])
         assert np.array_equal(waypoints.position[-1], nodes[-1])
         assert (waypoints.s[0], waypoints.s[-1]) == (0.0, curve.length)
+        # Exact: position_and_curvature and curvature run the same code on the same t.
         np.testing.assert_array_equal(waypoints.kappa, curve.curvature(waypoints.t))
         np.testing.assert_allclose(waypoints.position, curve.evaluate(waypoints.t), atol=1e-12)
 
@@ -118,9 +131,15 @@ class TestWaypoints:
 
     def test_as_dict_gives_the_plan_document_rows(self) -> None:
         rows = BezierCurve([[0.0, 0.0], [0.0, 4.0]]).sample(count=3).as_dict()
-        assert rows[1] == {"seq": 1, "east_m": 0.0, "north_m": 2.0, "s_m": 2.0, "kappa": 0.0}
+        # The middle of a 4 m line, to what planner.arclength promises (ARC_RTOL of the length);
+        # approx on a dict also checks its keys. seq is an int, and so compares exactly.
+        assert rows[1] == pytest.approx(
+            {"seq": 1, "east_m": 0.0, "north_m": 2.0, "s_m": 2.0, "kappa": 0.0},
+            rel=0, abs=ARC_RTOL * 4.0,
+        )
         rows3 = BezierCurve([[0, 0, 0], [0, 4, 2.0]]).sample(count=2).as_dict()
         assert list(rows3[1]) == ["seq", "east_m", "north_m", "up_m", "s_m", "kappa"]
+        # Exact: the last waypoint is the curve's end exactly (sample_by_arclength's docstring).
         assert rows3[1]["up_m"] == 2.0
 
     def test_undefined_curvature_is_null(self) -> None:

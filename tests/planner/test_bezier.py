@@ -15,7 +15,7 @@ from scipy.spatial import ConvexHull
 from planner.bezier import BezierCurve, bernstein_basis, elevate
 from planner.curve import CurveError
 
-from .conftest import monotone_path
+from .conftest import EPS, monotone_path
 
 CURVE_MODULES = [
     "planner.curve",
@@ -178,6 +178,8 @@ class TestPaperProperties:
     def test_endpoint_interpolation_is_exact(self, points: list[tuple[float, float]]) -> None:
         p = np.array(points)
         ends = BezierCurve(p).evaluate([0.0, 1.0])
+        # Exact: planner.bezier sets the basis rows at t = 0 and 1 to unit vectors, "so the
+        # ends interpolate exactly (eq. 9)".
         assert np.array_equal(ends[0], p[0])
         assert np.array_equal(ends[1], p[-1])
 
@@ -219,7 +221,9 @@ class TestDegenerateAndBadInput:
         curve = BezierCurve([[0.0, 0.0], [0.0, 0.0], [0.0, 2.0]])
         kappa = curve.curvature([0.0, 0.5, 1.0])
         assert np.isnan(kappa[0])
-        assert kappa[1:].tolist() == [0.0, 0.0]
+        # A straight line: 0 up to rounding, which planner.curvature.curvature_rounding bounds
+        # by ~200 ulps of 1/m here (H1 = H2 = 4, speed 2 to 4); a real turn is ~1/m.
+        np.testing.assert_allclose(kappa[1:], 0.0, rtol=0, atol=256 * EPS)
 
     def test_caller_array_is_neither_mutated_nor_shared(self) -> None:
         p = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]])
@@ -227,6 +231,7 @@ class TestDegenerateAndBadInput:
         curve = BezierCurve(p)
         assert curve.length > 0
         p[0, 0] = 99.0
+        # Exact: stored copies of the caller's numbers, no arithmetic in between.
         assert curve.control_points[0, 0] == 0.0
         assert not curve.control_points.flags.writeable
         assert np.array_equal(before[1:], p[1:])

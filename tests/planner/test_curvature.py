@@ -17,10 +17,13 @@ from planner.curvature import (
 )
 from planner.curve import CurveError, make_curve
 
-from .conftest import monotone_path, nodes_of
+from .conftest import EPS, monotone_path, nodes_of
 
 CELL = 1.0
 KINDS = ["bezier", "piecewise"]
+#: Bending energy (1/m) that is no energy: a straight line's curvature is rounding noise, whose
+#: square over its length is ~1e-23 at most here; a turn of radius 1e6 m over 1 m gives 1e-12.
+STRAIGHT_ENERGY_ATOL = 1e-18
 
 
 def paths_4x4() -> list[str]:
@@ -61,7 +64,9 @@ class TestCurvatureFormula:
 
     def test_three_dimensional_curvature_is_a_magnitude(self) -> None:
         first = np.array([[1.0, 0.0, 0.0]])
-        assert curvature_from_derivatives(first, np.array([[0.0, -3.0, 0.0]]), 1e-12) == 3.0
+        kappa = curvature_from_derivatives(first, np.array([[0.0, -3.0, 0.0]]), 1e-12)
+        # A handful of correctly rounded operations on exact inputs: within a few ulps.
+        assert kappa == pytest.approx([3.0], rel=4 * EPS, abs=0)
 
     def test_zero_speed_gives_nan_not_noise(self) -> None:
         kappa = curvature_from_derivatives(np.zeros((1, 2)), np.array([[1.0, 1.0]]), 0.0)
@@ -72,14 +77,20 @@ class TestProfile:
     def test_profile_samples_the_curve_evenly_ends_included(self) -> None:
         curve = BezierCurve(nodes_of("NNWNWW", CELL))
         profile = curvature_profile(curve, 7)
-        np.testing.assert_array_equal(profile.t, np.linspace(0, 1, 7))
+        # Even parameters in [0, 1]: to an ulp or two of 1, however they are spaced out.
+        np.testing.assert_allclose(profile.t, np.linspace(0, 1, 7), rtol=0, atol=4 * EPS)
+        # Exact: curvature_profile computes kappa by this very call on the same t.
         np.testing.assert_array_equal(profile.kappa, curve.curvature(profile.t))
         assert len(curvature_profile(curve).t) == 200
-        assert profile.as_list()[0] == [0.0, float(profile.kappa[0])]
+        first_t, first_kappa = profile.as_list()[0]
+        assert first_t == pytest.approx(0.0, abs=4 * EPS)
+        assert first_kappa == float(profile.kappa[0])  # exact: as_list only converts the double
 
     def test_undefined_curvature_is_null_in_the_profile(self) -> None:
         profile = curvature_profile(BezierCurve([[0.0, 0.0], [0.0, 0.0], [0.0, 1.0]]), 3)
-        assert profile.as_list()[0] == [0.0, None]
+        first_t, first_kappa = profile.as_list()[0]
+        assert first_t == pytest.approx(0.0, abs=4 * EPS)
+        assert first_kappa is None
 
     @pytest.mark.parametrize("samples", [1, 0, -5, 2.5, True, "200"])
     def test_bad_profile_samples_are_refused(self, samples: object) -> None:
@@ -99,6 +110,7 @@ class TestSummary:
         assert summary.sign_changes == truth["sign_changes"]
         assert summary.max == pytest.approx(truth["max"], rel=1e-9, abs=1e-12)
         assert summary.min == pytest.approx(truth["min"], rel=1e-9, abs=1e-12)
+        # Exact: summarize_curvature defines max_abs as max(abs(top), abs(bottom)).
         assert summary.max_abs == max(abs(summary.max), abs(summary.min))
         assert summary.min_radius_m == pytest.approx(1.0 / summary.max_abs)
 
@@ -143,9 +155,11 @@ class TestSummary:
         spacing = np.sort(rng.uniform(0, 500, 301))  # collinear but unevenly spaced
         line = BezierCurve(np.c_[0.6 * spacing, -0.8 * spacing])
         summary = summarize_curvature(line)
+        # Exact: summarize_curvature sets extremes within its zero tolerance to 0.0
+        # (CURVATURE_ZERO_RTOL), and then min_radius_m to inf.
         assert (summary.max, summary.min, summary.max_abs, summary.sign_changes) == (0, 0, 0, 0)
         assert summary.min_radius_m == math.inf
-        assert summary.bending_energy == pytest.approx(0.0, abs=1e-18)
+        assert summary.bending_energy == pytest.approx(0.0, abs=STRAIGHT_ENERGY_ATOL)
         assert summary.as_dict()["min_radius_m"] is None
 
     def test_as_dict_has_the_plan_document_fields(self) -> None:
@@ -153,7 +167,7 @@ class TestSummary:
         assert list(summary.as_dict()) == [
             "max", "min", "max_abs", "sign_changes", "min_radius_m", "bending_energy",
         ]
-        assert summary.curvature_range == summary.max - summary.min
+        assert summary.curvature_range == summary.max - summary.min  # exact: its definition
 
     def test_three_dimensional_curve_turns_one_way(self) -> None:
         nodes = np.c_[nodes_of("NWNWNW", CELL), np.linspace(0, 3, 7)]
@@ -167,6 +181,7 @@ class TestSummary:
         assert summary.max == pytest.approx(-2.0 / 3.0)  # at t = 1: a clockwise turn throughout
         # Near the start the curvature exceeds any bound; the summary reports the largest
         # that doubles still determine (the speed there is ~1e-4 of the curve's).
+        # Exact: max_abs is max(abs(max), abs(min)); the diverging energy is inf, by design.
         assert summary.min == -summary.max_abs < -20.0
         assert summary.sign_changes == 0
         assert summary.bending_energy == math.inf
@@ -174,4 +189,6 @@ class TestSummary:
 
     def test_curve_stopping_on_a_straight_line_is_straight(self) -> None:
         summary = summarize_curvature(BezierCurve([[0, 0], [0, 0], [0, 2.0]]))
-        assert (summary.max_abs, summary.sign_changes, summary.bending_energy) == (0, 0, 0)
+        # Exact: extremes within the zero tolerance are 0.0 (summarize_curvature).
+        assert (summary.max_abs, summary.sign_changes) == (0, 0)
+        assert summary.bending_energy == pytest.approx(0.0, abs=STRAIGHT_ENERGY_ATOL)

@@ -9,6 +9,8 @@ import pytest
 
 from planner import Grid, GridError, PlannerError
 
+from .conftest import EPS
+
 
 def paper_edges() -> dict[tuple[int, int], dict[str, float]]:
     """A 2 x 2 grid in the paper's matrix form: node 1 south-east, node 4 north-west."""
@@ -35,7 +37,9 @@ def test_positions_are_metres_east_and_north_of_node_1() -> None:
     grid = Grid.random(3, 4, cell_size_m=2.5)
     xy = grid.positions([1, 2, 5, 12])
     assert xy.dtype == np.float64
-    np.testing.assert_array_equal(xy, [[0, 0], [-2.5, 0], [0, 2.5], [-7.5, 5.0]])
+    # Metres from one product each (col * cell, row * cell): within an ulp or two of them.
+    np.testing.assert_allclose(xy, [[0, 0], [-2.5, 0], [0, 2.5], [-7.5, 5.0]], rtol=4 * EPS,
+                               atol=0)
 
 
 def test_directions_of_each_move_set() -> None:
@@ -51,6 +55,8 @@ def test_directions_of_each_move_set() -> None:
 
 def test_from_edges_reads_the_paper_matrix_form() -> None:
     grid = Grid.from_edges(2, 2, paper_edges())
+    # Exact, here and below: edge_cost and edge_costs hand back the user's numbers as stored
+    # float64, with no arithmetic on them.
     assert grid.objectives == ("distance", "time")
     assert set(grid.edge_costs) == {"N", "W"}
     assert grid.edge_cost(1, 2) == {"distance": 2.0, "time": 3.0}
@@ -68,14 +74,14 @@ def test_from_edges_accepts_a_list_of_triples_and_diagonals() -> None:
     grid = Grid.from_edges(2, 2, [(1, 4, {"risk": 0.5}), (4, 1, {"risk": 0})])
     assert grid.objectives == ("risk",)
     assert set(grid.edge_costs) == {"NW", "SE"}
-    assert grid.edge_cost(1, 4) == {"risk": 0.5}
+    assert grid.edge_cost(1, 4) == {"risk": 0.5}  # exact: the user's number, stored
 
 
 def test_grid_arrays_are_read_only_copies() -> None:
     north = np.ones((2, 2))
     grid = Grid.from_arrays(2, 2, {"time": {"N": north}})
     north[0, 0] = 99.0
-    assert grid.edge_costs["N"][0, 0, 0] == 1.0
+    assert grid.edge_costs["N"][0, 0, 0] == 1.0  # exact: the user's number, stored
     with pytest.raises(ValueError, match="read-only"):
         grid.edge_costs["N"][0, 0, 0] = 5.0
 
@@ -142,6 +148,7 @@ def test_from_arrays_ignores_entries_that_would_leave_the_grid() -> None:
     north = [[1, 2], [None, "x"]]  # the top row's N edges leave the grid: anything goes
     west = [[3, math.nan], [4, None]]
     grid = Grid.from_arrays(2, 2, {"time": {"N": north, "W": west}})
+    # Exact: edge_cost hands back the user's numbers as stored float64.
     assert grid.edge_cost(1, 3) == {"time": 1.0}
     assert grid.edge_cost(2, 4) == {"time": 2.0}
     assert grid.edge_cost(3, 4) == {"time": 4.0}
@@ -153,7 +160,7 @@ def test_from_arrays_keeps_the_users_objective_order() -> None:
     grid = Grid.from_arrays(3, 3, {"time": {"N": ones, "W": 2 * ones},
                                    "distance": {"W": ones, "N": ones}})
     assert grid.objectives == ("time", "distance")
-    assert grid.edge_cost(1, 2) == {"time": 2.0, "distance": 1.0}
+    assert grid.edge_cost(1, 2) == {"time": 2.0, "distance": 1.0}  # exact: the user's numbers
 
 
 @pytest.mark.parametrize(("arrays", "message"), [
@@ -194,13 +201,14 @@ def test_random_draws_seeded_integers_within_bounds_for_the_move_set() -> None:
     assert set(grid.edge_costs) == set(Grid.directions("8"))
     for direction, costs in grid.edge_costs.items():
         present = costs[~np.isnan(costs)]
+        # Exact: Grid.random stores seeded integer draws, whole numbers exactly in float64.
         assert set(np.unique(present)) <= {2.0, 3.0, 4.0}, direction
     again = Grid.random(5, 6, ("distance", "time", "fuel"), low=2, high=4, seed=7, moves="8")
     other = Grid.random(5, 6, ("distance", "time", "fuel"), low=2, high=4, seed=8, moves="8")
-    for direction in grid.edge_costs:
+    for direction in grid.edge_costs:  # exact: the same seeded draws, whole numbers
         np.testing.assert_array_equal(grid.edge_costs[direction], again.edge_costs[direction])
     assert any(not np.array_equal(grid.edge_costs[d], other.edge_costs[d], equal_nan=True)
-               for d in grid.edge_costs)
+               for d in grid.edge_costs)  # exact: whole-number draws of another seed
 
 
 def test_random_gives_every_monotone_edge_of_the_paper_grid() -> None:

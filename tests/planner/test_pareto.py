@@ -23,6 +23,9 @@ from planner import (
 )
 
 NAMES = ("distance", "time", "fuel")
+# Cost vectors compare exactly throughout: every grid here has whole-number weights (Grid.random,
+# or from_edges of integers), Path.costs are their exactly rounded sums (math.fsum, planner.paths)
+# and so whole numbers exactly, and planner.pareto documents that it compares vectors exactly.
 TOKEN_OF = {delta: name for name, delta in DIRECTIONS.items()}
 
 
@@ -94,6 +97,7 @@ def test_monotone_front_equals_brute_force(rows: int, cols: int, n_objectives: i
             pareto_front(grid)
         return
     front = pareto_front(grid)
+    # Exact: whole-number sums (see NAMES), the brute force's and fsum's alike.
     assert {vector(grid, p): codes_of(grid, p.nodes) for p in front} == expected
     assert [vector(grid, p) for p in front] == sorted(expected)
     assert all(p.scalar == sum(p.costs.values()) for p in front)
@@ -106,7 +110,7 @@ def test_monotone_front_equals_brute_force_on_larger_grids(side: int, n_objectiv
     grid = random_grid(side, side, n_objectives, seed, high=high)  # high=1: many equal vectors
     expected = brute_force_front(*monotone_paths(grid))  # 10 x 10: C(18, 9) = 48620 paths
     front = pareto_front(grid)
-    assert {vector(grid, p): codes_of(grid, p.nodes) for p in front} == expected
+    assert {vector(grid, p): codes_of(grid, p.nodes) for p in front} == expected  # whole numbers
     assert len(front) > 3
 
 
@@ -151,7 +155,7 @@ def test_label_setting_front_equals_brute_force_over_simple_paths(
         return
     front = pareto_front(grid, start=start, goal=goal, moves=moves)
     got = {vector(grid, p): codes_of(grid, p.nodes) for p in front}
-    assert got.keys() == expected.keys()
+    assert got.keys() == expected.keys()  # exact: whole-number sums (see NAMES)
     for path in front:
         assert len(set(path.nodes)) == len(path.nodes)
         assert path.nodes[0] == start
@@ -175,6 +179,8 @@ def test_solve_pareto_returns_the_front_and_the_combined_optimum() -> None:
     solution = solve(grid, "pareto")
     assert solution.method == "pareto-labels"
     assert solution.objective == "pareto"
+    # Exact: the same front, paths made by the same make_path with the same unit weights, and
+    # whole-number totals (see NAMES).
     assert solution.pareto == pareto_front(grid)
     combined = solve(grid, "combined")
     assert solution.path == combined.path
@@ -198,4 +204,4 @@ def test_label_setting_keeps_the_lexicographically_first_of_equal_vectors() -> N
     edges = {(1, 3): {"time": 2}, (3, 4): {"time": 1}, (1, 2): {"time": 1}, (2, 4): {"time": 2},
              (2, 1): {"time": 1}, (3, 1): {"time": 1}, (4, 2): {"time": 1}, (4, 3): {"time": 1}}
     front = pareto_front(Grid.from_edges(2, 2, edges), moves="4")
-    assert [(p.moves, p.costs) for p in front] == [("NW", {"time": 3.0})]
+    assert [(p.moves, p.costs) for p in front] == [("NW", {"time": 3.0})]  # exact: fsum of 2, 1

@@ -11,6 +11,9 @@ import pytest
 from planner import Grid, TooManyPathsError, UnreachableError, arrangements, permutation, solve
 
 ALL_ONES = {"distance": 1, "time": 1}
+# Totals compare exactly throughout: every grid here has whole-number weights, whose float sums
+# are exact in any order (planner.paths.exact_sums), and Path totals are math.fsum of the grid's
+# own weights whichever solver found the path (planner.paths.make_path).
 
 
 def uniform_grid(rows: int, cols: int, blocked: tuple[int, ...] = ()) -> Grid:
@@ -34,7 +37,7 @@ def brute_force(grid: Grid, objective: str) -> tuple[float, list[str]]:
             node = following
         totals["".join(moves)] = total
     best = min(totals.values())
-    return best, sorted(m for m, t in totals.items() if t == best)
+    return best, sorted(m for m, t in totals.items() if t == best)  # exact: whole numbers
 
 
 # ----------------------------------------------------------------------------- arrangements
@@ -73,7 +76,7 @@ def test_paper_4x4_examines_20_paths_and_finds_the_brute_force_optimum(seed: int
     best, optimal_moves = brute_force(grid, objective)
     assert solution.paths_examined == 20
     assert solution.method == "permutation"
-    assert solution.path.scalar == best
+    assert solution.path.scalar == best  # exact: whole-number sums
     assert [p.moves for p in solution.ties] == optimal_moves
     assert solution.tie_count == len(optimal_moves)
     assert solution.path.nodes[0] == 1
@@ -86,6 +89,7 @@ def test_uniform_weights_make_every_path_a_tie_and_the_list_is_capped() -> None:
     assert len(solution.ties) == 16
     assert solution.ties_capped
     assert [p.moves for p in solution.ties] == list(arrangements(3, 3))[:16]
+    # Exact: fsum of whole numbers.
     assert all(p.scalar == 12 and p.costs == {"distance": 6, "time": 6} for p in solution.ties)
     everything = solve(uniform_grid(4, 4), "combined", "permutation", tie_cap=25)
     assert len(everything.ties) == 20
@@ -100,9 +104,9 @@ def test_one_cheap_corridor_is_the_unique_optimum() -> None:
     solution = solve(grid, "time", "permutation")
     assert solution.path.moves == "WWWNNN"
     assert solution.path.nodes == (1, 2, 3, 4, 8, 12, 16)
-    assert solution.path.costs == {"time": 6.0}
+    assert solution.path.costs == {"time": 6.0}  # exact: fsum of whole numbers
     assert solution.tie_count == 1
-    assert solution.ties == (solution.path,)
+    assert solution.ties == (solution.path,)  # exact: path is ties[0], the same object
 
 
 def test_a_window_examines_exactly_its_binomial_count_of_paths() -> None:
@@ -113,7 +117,7 @@ def test_a_window_examines_exactly_its_binomial_count_of_paths() -> None:
     assert solution.path.nodes[0] == start
     assert solution.path.nodes[-1] == goal
     exact = solve(grid, "distance", "dp", start=start, goal=goal)
-    assert solution.path == exact.path
+    assert solution.path == exact.path  # exact: make_path's totals do not depend on the solver
     assert solution.tie_count == exact.tie_count
 
 
@@ -137,7 +141,7 @@ def test_small_blocks_give_the_same_answer_as_one_block(monkeypatch: pytest.Monk
     whole = solve(grid, "combined", "permutation", tie_cap=50)
     monkeypatch.setattr(permutation, "BLOCK_LEAVES", 7)
     blocked = solve(grid, "combined", "permutation", tie_cap=50)
-    assert blocked == whole
+    assert blocked == whole  # exact: whole-number sums, and the same make_path for both
     assert blocked.paths_examined == math.comb(11, 5)
     assert blocked.tie_count == solve(grid, "combined", "dp").tie_count
 

@@ -42,6 +42,8 @@ def test_small_windows_table_gives_what_the_trees_give(rows: int, cols: int, tie
     assert permutation.path_count(rows - 1, cols - 1) * length <= permutation.SMALL_TABLE_ENTRIES
     fast = permutation.optimum(north, west, tie_cap, 10**9)
     slow = tree_optimum(north, west, tie_cap)
+    # Exact: planner.permutation promises the table adds "in the same order the trees add", so
+    # every sum "is bit for bit what the trees give".
     assert fast == slow
     assert math.copysign(1.0, fast.value) == math.copysign(1.0, slow.value)
 
@@ -59,6 +61,7 @@ def test_small_windows_cost_every_arrangement_like_brute_force(rows: int, cols: 
             r, c = (r + 1, c) if move == "N" else (r, c + 1)
         totals[moves] = total
     best = min(totals.values())
+    # Exact here and below: whole-number weights sum exactly in any order (see exact_sums).
     tied = [m for m, t in totals.items() if t == best]  # arrangements come in listing order
     found = permutation.optimum(north, west, 1000, 10**9)
     assert found.value == best
@@ -103,6 +106,7 @@ def test_short_paths_are_summed_like_long_ones(seed: int, length: int, fractiona
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(paths, "SHORT_PATH", -1)
         long = paths.make_path(grid, start, codes, weights)
+    # Exact: both walks' totals are math.fsum of the same weights (planner.paths docstrings).
     assert short == long
     assert all(type(node) is int for node in short.nodes)
     r, c = start
@@ -119,7 +123,7 @@ def test_short_path_accepts_codes_as_an_array() -> None:
     codes = [0, 1, 1, 0, 0, 1]
     as_list = paths.make_path(grid, (0, 0), codes, np.ones(2))
     as_array = paths.make_path(grid, (0, 0), np.array(codes), np.ones(2))
-    assert as_list == as_array
+    assert as_list == as_array  # exact: the array is made a list, then walked the same way
     assert as_list.moves == "NWWNNW"
 
 
@@ -132,6 +136,7 @@ def validated(grid: Grid) -> Grid:
 
 
 def assert_same_grid(a: Grid, b: Grid) -> None:
+    # Exact: both grids store the user's numbers as float64, with no arithmetic on them.
     assert (a.rows, a.cols, a.objectives, a.cell_size_m) == (b.rows, b.cols, b.objectives,
                                                              b.cell_size_m)
     assert list(a.edge_costs) == list(b.edge_costs)
@@ -172,6 +177,7 @@ def test_grids_from_edges_match_the_checking_constructor_and_the_definition(
         assert direction not in grid.edge_costs or grid._closed[direction][r, c] == closed
         if (u, v) in given_edges:
             cost = grid.edge_cost(u, v)
+            # Exact: the user's numbers, rounded to float64 once as float() does.
             assert cost == {k: float(x) for k, x in given_edges[u, v].items()}
 
 

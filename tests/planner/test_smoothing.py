@@ -13,7 +13,7 @@ from planner.bezier import BezierCurve
 from planner.curve import CurveError, PolylineDistance, make_curve
 from planner.smoothing import PiecewiseCurve
 
-from .conftest import STEPS_4, STEPS_8, monotone_moves, monotone_path, nodes_of
+from .conftest import EPS, STEPS_4, STEPS_8, monotone_moves, monotone_path, nodes_of
 
 OPPOSITE = {"N": "S", "S": "N", "W": "E", "E": "W", "NW": "SE", "SE": "NW", "NE": "SW", "SW": "NE"}
 
@@ -126,6 +126,8 @@ class TestSmoothness:
         make_moves, steps = PATHS[name]
         curve = make_curve(nodes_of(make_moves(), 1.0, steps), "piecewise", cell_size_m=1.0)
         segments = curve.control_points
+        # Exact: PiecewiseCurve.through makes each joint one point, "so the curve is exactly
+        # continuous".
         np.testing.assert_array_equal(segments[1:, 0], segments[:-1, -1])
         outgoing = segments[1:, 1] - segments[1:, 0]
         incoming = segments[:-1, -1] - segments[:-1, -2]
@@ -140,8 +142,10 @@ class TestSmoothness:
         curve = make_curve(nodes_of(list("NNNNWWWW"), 2.0, STEPS_4), "piecewise", cell_size_m=2.0)
         kappa = curve.curvature(np.linspace(0.0, 1.0, 2001))
         assert np.count_nonzero(np.abs(kappa) < 1e-12) > 1000
-        assert kappa[0] == 0.0
-        assert kappa[-1] == 0.0
+        # The ends lie on straight runs: 0 up to rounding, a few dozen ulps of the corner's
+        # scale (its curvature peaks near 2.5 / cell, ~1 / m here).
+        assert kappa[0] == pytest.approx(0.0, abs=64 * EPS)
+        assert kappa[-1] == pytest.approx(0.0, abs=64 * EPS)
         assert np.all(kappa >= -1e-12)  # N then W: one left turn
 
     def test_parameter_runs_in_proportion_to_length(self) -> None:
@@ -157,6 +161,7 @@ class TestShape:
         make_moves, steps = PATHS[name]
         nodes = nodes_of(make_moves(), 3.0, steps)
         ends = make_curve(nodes, "piecewise", cell_size_m=3.0).evaluate([0.0, 1.0])
+        # Exact: the piecewise curve "meets the start and goal exactly" (planner.smoothing).
         assert np.array_equal(ends[0], nodes[0])
         assert np.array_equal(ends[1], nodes[-1])
 
@@ -182,14 +187,14 @@ class TestShape:
         curve = make_curve(nodes, "piecewise", cell_size_m=1.0)
         assert curve.dimension == 3
         assert curve.max_deviation(nodes) <= 0.2
-        assert np.array_equal(curve.evaluate([1.0])[0], nodes[-1])
+        assert np.array_equal(curve.evaluate([1.0])[0], nodes[-1])  # exact: meets the goal exactly
         assert np.all(curve.curvature(np.linspace(0, 1, 101)) >= 0)
 
     def test_caller_nodes_are_not_mutated(self) -> None:
         nodes = nodes_of(list("NWWN"), 1.0, STEPS_4)
         before = nodes.copy()
         make_curve(nodes, "piecewise", cell_size_m=1.0).sample(count=5)
-        assert np.array_equal(nodes, before)
+        assert np.array_equal(nodes, before)  # exact: a copy, compared with no arithmetic
 
 
 class TestBadInput:

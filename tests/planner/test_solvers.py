@@ -27,6 +27,10 @@ from planner import (
 from planner.paths import exact_sums
 
 NAMES = ("distance", "time", "fuel")
+# Totals compare exactly where the weights are whole numbers (raw_grids draws integers) and the
+# objective weighs them by 1, 0.5 or 2: every term and partial sum is then a small binary
+# fraction, exact in float64 in any order, and Path totals are math.fsum, exactly rounded
+# (planner.paths). Where sums round (the tenths below) the code promises fsum's bits.
 TOKEN_OF = {delta: name for name, delta in DIRECTIONS.items()}
 
 
@@ -112,6 +116,7 @@ def brute_force_monotone(raw: RawGrid, objective: object) -> tuple[float, list[t
             node = following
         totals[codes] = total
     best = min(totals.values())
+    # Exact: sums of binary fractions (see NAMES).
     return best, sorted(c for c, t in totals.items() if t == best and math.isfinite(t))
 
 
@@ -135,10 +140,11 @@ def test_permutation_dp_dijkstra_and_brute_force_agree_on_monotone_grids(raw: Ra
         answers = {method: solve(grid, objective, method, tie_cap=5)
                    for method in ("permutation", "dp", "dijkstra")}
         for method, solution in answers.items():
-            assert solution.path.scalar == best, method
+            assert solution.path.scalar == best, method  # exact: see NAMES
             assert solution.tie_count == len(optimal), method
             assert codes_of(raw, solution.ties) == optimal[:5], method
             assert solution.ties_capped == (len(optimal) > 5)
+        # Exact: make_path's totals come from the grid's weights, not from the solver.
         assert answers["dp"].ties == answers["permutation"].ties == answers["dijkstra"].ties
 
 
@@ -152,7 +158,7 @@ def test_monotone_optimum_and_ties_match_networkx(raw: RawGrid) -> None:
         return
     expected = sorted(raw.moves_of(p) for p in nx.all_shortest_paths(graph, 1, n, weight="weight"))
     solution = solve(grid, "combined", tie_cap=1000)
-    assert solution.path.scalar == nx.dijkstra_path_length(graph, 1, n)
+    assert solution.path.scalar == nx.dijkstra_path_length(graph, 1, n)  # exact: whole numbers
     assert solution.tie_count == len(expected)
     assert codes_of(raw, solution.ties) == expected
 
@@ -198,7 +204,7 @@ def test_zero_cost_edges_give_finite_simple_optimal_ties(raw: RawGrid) -> None:
     if not nx.has_path(graph, 1, n):
         return
     best = nx.dijkstra_path_length(graph, 1, n)
-    optimal = [p for p in nx.all_simple_paths(graph, 1, n)
+    optimal = [p for p in nx.all_simple_paths(graph, 1, n)  # exact: integer weights
                if nx.path_weight(graph, p, "weight") == best]
     solution = solve(grid, "combined", moves="4", tie_cap=10_000)
     assert 1 <= solution.tie_count == len(solution.ties) <= len(optimal)
@@ -214,7 +220,7 @@ def test_zero_cost_edges_survive_the_sparse_matrix() -> None:
              (4, 3): {"time": 0}, (3, 4): {"time": 0}, (4, 6): {"time": 0}, (5, 6): {"time": 0}}
     grid = Grid.from_edges(3, 2, edges)
     solution = solve(grid, "time", moves="4")
-    assert solution.path.scalar == 0.0
+    assert solution.path.scalar == 0.0  # exact: fsum of zeros
     # Simple, loop-free ties; W then E along row 1 is a zero-cost detour and is excluded.
     assert sorted(p.moves for p in solution.ties) == sorted(
         ["NNW", "NWN", "WNN"])
@@ -232,6 +238,7 @@ def test_combined_objective_can_tie_a_distance_path_and_a_time_path() -> None:
     grid = Grid.from_edges(2, 2, edges)
     solution = solve(grid, "combined")
     assert [p.moves for p in solution.ties] == ["NW", "WN"]
+    # Exact: fsum of whole numbers.
     assert [p.costs for p in solution.ties] == [{"distance": 10, "time": 2},
                                                 {"distance": 2, "time": 10}]
     assert solution.tie_count == 2
@@ -337,7 +344,7 @@ def test_dp_on_a_large_grid_matches_dijkstra_with_the_band_or_the_whole_lattice(
     assert on_band.tie_count == counted[0] > 16
     for solution in (by_dijkstra, on_lattice):
         assert solution.tie_count == on_band.tie_count
-        assert solution.ties == on_band.ties
+        assert solution.ties == on_band.ties  # exact: make_path's totals ignore the solver
         assert solution.ties_capped
 
 
@@ -356,6 +363,8 @@ def test_path_totals_are_exactly_rounded_sums_of_the_grid_weights(raw: RawGrid,
         return
     for path in solve(grid, "combined", moves="8", tie_cap=4).ties:
         steps = list(itertools.pairwise(path.nodes))
+        # Exact: Path.costs are documented as math.fsum of the edge weights, and scalar as
+        # fsum of the weights (here 1.0) times them.
         for name in raw.objectives:
             assert path.costs[name] == math.fsum(edges[step][name] for step in steps)
         assert path.scalar == math.fsum(path.costs.values())
@@ -372,7 +381,7 @@ def test_path_totals_are_exactly_rounded_sums_of_the_grid_weights(raw: RawGrid,
 def test_exact_sums_are_fsum(rows: list[list[float]]) -> None:
     totals = exact_sums(np.array(rows))
     expected = [math.fsum(row) for row in rows]
-    assert totals == expected
+    assert totals == expected  # exact: exact_sums promises what math.fsum gives
     assert [math.copysign(1, t) for t in totals] == [math.copysign(1, t) for t in expected]
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import itertools
 
 import numpy as np
@@ -10,7 +11,12 @@ import pytest
 from planner.curve import CurveError, make_curve
 from planner.tiebreak import CRITERIA, CurveReport, rank_by_curvature
 
+from .conftest import EPS
+
 CELL = 10.0
+#: How closely 100,001 samples pin a curve's curvature figures (they miss a peak by ~5e-9 of
+#: it): figures of distinct 4 x 4 paths differ by 3e-3 or more, mirror images by rounding.
+SAMPLED_RTOL = 1e-6
 
 
 def nodes(moves: str, cell: float = CELL) -> np.ndarray:
@@ -49,6 +55,7 @@ class TestPaperExample:
         assert result.reports[1].summary.sign_changes == 0  # one left turn
         assert result.reports[0].summary.sign_changes == 4  # five corners, alternating
         assert result.reports[0].summary.min < 0 < result.reports[0].summary.max
+        # Exact: summarize_curvature sets extremes within its zero tolerance to 0.0.
         assert result.reports[1].summary.min == 0.0 < result.reports[1].summary.max
 
     def test_with_the_papers_single_bezier_the_l_wins_against_a_path_that_inflects(
@@ -86,14 +93,19 @@ class TestPaperExample:
         for i, report in enumerate(result.reports):
             changes, spread, peak = figures[i]
             assert report.summary.sign_changes == changes
-            assert report.summary.curvature_range == pytest.approx(spread, rel=1e-6)
-            assert report.summary.max_abs == pytest.approx(peak, rel=1e-6)
-        # The order sorts by the criteria; ties (mirror pairs) fall back to the index.
-        keys = [
-            (figures[i][0], round(figures[i][1], 5), round(figures[i][2], 5), i)
-            for i in range(len(ALL_4X4))
-        ]
-        assert list(result.order) == sorted(range(len(ALL_4X4)), key=keys.__getitem__)
+            assert report.summary.curvature_range == pytest.approx(spread, rel=SAMPLED_RTOL)
+            assert report.summary.max_abs == pytest.approx(peak, rel=SAMPLED_RTOL)
+
+        # The order sorts by the criteria; figures equal to SAMPLED_RTOL (mirror pairs, and
+        # corners of one shape) tie, and the index decides.
+        def compare(i: int, j: int) -> int:
+            for a, b in zip(figures[i], figures[j], strict=True):
+                if a != pytest.approx(b, rel=SAMPLED_RTOL):
+                    return -1 if a < b else 1
+            return (i > j) - (i < j)
+
+        expected = sorted(range(len(ALL_4X4)), key=functools.cmp_to_key(compare))
+        assert list(result.order) == expected
         assert result.winner == result.order[0]
 
 
@@ -116,10 +128,11 @@ class TestReports:
             "kind", "control_points", "length_m", "max_deviation_m", "curvature", "profile",
         ]
         assert document["kind"] == "bezier"
-        assert document["control_points"] == path.tolist()
+        assert document["control_points"] == path.tolist()  # exact: a copy of the nodes
         assert len(document["profile"]) == 11
-        assert document["profile"][0][0] == 0.0
-        assert document["profile"][-1][0] == 1.0
+        # The profile's parameters run from 0 to 1, to an ulp or two.
+        assert document["profile"][0][0] == pytest.approx(0.0, abs=4 * EPS)
+        assert document["profile"][-1][0] == pytest.approx(1.0, abs=4 * EPS)
         assert document["length_m"] == pytest.approx(report.curve.length)
         assert 0 < document["max_deviation_m"] < CELL
 

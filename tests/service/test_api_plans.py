@@ -11,6 +11,11 @@ from service.pipeline import Limits, make_plan
 from service.planning import Planner
 from service.schemas import PlanRequest, paper_example
 
+# Plan documents compare exactly (==) in this file, floats and all, because each comparison is
+# of a plan with itself: stored and read back (the store must be lossless), or planned twice from
+# the same request by the same pipeline in this process (determinism). Known answers are sums of
+# the paper's integer weights, exact in floating point in any order.
+
 
 def without_timings(document: dict) -> dict:
     return {k: v for k, v in document.items() if k not in ("id", "created_at", "timings_ms")}
@@ -21,7 +26,7 @@ def test_post_plan_answers_201_with_the_stored_plans_location(client):
     assert response.status_code == 201, response.text
     plan = response.json()
     assert response.headers["location"] == f"/plans/{plan['id']}"
-    assert client.get(response.headers["location"]).json() == plan
+    assert client.get(response.headers["location"]).json() == plan  # stored and read back
 
 
 def test_post_plan_answers_the_document_curveplan_plan_prints(client, tmp_path, capsys):
@@ -31,7 +36,7 @@ def test_post_plan_answers_the_document_curveplan_plan_prints(client, tmp_path, 
     printed = json.loads(capsys.readouterr().out)
 
     served = client.post("/plan", json=paper_example() | {"objective": "time"}).json()
-    assert without_timings(served) == without_timings(printed)
+    assert without_timings(served) == without_timings(printed)  # one pipeline: determinism
     assert list(served)[:2] == ["id", "created_at"]
     assert set(served["timings_ms"]) == set(printed["timings_ms"])
 
@@ -54,7 +59,7 @@ def test_the_stored_request_reads_back_with_every_default_filled_in(client):
     assert stored["tie_cap"] == 16  # a default the example leaves out
     # ... and planning it again gives the same plan.
     again = client.post("/plan", json=stored).json()
-    assert without_timings(again) == without_timings(plan)
+    assert without_timings(again) == without_timings(plan)  # determinism
 
 
 def test_plans_are_listed_newest_first_page_by_page(client):
@@ -85,7 +90,7 @@ def test_a_listing_summarises_each_plan(client):
         "path_nodes": 7,
         "tie_count": plan["tie_count"],
     }
-    assert plan["path"]["costs"]["distance"] == 20  # the paper's Figure 3
+    assert plan["path"]["costs"]["distance"] == 20  # the paper's Figure 3: integer weights
 
 
 def test_an_empty_store_lists_nothing(client):
@@ -350,7 +355,7 @@ def test_the_plan_document_matches_the_pipelines_for_the_same_request(client):
     request = paper_example() | {"objective": "combined", "method": "dp"}
     plan = client.post("/plan", json=request).json()
     expected = make_plan(PlanRequest.model_validate(request))
-    assert without_timings(plan) == without_timings(expected)
+    assert without_timings(plan) == without_timings(expected)  # one pipeline: determinism
 
 
 def test_a_browser_gets_the_plan_list_as_html_and_other_clients_json(client):

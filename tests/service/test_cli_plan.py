@@ -29,6 +29,7 @@ def test_plan_prints_the_papers_combined_optimum_with_both_ties(tmp_path, capsys
     # Section 4.2: two paths with equal combined totals, one preferring distance, one time.
     assert tied == [(1, 2, 6, 10, 11, 15, 16), (1, 5, 6, 10, 11, 15, 16)]
     assert document["tie_count"] == 2
+    # Exact: sums of the paper's integer weights are exact in floating point, in any order.
     assert {p["costs"]["distance"] + p["costs"]["time"] for p in document["ties"]} == {61}
     assert document["method"] == "permutation"
     assert document["paths_examined"] == 20
@@ -47,7 +48,7 @@ def test_plan_finds_the_papers_single_objective_paths(tmp_path, capsys, objectiv
     assert status == 0, err
     document = json.loads(out)
     assert document["path"]["nodes"] == nodes
-    assert document["path"]["costs"][objective] == total
+    assert document["path"]["costs"][objective] == total  # integer weights: an exact sum
 
 
 def test_plan_agrees_across_methods(tmp_path, capsys):
@@ -162,6 +163,7 @@ def test_plan_out_writes_the_plan_and_mission_files_that_read_back_equal(tmp_pat
     assert written == [*figures, *missions, "plan.json"]
     document = json.loads((out / "plan.json").read_text())
     planned = mission_from_dict(document["mission"]).items
+    # Exact: the files and the document must each give the wire's int32s and float32s back.
     assert read_waypoints(out / "mission.waypoints").items == planned
     assert read_plan(out / "mission.plan").items == planned
     geojson = json.loads((out / "mission.geojson").read_text())

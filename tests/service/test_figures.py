@@ -49,6 +49,15 @@ from service.views import FigureCache
 
 # --------------------------------------------------------------------------- plans and oracles
 
+#: Node positions are whole multiples of the cell (metres east and north of node 1) and a figure
+#: draws them from the planner's coordinates: any rounding is ~1e-14 m, a misplaced node or a
+#: swapped axis is off by a cell.
+POSITION_TOLERANCE_M = 1e-9
+#: The cost map's means of one or two edge costs, summed in another order than here: rounding is
+#: ~1e-16 relative, while with whole-number weights and objective weights in tenths any other
+#: mean differs by 0.05 at least.
+COST_MEAN_RTOL = 1e-12
+
 
 def planned(request: dict) -> tuple[dict, dict]:
     """A real plan: the pipeline's document and the request as the plan store keeps it."""
@@ -164,9 +173,10 @@ def test_grid_numbers_the_nodes_as_the_paper_does(paper):
     numbered = {int(t.get_text()): t.get_position() for t in gids_starting(fig, "node-label")}
     assert sorted(numbered) == list(range(1, 17))
     for node, where in numbered.items():
-        assert where == pytest.approx(node_position(node, 4, 10.0))
-    assert numbered[1] == pytest.approx((0.0, 0.0))  # bottom right: the start corner
-    assert numbered[16] == pytest.approx((-30.0, 30.0))  # top left: the goal
+        assert where == pytest.approx(node_position(node, 4, 10.0), abs=POSITION_TOLERANCE_M)
+    # bottom right: the start corner; top left: the goal
+    assert numbered[1] == pytest.approx((0.0, 0.0), abs=POSITION_TOLERANCE_M)
+    assert numbered[16] == pytest.approx((-30.0, 30.0), abs=POSITION_TOLERANCE_M)
 
 
 def test_grid_draws_the_chosen_path_through_its_nodes_and_the_other_tie_dashed(paper):
@@ -174,13 +184,15 @@ def test_grid_draws_the_chosen_path_through_its_nodes_and_the_other_tie_dashed(p
     fig = build_figure("grid", document, request)
     chosen = gid(fig, "chosen-path")
     assert isinstance(chosen, Line2D)
-    np.testing.assert_allclose(chosen.get_xydata(), positions(document["path"]["nodes"], 4, 10.0))
+    np.testing.assert_allclose(chosen.get_xydata(), positions(document["path"]["nodes"], 4, 10.0),
+                               rtol=0, atol=POSITION_TOLERANCE_M)
     assert len(chosen.get_xydata()) - 1 == 6  # six moves from node 1 to node 16
     others = [t["nodes"] for t in document["ties"] if t["nodes"] != document["path"]["nodes"]]
     ties = gid(fig, "tied-paths")
     assert isinstance(ties, LineCollection)
     assert len(ties.get_segments()) == len(others) == 1
-    np.testing.assert_allclose(ties.get_segments()[0], positions(others[0], 4, 10.0))
+    np.testing.assert_allclose(ties.get_segments()[0], positions(others[0], 4, 10.0),
+                               rtol=0, atol=POSITION_TOLERANCE_M)
     assert ties.get_linestyle() != chosen.get_linestyle()
     costs = document["path"]["costs"]
     assert legend_texts(fig) == [
@@ -219,17 +231,27 @@ def test_grid_draws_every_edge_once_and_the_path_through_its_nodes(rows, cols, m
     else:
         assert gid(fig, "cost-map").get_array().shape == (rows, cols)
     np.testing.assert_allclose(gid(fig, "chosen-path").get_xydata(),
-                               positions(document["path"]["nodes"], cols, 5.0))
+                               positions(document["path"]["nodes"], cols, 5.0),
+                               rtol=0, atol=POSITION_TOLERANCE_M)
 
 
 def test_grid_of_a_pareto_plan_draws_every_other_front_path(paper_pareto):
     document, request = paper_pareto
     fig = build_figure("grid", document, request)
     alternatives = gid(fig, "pareto-paths")
-    expected = sorted(tuple(map(tuple, positions(p["nodes"], 4, 10.0)))
-                      for p in document["pareto"] if p["nodes"] != document["path"]["nodes"])
-    drawn = sorted(tuple(map(tuple, segment)) for segment in alternatives.get_segments())
-    assert drawn == expected
+    expected = [positions(p["nodes"], 4, 10.0)
+                for p in document["pareto"] if p["nodes"] != document["path"]["nodes"]]
+    drawn = list(alternatives.get_segments())
+    assert len(drawn) == len(expected)
+
+    def by_nodes(path: np.ndarray) -> tuple:
+        # Sorted by their nodes, rounded to the centimetre: nodes lie a cell apart, so rounding
+        # noise cannot reorder them.
+        return tuple(np.round(path, 2).ravel())
+
+    for mine, theirs in zip(sorted(drawn, key=by_nodes), sorted(expected, key=by_nodes),
+                            strict=True):
+        np.testing.assert_allclose(mine, theirs, rtol=0, atol=POSITION_TOLERANCE_M)
     assert f"other Pareto-optimal paths ({len(expected)})" in legend_texts(fig)
 
 
@@ -239,7 +261,8 @@ def test_grid_marks_blocked_nodes_in_black(paper):
     fig = build_figure("grid", document, stored)
     blocked = gid(fig, "blocked")
     np.testing.assert_allclose(sorted(map(tuple, blocked.get_offsets())),
-                               sorted([node_position(6, 4, 10.0), node_position(7, 4, 10.0)]))
+                               sorted([node_position(6, 4, 10.0), node_position(7, 4, 10.0)]),
+                               rtol=0, atol=POSITION_TOLERANCE_M)
     assert "blocked node" in legend_texts(fig)
     assert not set(document["path"]["nodes"]) & {6, 7}
 
@@ -268,7 +291,7 @@ def test_a_big_grid_is_a_cost_map_not_twenty_thousand_labels(big):
         leaving = [sum(arrays[name][d][r][c] for name in ("distance", "time"))
                    for d, ok in (("N", r < 99), ("W", c < 99)) if ok]
         if leaving:
-            assert data[i, j] == pytest.approx(np.mean(leaving)), (r, c)
+            assert data[i, j] == pytest.approx(np.mean(leaving), rel=COST_MEAN_RTOL), (r, c)
         else:
             assert np.ma.is_masked(data[i, j]) or np.isnan(data[i, j])  # the goal leaves nowhere
     colorbar_labels = [ax.get_ylabel() for ax in fig.axes[1:]]
@@ -285,7 +308,7 @@ def test_the_cost_map_of_a_weighted_objective_weighs_the_request_arrays():
     for r, c in [(0, 0), (12, 7), (29, 3), (5, 29)]:
         leaving = [sum(w * arrays[name][d][r][c] for name, w in weights.items())
                    for d, ok in (("N", r < 29), ("W", c < 29)) if ok]
-        assert data[r, c] == pytest.approx(np.mean(leaving))
+        assert data[r, c] == pytest.approx(np.mean(leaving), rel=COST_MEAN_RTOL)
     assert "objective weighted 0.7 × distance + 0.3 × time" in fig.axes[0].get_title()
 
 
@@ -309,7 +332,8 @@ def test_curve_figure_shows_the_papers_bezier_inside_its_convex_hull(paper):
     fig = build_figure("curve", document, request)
     nodes = positions(document["path"]["nodes"], 4, 10.0)
     polygon = gid(fig, "control-polygon")
-    np.testing.assert_allclose(polygon.get_xydata(), nodes)  # every node a control point
+    np.testing.assert_allclose(polygon.get_xydata(), nodes,  # every node a control point
+                               rtol=0, atol=POSITION_TOLERANCE_M)
     assert polygon.get_linestyle() == ":"  # the paper's dotted control polygon
     curve = gid(fig, "curve").get_xydata()
     # Endpoint interpolation (eq. 9) and the curve itself, against the Bernstein formula.
@@ -321,7 +345,7 @@ def test_curve_figure_shows_the_papers_bezier_inside_its_convex_hull(paper):
     assert hull.contains_points(curve, radius=1e-6).all() or \
         hull.contains_points(curve, radius=-1e-6).all()  # the convex hull property
     (ax,) = fig.axes
-    assert ax.get_aspect() == 1.0
+    assert ax.get_aspect() == 1.0  # a setting, not a computation: "equal" is stored as 1.0
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("east of node 1 (m)", "north of node 1 (m)")
     assert "of degree 6" in ax.get_title()
 
@@ -331,7 +355,8 @@ def test_curve_figure_numbers_the_waypoints_of_a_small_plan(paper):
     fig = build_figure("curve", document, request)
     waypoints = document["waypoints"]
     marks = gid(fig, "waypoints").get_xydata()
-    np.testing.assert_allclose(marks, [[w["east_m"], w["north_m"]] for w in waypoints])
+    np.testing.assert_allclose(marks, [[w["east_m"], w["north_m"]] for w in waypoints],
+                               rtol=0, atol=POSITION_TOLERANCE_M)
     numbers = sorted(int(t.get_text()) for t in gids_starting(fig, "waypoint-label"))
     assert numbers == [w["seq"] for w in waypoints]
     assert f"waypoints ({len(waypoints)}), numbered" in legend_texts(fig)
@@ -349,7 +374,8 @@ def test_piecewise_curve_figure_stays_within_a_fifth_of_a_cell_of_the_path():
     document, stored = planned(request)
     fig = build_figure("curve", document, stored)
     nodes = positions(document["path"]["nodes"], 30, 10.0)
-    np.testing.assert_allclose(gid(fig, "control-polygon").get_xydata(), nodes)
+    np.testing.assert_allclose(gid(fig, "control-polygon").get_xydata(), nodes,
+                               rtol=0, atol=POSITION_TOLERANCE_M)
     curve = gid(fig, "curve").get_xydata()
     a, b = nodes[:-1], nodes[1:]
     ab = b - a
@@ -410,7 +436,7 @@ def test_curvature_against_arc_length_uses_the_curves_true_length(paper):
     for i in (0, len(t) // 3, len(t) // 2, len(t) - 1):
         assert s[i] == pytest.approx(quad(speed, 0.0, t[i], epsabs=1e-12)[0], rel=1e-8, abs=1e-9)
     assert s[-1] == pytest.approx(document["curve"]["length_m"], rel=1e-9)
-    assert by_s.get_xlim() == pytest.approx((0.0, document["curve"]["length_m"]))
+    assert by_s.get_xlim() == pytest.approx((0.0, document["curve"]["length_m"]), rel=1e-9)
 
 
 def test_many_tied_profiles_share_one_grey_style_and_one_legend_entry(big):
@@ -438,6 +464,7 @@ def test_pareto_figure_plots_exactly_the_brute_force_front(paper_pareto):
     (ax,) = fig.axes
     chosen = tuple(gid(ax, "chosen-point").get_offsets()[0])
     others = {tuple(p) for p in gid(ax, "pareto-points").get_offsets()}
+    # Exact: totals of the paper's integer weights are whole numbers, exact in any order of sums.
     assert chosen == (document["path"]["costs"]["distance"], document["path"]["costs"]["time"])
     assert others | {chosen} == front
     assert chosen not in others

@@ -123,6 +123,7 @@ def test_the_page_lists_both_tied_paths_with_their_costs_and_curvature(paper):
     for row, tie in zip(rows, document["ties"], strict=True):
         assert row["nodes"] == " → ".join(map(str, tie["nodes"]))
         assert row["moves"] == tie["moves"]
+        # Exact: the paper's integer weights give whole totals, which the page writes whole.
         assert float(row["distance"]) == tie["costs"]["distance"]
         assert float(row["time"]) == tie["costs"]["time"]
         assert float(row["objective (combined)"]) == 61  # the paper's equal combined totals
@@ -174,6 +175,7 @@ def test_a_pareto_plan_lists_its_front_and_draws_it(paper):
     page = Page(plan_page(stored(document), request))
     assert "figures/pareto.svg" in [image["src"] for image in page.images]
     rows = page.rows("Pareto-optimal paths")
+    # Exact: the paper's integer weights give whole totals, which the page writes whole.
     assert [(float(r["distance"]), float(r["time"])) for r in rows] == [
         (p["costs"]["distance"], p["costs"]["time"]) for p in document["pareto"]]
 
@@ -186,6 +188,7 @@ def test_a_weighted_objective_is_shown_with_its_weights_and_value():
     heading = "objective (weighted 0.7 × distance + 0.3 × time)"
     for row in page.rows(table):
         expected = 0.7 * float(row["distance"]) + 0.3 * float(row["time"])
+        # The page shows 4 significant figures (service.page.number): within 5e-4 relative.
         assert float(row[heading]) == pytest.approx(expected, rel=1e-3)
 
 
