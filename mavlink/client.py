@@ -1,10 +1,15 @@
 """The mission client: what a ground station (curveplan's service) calls.
 
->>> from mavlink.client import MissionClient                             # doctest: +SKIP
->>> with MissionClient.connect("udpout:127.0.0.1:14550") as client:      # doctest: +SKIP
-...     report = client.upload(items, progress=lambda done, total: ...)
-...     report.verified
-True
+>>> from mavlink.autopilot import MockAutopilot
+>>> from mavlink.client import MissionClient
+>>> from mavlink.items import Command, Frame, MissionItem
+>>> takeoff = MissionItem(seq=0, frame=Frame.GLOBAL_RELATIVE_ALT, command=Command.NAV_TAKEOFF,
+...                       x=473977420, y=85455940, z=10.0)
+>>> with MockAutopilot() as vehicle, MissionClient.connect(vehicle.gcs_url) as client:
+...     report = client.upload([takeoff], progress=lambda done, total: None)
+...     stored = client.download()
+>>> report.verified, [Command(item.command).name for item in stored]
+(True, ['NAV_TAKEOFF'])
 
 Each operation holds the vehicle for its whole exchange: transfers to one target URL never
 interleave, even from several clients or threads. A second caller waits for the first to end,
