@@ -101,6 +101,21 @@ class ProgressBar:
         self._stream.flush()
 
 
+def timeout_seconds(text: str) -> float:
+    """``--timeout``: seconds, within the bounds the REST API's ``timeout_s`` has."""
+    from service.uploads import MAX_TIMEOUT_S, MIN_TIMEOUT_S
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of seconds, got {text!r}") from None
+    if not MIN_TIMEOUT_S <= value <= MAX_TIMEOUT_S:  # NaN fails this too
+        raise argparse.ArgumentTypeError(
+            f"must be from {MIN_TIMEOUT_S:g} to {MAX_TIMEOUT_S:g} s, got {text}"
+        )
+    return value
+
+
 def cmd_upload(args: argparse.Namespace) -> None:
     from service.uploads import report_document, upload_mission
 
@@ -218,7 +233,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--target", required=True, help="MAVLink URL, e.g. udpout:127.0.0.1:14550"
     )
     upload.add_argument("--verify", action="store_true", help="read back and compare")
-    upload.add_argument("--timeout", type=float, default=30.0, metavar="S")
+    upload.add_argument("--timeout", type=timeout_seconds, default=30.0, metavar="S")
     upload.add_argument("--flavour", choices=("ardupilot", "px4"), default=None)
     upload.set_defaults(run=cmd_upload)
 

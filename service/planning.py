@@ -27,6 +27,7 @@ import multiprocessing
 import os
 import queue
 import signal
+import threading
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -54,16 +55,28 @@ class PlanningUnavailableError(Exception):
 
 
 def _start_worker(ready: multiprocessing.Queue) -> None:
-    """Ready a worker: deaf to Ctrl-C, and warmed up; then say so on ``ready``.
+    """Ready a worker: deaf to Ctrl-C, bound to the server's life, and warmed up; then say so
+    on ``ready``.
 
     Ctrl-C in a terminal interrupts the server's whole process group; the server then stops
     its workers itself, once their plans are done, so an interrupt there would only print a
-    traceback per worker. Warming up imports the pipeline and plans once, so the first real
-    plan pays for neither (the imports alone take about a second).
+    traceback per worker. A server that cannot stop them (``kill -9``, the OOM killer) leaves
+    them orphans, which would plan nothing ever again and hold their memory: a watcher thread
+    ends the worker as soon as the server is gone. Warming up imports the pipeline and plans
+    once, so the first real plan pays for neither (the imports alone take about a second).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_exit_with_the_server, name="server-watch", daemon=True).start()
     make_plan(PlanRequest.model_validate(paper_example()))
     ready.put(os.getpid())
+
+
+def _exit_with_the_server() -> None:
+    """Wait for the server process to end, however it ends; then end this worker at once."""
+    # The parent's sentinel becomes ready when the parent exits: no polling, and no signal
+    # (Linux's parent-death signal fires when the *thread* that started the child ends).
+    multiprocessing.parent_process().join()
+    os._exit(1)
 
 
 def _only_the_plan_request(request: PlanRequest) -> PlanRequest:

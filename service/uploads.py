@@ -18,9 +18,16 @@ from typing import Any, Literal
 from mavlink.client import MissionClient, UploadReport
 from mavlink.errors import TransferCancelled, TransferTimeout
 from mavlink.mission import Mission
+from mavlink.timing import Timing
 from service.store import iso_utc, utc_now
 
 UploadState = Literal["running", "succeeded", "failed"]
+
+#: The shortest deadline an upload accepts: the protocol's shortest wait, for one mission item
+#: before it is asked for again. A deadline shorter than that cannot outlast one lost message.
+MIN_TIMEOUT_S = Timing().item_timeout
+#: The longest: ten minutes carries a full 724-item mission over a slow, lossy radio.
+MAX_TIMEOUT_S = 600.0
 
 
 class UploadInProgressError(Exception):

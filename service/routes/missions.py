@@ -30,7 +30,14 @@ from service.routes.deps import EmbeddedAutopilot, PlanId, SettingsDep, StoreDep
 from service.routes.models import UploadReportDocument, UploadStatusDocument
 from service.security import ApiKey
 from service.settings import Settings
-from service.uploads import UploadInProgressError, UploadTracker, report_document, upload_mission
+from service.uploads import (
+    MAX_TIMEOUT_S,
+    MIN_TIMEOUT_S,
+    UploadInProgressError,
+    UploadTracker,
+    report_document,
+    upload_mission,
+)
 
 router = APIRouter(tags=["missions"])
 
@@ -57,7 +64,11 @@ class UploadRequest(BaseModel):
         default=True, description="Read the mission back and compare it item by item."
     )
     timeout_s: float = Field(
-        default=30.0, gt=0, le=600, description="Give up (and cancel) after this many seconds."
+        default=30.0,
+        ge=MIN_TIMEOUT_S,
+        le=MAX_TIMEOUT_S,
+        description="Give up (and cancel) after this many seconds; at least one mission item's "
+        "wait for an answer, so that one lost message can be asked for again.",
     )
 
 

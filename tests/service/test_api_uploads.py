@@ -15,6 +15,10 @@ from mavlink.files import loads_plan, loads_waypoints
 from mavlink.mission import Mission, diff_items, item_from_dict, mission_from_dict
 from service.schemas import paper_example
 
+# Missions compare exactly here (==, diff_items): a MissionItem holds lat/lon as the wire's int32
+# and params and z as the float32 it carries, and the wire, the JSON documents and the mission
+# files must all give them back bit for bit.
+
 
 def planned(client, headers=None, **changes) -> tuple[str, Mission]:
     """POST /plan of the paper's request (with top-level ``changes``): the id and the mission."""
@@ -72,7 +76,7 @@ def test_a_finished_upload_shows_its_report(embedded):
     status = embedded.get(f"/plans/{plan_id}/upload").json()
     assert status["state"] == "succeeded"
     assert status["done"] == status["total"] == len(mission.items)
-    assert status["report"] == report
+    assert status["report"] == report  # the stored report, read back unchanged
     assert status["problem"] is None
     assert status["finished_at"] >= status["started_at"]
 
@@ -185,6 +189,8 @@ def test_the_embedded_target_without_an_embedded_autopilot_is_a_422(client, asse
     ("body", "field"),
     [
         ({"timeout_s": 0}, "timeout_s"),
+        ({"timeout_s": 5e-324}, "timeout_s"),  # the smallest double: no resend could fit in it
+        ({"timeout_s": 0.2}, "timeout_s"),  # shorter than one mission item's wait (0.25 s)
         ({"timeout_s": 601}, "timeout_s"),
         ({"verify": "yes"}, "verify"),
         ({"target": ""}, "target"),
@@ -194,6 +200,13 @@ def test_the_embedded_target_without_an_embedded_autopilot_is_a_422(client, asse
 def test_a_bad_upload_request_is_a_422_naming_the_field(client, assert_problem, body, field):
     plan_id, _ = planned(client)
     assert_problem(client.post(f"/plans/{plan_id}/upload", json=body), 422, field)
+
+
+def test_a_timeout_too_short_for_one_resend_names_the_smallest_accepted(client, assert_problem):
+    plan_id, _ = planned(client)
+    response = client.post(f"/plans/{plan_id}/upload", json={"timeout_s": 5e-324})
+    problem = assert_problem(response, 422, "timeout_s")
+    assert "0.25" in problem["detail"], problem
 
 
 def test_uploading_a_plan_without_a_mission_is_a_409(client, assert_problem):
@@ -271,6 +284,7 @@ def test_the_geojson_file_has_a_point_per_positioned_item(client):
     assert len(curve["geometry"]["coordinates"]) == paper_example()["curve"]["profile_samples"]
     points = [f for f in collection["features"] if f["geometry"]["type"] == "Point"]
     positioned = [item for item in mission.items if (item.x, item.y) != (0, 0)]
+    # Exact: from the items' int32s, one division and one rounding, as the file writes them.
     assert [p["geometry"]["coordinates"] for p in points] == [
         [round(item.lon_deg, 8), round(item.lat_deg, 8)] for item in positioned
     ]

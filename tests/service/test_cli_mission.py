@@ -46,13 +46,14 @@ def test_upload_puts_the_file_on_the_autopilot_and_verifies_it(planned, capsys):
     assert report["verified"] is True
     sent = read_waypoints(planned / "mission.waypoints").items
     assert report["items"] == len(sent)
-    assert held == list(sent)
+    assert held == list(sent)  # int32 and float32 items through the wire: bit-exact by protocol
 
 
 def test_upload_of_a_plan_file_gives_the_same_mission(planned, capsys):
     with MockAutopilot("udpin:127.0.0.1:0") as autopilot:
         assert main(["upload", str(planned / "mission.plan"), "--target", autopilot.gcs_url]) == 0
         held = autopilot.mission()
+    # Exact: two lossless files of one mission, and a wire that carries items bit for bit.
     assert held == list(read_waypoints(planned / "mission.waypoints").items)
     capsys.readouterr()
 
@@ -68,6 +69,17 @@ def test_upload_to_a_silent_target_times_out_with_exit_status_1(planned, capsys)
     err = capsys.readouterr().err
     assert status == 1
     assert "did not finish within" in err or "timed out" in err or "no answer" in err, err
+
+
+@pytest.mark.parametrize("timeout", ["5e-324", "0.2", "601", "nan", "soon"])
+def test_upload_refuses_a_timeout_outside_the_apis_bounds(planned, capsys, timeout):
+    with pytest.raises(SystemExit) as exited:
+        main(["upload", str(planned / "mission.waypoints"), "--target", "udpout:127.0.0.1:9",
+              "--timeout", timeout])
+    assert exited.value.code == 2
+    err = capsys.readouterr().err
+    assert "--timeout" in err, err
+    assert "0.25" in err or "number of seconds" in err, err
 
 
 def test_upload_of_a_malformed_file_names_the_line(tmp_path, capsys):

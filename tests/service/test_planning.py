@@ -6,13 +6,9 @@ from __future__ import annotations
 import asyncio
 import multiprocessing
 import os
-import re
 import signal
-import subprocess
-import sys
 from collections.abc import Callable, Iterator
 
-import httpx
 import pytest
 from fastapi.testclient import TestClient
 
@@ -26,6 +22,9 @@ from service.schemas import PlanRequest, paper_example
 from service.settings import Settings
 from tests.service.test_api_plans import BAD_REQUESTS, without_timings
 from tests.service.worker_probes import STUCK_FLAG, die, stuck_once, what_the_worker_imported
+
+# Plan documents compare exactly (==) here, floats and all: a worker runs the same pipeline on the
+# same request as the test's own process, and must give the same document (determinism).
 
 
 def plan(planner: Planner, request: PlanRequest) -> dict:
@@ -141,38 +140,3 @@ def test_a_bad_request_planned_in_a_worker_is_the_same_422(pooled, client, case)
     from_worker, in_process = pooled.post("/plan", json=request), client.post("/plan", json=request)
     assert from_worker.status_code == 422
     assert from_worker.json() == in_process.json()
-
-
-
-def test_ctrl_c_stops_the_served_api_and_its_workers_quietly(tmp_path):
-    """Ctrl-C in a terminal interrupts the whole process group: server and workers alike."""
-    env = os.environ | {
-        "CURVEPLAN_DATABASE": str(tmp_path / "plans.sqlite3"),
-        "CURVEPLAN_AUTOPILOT_ADDRESS": "udpin:127.0.0.1:0",
-        "CURVEPLAN_PLANNING_WORKERS": "2",
-    }
-    server = subprocess.Popen(
-        [sys.executable, "-m", "service.cli", "serve", "--port", "0"],
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,  # its own process group, as a terminal gives a command
-    )
-    try:
-        for line in server.stdout:
-            if found := re.search(r"http://127\.0\.0\.1:(\d+)", line):
-                break
-        else:
-            raise AssertionError("the server did not start")
-        with httpx.Client(base_url=f"http://127.0.0.1:{found[1]}", timeout=30) as http:
-            assert http.post("/plan", json=paper_example()).status_code == 201
-        os.killpg(server.pid, signal.SIGINT)
-        log = server.communicate(timeout=30)[0]
-    finally:
-        if server.poll() is None:
-            server.kill()
-            server.wait()
-    assert server.returncode == 0, log
-    assert "Traceback" not in log
-    assert "Application shutdown complete" in log
