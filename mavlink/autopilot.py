@@ -221,10 +221,10 @@ class MockAutopilot:
     @property
     def gcs_url(self) -> str:
         """The URL a ground station connects to, e.g. ``udpout:127.0.0.1:40123``."""
-        kind, host, port = self.url.split(":")
-        if kind not in _GCS_KIND:
+        url = ground_station_url(self.url)
+        if url is None:
             raise RuntimeError(f"no ground-station URL for a mock on {self.url}")
-        return f"{_GCS_KIND[kind]}:{'127.0.0.1' if host == '0.0.0.0' else host}:{port}"
+        return url
 
     def mission(self, mission_type: MissionType = MissionType.MISSION) -> list[MissionItem]:
         """The items stored for ``mission_type``, as uploaded (tests may peek; the service
@@ -368,6 +368,17 @@ class MockAutopilot:
                 _CAPABILITIES, version, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, mav.srcSystem
             )
         )
+
+
+def ground_station_url(url: str) -> str | None:
+    """Where a ground station reaches a vehicle on link ``url``: ``udpin:H:P`` is reached at
+    ``udpout:H:P`` (127.0.0.1 for every interface), ``tcpin:`` at ``tcp:`` and the reverse;
+    ``None`` for a serial link or a port the system has yet to choose (0)."""
+    address = parse_url(url)
+    if address.kind not in _GCS_KIND or address.port == 0:
+        return None
+    host = "127.0.0.1" if address.host == "0.0.0.0" else address.host
+    return f"{_GCS_KIND[address.kind]}:{host}:{address.port}"
 
 
 def serve_forever(

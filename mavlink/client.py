@@ -11,9 +11,11 @@
 >>> report.verified, [Command(item.command).name for item in stored]
 (True, ['NAV_TAKEOFF'])
 
-Each operation holds the vehicle for its whole exchange: transfers to one target URL never
-interleave, even from several clients or threads. A second caller waits for the first to end,
-or with ``blocking=False`` gets :class:`~mavlink.errors.LinkBusy` at once (the REST API's 409).
+Each operation holds the client's link for its whole exchange: operations on one client never
+interleave, from however many threads. A second caller waits for the first to end, or with
+``blocking=False`` gets :class:`~mavlink.errors.LinkBusy` at once. Two clients are two links,
+and a vehicle answers both: a process that talks to a vehicle from several places takes its
+client from :class:`mavlink.vehicles.VehicleLinks`, which keeps one per vehicle.
 The protocol details (retries, what is ignored, what is an error) are in
 :mod:`mavlink.transfer`; timeouts in :mod:`mavlink.timing`.
 """
@@ -21,7 +23,7 @@ The protocol details (retries, what is ignored, what is an error) are in
 from __future__ import annotations
 
 import threading
-import weakref
+import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -31,6 +33,7 @@ from .errors import (
     InvalidMission,
     LinkBusy,
     LinkError,
+    TransferCancelled,
     TransferTimeout,
     VerificationFailed,
 )
@@ -43,6 +46,8 @@ Progress = Callable[[int, int], None]
 SetCurrentMethod = Literal["auto", "command", "message"]
 
 _MAX_ITEMS = 65535  # MISSION_COUNT.count is a uint16
+#: How often a wait for a listening link's first peer looks whether it was cancelled.
+_CANCEL_POLL_S = 0.05
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,20 +79,6 @@ class VehicleInfo:
     vehicle_type: int  # MAV_TYPE: 2 quadrotor, ...
     signed: bool  # its frames carry MAVLink 2 signatures
     capabilities: int | None  # MAV_PROTOCOL_CAPABILITY bits, None without AUTOPILOT_VERSION
-
-
-_locks_guard = threading.Lock()
-_locks: weakref.WeakValueDictionary[str, threading.Lock] = weakref.WeakValueDictionary()
-
-
-def _lock_for(url: str) -> threading.Lock:
-    """One lock per target URL, shared by every client of it in this process."""
-    with _locks_guard:
-        lock = _locks.get(url)
-        if lock is None:
-            lock = threading.Lock()
-            _locks[url] = lock
-        return lock
 
 
 def _validate(items: Sequence[MissionItem], mission_type: MissionType) -> list[MissionItem]:
@@ -151,8 +142,11 @@ class MissionClient:
         self.target = (target_system, target_component)
         self.timing = timing or Timing()
         self._rtt = RttEstimator()  # kept across transfers: the link's round trip
-        self._lock = _lock_for(link.url)
+        self._lock = threading.Lock()
         self._active: threading.Event | None = None
+        #: A ``time.monotonic()`` instant: an operation begun while it is set is cancelled when
+        #: it passes (at once if it has passed), as by :meth:`cancel`.
+        self.deadline: float | None = None
 
     @classmethod
     def connect(
@@ -165,10 +159,16 @@ class MissionClient:
         target_system: int = 1,
         target_component: int = 1,
         timing: Timing | None = None,
+        connect_timeout: float | None = None,
     ) -> MissionClient:
-        """Open ``url`` (see :mod:`mavlink.link`) as a ground station (255/190 by default)."""
+        """Open ``url`` (see :mod:`mavlink.link`) as a ground station (255/190 by default);
+        ``connect_timeout`` bounds a TCP connect."""
         link = open_link(
-            url, source_system=source_system, source_component=source_component, signing=signing_key
+            url,
+            source_system=source_system,
+            source_component=source_component,
+            signing=signing_key,
+            connect_timeout=connect_timeout,
         )
         return cls(
             link, target_system=target_system, target_component=target_component, timing=timing
@@ -330,18 +330,23 @@ class MissionClient:
                 f"another mission transfer is in progress with {self.link.url}; "
                 "try again when it has finished"
             )
+        cancel = threading.Event()
+        self._active = cancel
+        expiry = None
+        if self.deadline is not None:
+            expiry = threading.Timer(max(self.deadline - time.monotonic(), 0.0), cancel.set)
+            expiry.start()
         try:
             self.link.drain()  # late answers to an earlier transfer must not be taken as ours
-            self._await_peer(wait_for_peer)
-            cancel = threading.Event()
-            self._active = cancel
-            transfer = Transfer(self.link, self.target, self.timing, self._rtt, cancel)
-            yield transfer
+            self._await_peer(wait_for_peer, cancel)
+            yield Transfer(self.link, self.target, self.timing, self._rtt, cancel)
         finally:
+            if expiry is not None:
+                expiry.cancel()
             self._active = None
             self._lock.release()
 
-    def _await_peer(self, within: float | None) -> None:
+    def _await_peer(self, within: float | None, cancel: threading.Event) -> None:
         """A listening link has nobody to send to until the vehicle has spoken."""
         if self.link.can_send:
             return
@@ -349,10 +354,13 @@ class MissionClient:
             within = self.timing.timeout * (self.timing.retries + 1)
         deadline = self.link.clock.monotonic() + within
         while not self.link.can_send:
+            if cancel.is_set():
+                raise TransferCancelled("cancelled while waiting for the vehicle to speak first")
             remaining = deadline - self.link.clock.monotonic()
             if remaining <= 0:
                 raise LinkError(
                     f"nothing has been heard on {self.link.url} within {within} s: "
                     "a listening link cannot send until the vehicle speaks first"
                 )
-            self.link.recv(remaining)
+            # In slices, so that cancel() is seen within one of them.
+            self.link.recv(min(remaining, _CANCEL_POLL_S))

@@ -8,9 +8,9 @@ A *link* sends pymavlink messages and hands back the ones received, one at a tim
 Receiving is a poll loop run by whoever waits (the transfer in progress, the mock autopilot's
 own thread): no receive thread, so an answer is handled the moment it is read, and nothing
 else touches the socket while a transfer holds the link. Two implementations:
-:class:`SocketLink` (UDP sockets of its own, TCP and serial through pymavlink's connections;
-pymavlink encodes, decodes and signs every frame) and the in-memory pair of
-:mod:`mavlink.memory_link` (for deterministic tests).
+:class:`SocketLink` (UDP and outgoing TCP sockets of its own, a listening TCP end and serial
+ports through pymavlink's connections; pymavlink encodes, decodes and signs every frame) and
+the in-memory pair of :mod:`mavlink.memory_link` (for deterministic tests).
 
 URLs, pymavlink style or MAVSDK style::
 
@@ -298,8 +298,56 @@ class _UdpTransport:
         self.sock.close()
 
 
+class _TcpTransport:
+    """A TCP connection to a vehicle that listens (``tcp:``), made within a time limit:
+    pymavlink's own connect blocks for as long as the system's TCP timeout (minutes)."""
+
+    def __init__(self, address: LinkAddress, connect_timeout: float | None) -> None:
+        self.sock = socket.create_connection((address.host, address.port), connect_timeout)
+        self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        self.sock.setblocking(False)
+        self._poll = select.poll()
+        self._poll.register(self.sock, select.POLLIN)
+
+    @property
+    def local_port(self) -> int:
+        return self.sock.getsockname()[1]
+
+    def write(self, buf: bytes) -> None:
+        # A mission message is a few dozen bytes: the socket's buffer takes it whole unless the
+        # vehicle stopped reading, and then waiting briefly is all there is to do.
+        self.sock.settimeout(_PEER_TIMEOUT)
+        try:
+            self.sock.sendall(buf)
+        finally:
+            self.sock.setblocking(False)
+
+    def read(self) -> bytes:
+        try:
+            data = self.sock.recv(4096)
+        except BlockingIOError:
+            return b""
+        if not data:
+            raise ConnectionResetError("the vehicle closed the TCP connection")
+        return data
+
+    def wait(self, timeout: float) -> bool:
+        return bool(self._poll.poll(timeout * 1000.0))
+
+    def discard(self) -> int:
+        return 0  # a byte stream is parsed to its frame boundaries by SocketLink.drain
+
+    @property
+    def can_send(self) -> bool:
+        return True
+
+    def close(self) -> None:
+        self.sock.close()
+
+
 class _MavfileTransport:
-    """TCP and serial through pymavlink's connection objects (bytes in, bytes out)."""
+    """A listening TCP end and serial ports through pymavlink's connection objects (bytes in,
+    bytes out)."""
 
     def __init__(self, conn: Any, address: LinkAddress) -> None:
         self.conn = conn
@@ -335,7 +383,7 @@ class SocketLink:
 
     def __init__(
         self,
-        transport: _UdpTransport | _MavfileTransport,
+        transport: _UdpTransport | _TcpTransport | _MavfileTransport,
         address: LinkAddress,
         source_system: int,
         source_component: int,
@@ -413,15 +461,21 @@ def open_link(
     source_system: int = GCS_SYSTEM,
     source_component: int = GCS_COMPONENT,
     signing: bytes | str | None = None,
+    connect_timeout: float | None = None,
 ) -> SocketLink:
-    """Open a socket or serial link; errors are :class:`InvalidLinkUrl` or :class:`LinkError`."""
+    """Open a socket or serial link; errors are :class:`InvalidLinkUrl` or :class:`LinkError`.
+
+    ``connect_timeout``: how long a ``tcp:`` link may take to connect (None: the system's).
+    """
     address = parse_url(url)
     for name, value in (("source_system", source_system), ("source_component", source_component)):
         if not 1 <= value <= 255:
             raise ValueError(f"{name} must be 1..255, got {value}")
     try:
         if address.kind in ("udpin", "udpout"):
-            transport: _UdpTransport | _MavfileTransport = _UdpTransport(address)
+            transport: _UdpTransport | _TcpTransport | _MavfileTransport = _UdpTransport(address)
+        elif address.kind == "tcp":
+            transport = _TcpTransport(address, connect_timeout)
         else:
             device = address.device if address.kind == "serial" else address.url
             conn = mavutil.mavlink_connection(

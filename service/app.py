@@ -17,13 +17,18 @@ from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 
 from mavlink.autopilot import MockAutopilot
+from mavlink.vehicles import VehicleLinks
 from service import views
 from service.http_problems import BodySizeLimit, add_problem_schemas, install_problem_handlers
 from service.planning import Planner
 from service.routes import autopilot, health, missions, plans
 from service.settings import Settings
 from service.store import PlanStore
-from service.uploads import UploadTracker
+from service.targets import Targets
+from service.uploads import TransferPool, UploadTracker
+
+#: How long stopping the server waits for the requests in flight (an upload may run minutes).
+SHUTDOWN_GRACE_S = 5.0
 
 #: The committed OpenAPI document; a test fails when it differs from the app's.
 OPENAPI_PATH = Path(__file__).resolve().parent.parent / "openapi" / "openapi.json"
@@ -34,8 +39,10 @@ Planning using Bézier Curve* and exact solvers that agree with it, a Bézier cu
 path, waypoints at equal arc length, and a MAVLink mission.
 
 Every error is an `application/problem+json` document naming the offending field. When the
-service is configured with API keys, requests that create, delete or upload need
-`Authorization: Bearer <key>`.
+service is configured with API keys, requests that create, delete or upload, and those that read
+a vehicle (`/autopilot/mission`, an upload's progress), need `Authorization: Bearer <key>`.
+Uploads go only to the vehicles the operator allows (`CURVEPLAN_AUTOPILOT_TARGETS`); any other
+target is a 403.
 """
 
 
@@ -56,6 +63,14 @@ async def _lifespan(app: FastAPI) -> AsyncIterator[None]:
         if settings.autopilot_embedded:
             app.state.autopilot = start_embedded_autopilot(settings)
             stack.callback(app.state.autopilot.stop)
+        app.state.targets = Targets.from_settings(
+            settings.autopilot_targets,
+            settings.autopilot_address,
+            app.state.autopilot.gcs_url if app.state.autopilot is not None else None,
+        )
+        # Closed before the embedded autopilot stops: operations still running are cancelled.
+        app.state.links = stack.enter_context(VehicleLinks(signing_key=settings.signing_secret()))
+        app.state.transfer_pool = TransferPool()
         yield
 
 
@@ -125,4 +140,12 @@ def serve(
 ) -> None:
     """Run the API under uvicorn until interrupted (``curveplan serve``); port 0 lets the OS
     choose (uvicorn logs the address)."""
-    uvicorn.run(create_app(settings), host=host, port=port, log_level=log_level)
+    uvicorn.run(
+        create_app(settings),
+        host=host,
+        port=port,
+        log_level=log_level,
+        # A stop waits this long for requests in flight, then cancels them; the transfers
+        # among them are then cancelled by the lifespan (the vehicles keep their missions).
+        timeout_graceful_shutdown=SHUTDOWN_GRACE_S,
+    )

@@ -117,16 +117,19 @@ def timeout_seconds(text: str) -> float:
 
 
 def cmd_upload(args: argparse.Namespace) -> None:
+    from mavlink.vehicles import VehicleLinks, vehicle_at
     from service.uploads import report_document, upload_mission
 
     mission = read_mission_file(args.file, flavour=args.flavour)
-    report = upload_mission(
-        mission,
-        args.target,
-        verify=args.verify,
-        timeout_s=args.timeout,
-        progress=ProgressBar(),
-    )
+    with VehicleLinks() as links:
+        report = upload_mission(
+            mission,
+            vehicle_at(args.target),
+            links,
+            verify=args.verify,
+            timeout_s=args.timeout,
+            progress=ProgressBar(),
+        )
     print(json.dumps(report_document(report), indent=2))
 
 
@@ -158,7 +161,7 @@ def cmd_openapi(args: argparse.Namespace) -> None:
 def cmd_demo(args: argparse.Namespace) -> None:
     """The paper's 4x4 example end to end: plan, files, upload to a mock autopilot, read back."""
     from mavlink.autopilot import MockAutopilot
-    from mavlink.client import MissionClient
+    from mavlink.vehicles import VehicleLinks, vehicle_at
     from service.uploads import upload_mission
 
     request = PlanRequest.model_validate(json.loads(PAPER_EXAMPLE.read_text()))
@@ -166,11 +169,15 @@ def cmd_demo(args: argparse.Namespace) -> None:
     out_dir = Path(args.out or tempfile.mkdtemp(prefix="curveplan-demo-"))
     write_outputs(document, request, out_dir)
     mission = mission_from_dict(document["mission"])
-    with MockAutopilot("udpin:127.0.0.1:0", flavour=request.mission.flavour) as autopilot:
+    with (
+        MockAutopilot("udpin:127.0.0.1:0", flavour=request.mission.flavour) as autopilot,
+        VehicleLinks() as links,
+    ):
+        vehicle = vehicle_at(autopilot.gcs_url)
         report = upload_mission(
-            mission, autopilot.gcs_url, verify=True, timeout_s=30, progress=ProgressBar()
+            mission, vehicle, links, verify=True, timeout_s=30, progress=ProgressBar()
         )
-        with MissionClient.connect(autopilot.gcs_url) as client:
+        with links.session(vehicle, timeout_s=30) as client:
             held = client.download()
     differences = diff_items(mission.items, held)
     path, ties = document["path"], document["ties"]

@@ -22,7 +22,9 @@ body over ``max_body_bytes``            413     ``body-too-large``
 missing or wrong API key                401     ``unauthorized``
 any other HTTP error (route, method)    4xx     ``about:blank`` (the status says it all)
 plan without a mission, upload asked    409     ``no-mission``
-another transfer holds the link         409     ``link-busy``
+another transfer holds the link         409     ``link-busy`` (also: its line stayed full)
+an upload target the operator did not   403     ``target-not-allowed``
+allow (``CURVEPLAN_AUTOPILOT_TARGETS``)
 the plan is being uploaded already      409     ``upload-in-progress``
 malformed upload target                 422     ``invalid-request`` (field ``target``)
 the autopilot refused (MISSION_ACK)     502     ``mission-rejected`` (names MAV_MISSION_RESULT)
@@ -31,6 +33,7 @@ link cannot be opened or was lost       502     ``link-error``
 the autopilot stopped answering         504     ``autopilot-timeout``
 the plan store fails (SQLite error)     503     ``store-unavailable`` (with ``Retry-After``)
 planning workers died on this request   503     ``planner-unavailable`` (with ``Retry-After``)
+every transfer thread stayed busy       503     ``transfers-busy`` (with ``Retry-After``)
 a bug                                   500     ``internal-error`` (no details leak out)
 ======================================  ======  ==========================================
 
@@ -210,6 +213,13 @@ def invalid_input(field: str, reason: str, where: Location = "body") -> ProblemE
         "Invalid request",
         f"{field}: {reason}",
         errors=[FieldError(field=field, in_=where, reason=reason)],
+    )
+
+
+def transfers_busy(exc: Exception) -> ProblemError:
+    """503: no transfer thread came free within the operation's time limit."""
+    return ProblemError(
+        503, "transfers-busy", "Transfers busy", str(exc), headers={"Retry-After": "1"}
     )
 
 
@@ -441,13 +451,14 @@ def problem_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
 
 _RESPONSE_DESCRIPTIONS = {
     401: "No API key, or a wrong one, where the service asks for one.",
+    403: "The target is not a vehicle the operator allows (`CURVEPLAN_AUTOPILOT_TARGETS`).",
     404: "No plan has this id.",
     409: "The plan has no mission, or another transfer is using the link.",
     413: "The request body is larger than the service accepts.",
     502: "The autopilot refused the mission, broke the protocol, or could not be reached.",
     504: "The autopilot stopped answering, or the upload outran `timeout_s`.",
-    503: "The plan store or the planning workers cannot be used right now; retry after "
-    "`Retry-After` seconds.",
+    503: "The plan store, the planning workers or the transfer threads cannot be used right "
+    "now; retry after `Retry-After` seconds.",
     422: "An input is invalid; `errors` names each one and why.",
 }
 

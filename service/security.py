@@ -1,4 +1,5 @@
-"""The API key check for requests that create, delete or upload.
+"""The API key check for requests that create, delete or upload, and for the reads that
+reveal a vehicle (what the embedded autopilot holds, where an upload goes).
 
 With no key configured (``CURVEPLAN_API_KEYS`` unset) nothing is asked for. With keys, such a
 request needs ``Authorization: Bearer <key>`` with one of them, or it is answered ``401`` with

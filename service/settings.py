@@ -6,6 +6,7 @@ variable                             default                    what it sets
 ``CURVEPLAN_DATABASE``               ``curveplan.sqlite3``      the SQLite plan store's file
 ``CURVEPLAN_AUTOPILOT_EMBEDDED``     ``true``                   run the mock autopilot inside
 ``CURVEPLAN_AUTOPILOT_ADDRESS``      ``udpin:127.0.0.1:14550``  where the mock autopilot listens
+``CURVEPLAN_AUTOPILOT_TARGETS``      (the embedded mock only)   vehicles uploads may go to
 ``CURVEPLAN_API_KEYS``               (none: no key needed)      comma-separated bearer keys
 ``CURVEPLAN_SIGNING_KEY``            (none: unsigned MAVLink)   MAVLink 2 signing secret
 ``CURVEPLAN_MAX_GRID_NODES``         ``4000000``                rows x cols of one request
@@ -63,6 +64,14 @@ class Settings(BaseSettings):
         min_length=1,
         description="Connection the embedded mock autopilot listens on.",
     )
+    # NoDecode: a plain comma-separated list, not JSON, as an operator would write it.
+    autopilot_targets: Annotated[list[str], NoDecode] = Field(
+        default=[],
+        description="Link URLs of the vehicles uploads may go to, besides the embedded mock "
+        "autopilot; none configured means the vehicle at the ground-station end of "
+        "`autopilot_address` only (which is the embedded mock when it runs). Listening "
+        "(udpin, tcpin) and serial targets are allowed only when listed here.",
+    )
     # NoDecode: the variable is a plain comma-separated list, not JSON, so that
     # CURVEPLAN_API_KEYS=key1,key2 works as an operator would write it.
     api_keys: Annotated[list[SecretStr], NoDecode] = Field(
@@ -94,6 +103,20 @@ class Settings(BaseSettings):
     def _a_link_url(cls, address: str) -> str:
         parse_url(address)  # raises InvalidLinkUrl (a ValueError) naming what is wrong
         return address
+
+    @field_validator("autopilot_targets", mode="before")
+    @classmethod
+    def _split_targets(cls, value: object) -> object:
+        if isinstance(value, str):
+            return [url.strip() for url in value.split(",") if url.strip()]
+        return value
+
+    @field_validator("autopilot_targets")
+    @classmethod
+    def _link_urls(cls, urls: list[str]) -> list[str]:
+        for url in urls:
+            parse_url(url)
+        return urls
 
     @field_validator("signing_key")
     @classmethod

@@ -1,27 +1,37 @@
 """Uploading a stored plan's mission to an autopilot, and what an upload in flight has done.
 
-:func:`upload_mission` runs one upload with :class:`mavlink.client.MissionClient`, bounded by a
-deadline; :class:`UploadTracker` keeps the latest upload of each plan (progress while it runs,
-then its report or its problem) so that ``GET /plans/{id}/upload`` can show it. The tracker
-lives in memory: an upload is an exchange with a vehicle now, not a record to keep.
+:func:`upload_mission` runs one upload on the vehicle's one link (from
+:class:`mavlink.vehicles.VehicleLinks`), bounded by a deadline; :class:`UploadTracker` keeps the
+latest upload of each plan (progress while it runs, then its report or its problem) so that
+``GET /plans/{id}/upload`` can show it. The tracker lives in memory: an upload is an exchange
+with a vehicle now, not a record to keep.
 """
 
 from __future__ import annotations
 
 import threading
+import time
 from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from datetime import datetime
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
-from mavlink.client import MissionClient, UploadReport
-from mavlink.errors import TransferCancelled, TransferTimeout
+import anyio
+
+from mavlink.client import UploadReport
 from mavlink.mission import Mission
 from mavlink.timing import Timing
+from mavlink.vehicles import Vehicle, VehicleLinks
 from service.store import iso_utc, utc_now
 
 UploadState = Literal["running", "succeeded", "failed"]
+T = TypeVar("T")
+
+#: Transfers that run at once. Each waits on a vehicle in a thread of its own for up to its
+#: time limit; apart from the threads that answer requests, so that no number of transfers in
+#: flight can leave ``/health`` or a plan waiting for a thread.
+TRANSFER_THREADS = 16
 
 #: The shortest deadline an upload accepts: the protocol's shortest wait, for one mission item
 #: before it is asked for again. A deadline shorter than that cannot outlast one lost message.
@@ -36,41 +46,57 @@ class UploadInProgressError(Exception):
 
 def upload_mission(
     mission: Mission,
-    url: str,
+    vehicle: Vehicle,
+    links: VehicleLinks,
     *,
     verify: bool,
     timeout_s: float,
-    signing_key: str | None = None,
+    started: float | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> UploadReport:
-    """Upload ``mission`` to the vehicle at ``url`` within ``timeout_s`` seconds.
+    """Upload ``mission`` to ``vehicle`` over its link in ``links``, all of it (the wait for
+    the link included) within ``timeout_s`` seconds of ``started`` (``time.monotonic()``;
+    default now).
 
-    The link is not waited for: when another transfer holds it, :class:`~mavlink.errors.
-    LinkBusy` is raised at once. Past the deadline the transfer is cancelled (the vehicle is
-    told, and keeps its previous mission) and :class:`~mavlink.errors.TransferTimeout` raised.
-    Every other failure is the :mod:`mavlink` error that caused it.
+    Past that the transfer is cancelled (the vehicle keeps its previous mission) and
+    :class:`~mavlink.errors.TransferTimeout` raised; a vehicle busy with other transfers for
+    all that time is :class:`~mavlink.errors.LinkBusy`. Every other failure is the
+    :mod:`mavlink` error that caused it.
     """
-    with MissionClient.connect(url, signing_key=signing_key) as client:
-        expired = threading.Event()
+    with links.session(vehicle, timeout_s, started=started) as client:
+        return client.upload(mission.items, verify=verify, progress=progress)
 
-        def expire() -> None:
-            expired.set()
-            client.cancel()
 
-        deadline = threading.Timer(timeout_s, expire)
-        deadline.start()
+class TransfersBusyError(Exception):
+    """Every transfer thread stayed busy for all of an operation's time limit."""
+
+
+class TransferPool:
+    """Threads for the operations that talk to vehicles, at most ``threads`` at once; create
+    it in the service's event loop."""
+
+    def __init__(self, threads: int = TRANSFER_THREADS) -> None:
+        self._admitted = anyio.CapacityLimiter(threads)
+        # The threads themselves: as many as are admitted, so taking one never waits.
+        self._threads = anyio.CapacityLimiter(threads)
+
+    async def run(self, deadline: float, call: Callable[..., T], *args: Any) -> T:
+        """``call(*args)`` in a transfer thread, once one is free before ``deadline``
+        (``time.monotonic()``); :class:`TransfersBusyError` when none is."""
+        # Only the wait for a thread is cancelled at the deadline: a transfer that has begun
+        # ends by its own time limit, and its outcome must not be lost to a cancellation.
         try:
-            return client.upload(mission.items, verify=verify, progress=progress, blocking=False)
-        except TransferCancelled as exc:
-            if not expired.is_set():
-                raise
-            raise TransferTimeout(
-                f"the upload to {url} did not finish within timeout_s = {timeout_s} s; "
-                "it was cancelled and the vehicle keeps its previous mission",
-                result=exc.result,
-            ) from exc
+            with anyio.fail_after(max(deadline - time.monotonic(), 0.0)):
+                await self._admitted.acquire()
+        except TimeoutError:
+            raise TransfersBusyError(
+                f"all {self._admitted.total_tokens:g} transfer threads stayed busy for all of "
+                "this operation's time limit"
+            ) from None
+        try:
+            return await anyio.to_thread.run_sync(call, *args, limiter=self._threads)
         finally:
-            deadline.cancel()
+            self._admitted.release()
 
 
 def report_document(report: UploadReport) -> dict[str, Any]:

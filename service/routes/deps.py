@@ -1,5 +1,6 @@
 """What routes receive as dependencies: the app's settings, plan store, planner, embedded
-autopilot and upload tracker, and the plan id path parameter they share.
+autopilot, the vehicles it may talk to and its links to them, the transfer threads and the
+upload tracker, and the plan id path parameter they share.
 
 They live on ``app.state`` (set by :func:`service.app.create_app` and its lifespan), so a test
 that builds an app with its own :class:`~service.settings.Settings` gets exactly those. The
@@ -14,10 +15,12 @@ from typing import Annotated
 from fastapi import Depends, Path, Request
 
 from mavlink.autopilot import MockAutopilot
+from mavlink.vehicles import VehicleLinks
 from service.planning import Planner
 from service.settings import Settings
 from service.store import PlanStore
-from service.uploads import UploadTracker
+from service.targets import Targets
+from service.uploads import TransferPool, UploadTracker
 
 
 async def get_settings(request: Request) -> Settings:
@@ -41,11 +44,26 @@ async def get_uploads(request: Request) -> UploadTracker:
     return request.app.state.uploads
 
 
+async def get_targets(request: Request) -> Targets:
+    return request.app.state.targets
+
+
+async def get_links(request: Request) -> VehicleLinks:
+    return request.app.state.links
+
+
+async def get_transfer_pool(request: Request) -> TransferPool:
+    return request.app.state.transfer_pool
+
+
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 StoreDep = Annotated[PlanStore, Depends(get_store)]
 PlannerDep = Annotated[Planner, Depends(get_planner)]
 EmbeddedAutopilot = Annotated[MockAutopilot | None, Depends(get_autopilot)]
 Uploads = Annotated[UploadTracker, Depends(get_uploads)]
+TargetsDep = Annotated[Targets, Depends(get_targets)]
+LinksDep = Annotated[VehicleLinks, Depends(get_links)]
+TransferPoolDep = Annotated[TransferPool, Depends(get_transfer_pool)]
 
 PlanId = Annotated[
     str, Path(max_length=64, description="The plan's id, as `POST /plan` returned it.")

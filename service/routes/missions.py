@@ -8,31 +8,41 @@ was read back equal); ``GET /plans/{id}/upload`` shows that upload's progress wh
 
 from __future__ import annotations
 
+import time
 from typing import Annotated, Any, Literal
 
+import anyio
 from fastapi import APIRouter, Path
 from fastapi.responses import Response
 from pydantic import BaseModel, ConfigDict, Field
 
-from mavlink.autopilot import MockAutopilot
 from mavlink.errors import MissionTransferError
-from mavlink.link import parse_url
 from mavlink.mission import Mission, mission_from_dict
+from mavlink.vehicles import Vehicle, VehicleLinks
 from service.http_problems import (
     ProblemError,
-    invalid_input,
     mavlink_problem,
     plan_not_found,
     problem_responses,
+    transfers_busy,
 )
 from service.pipeline import MISSION_FILES, mission_file
-from service.routes.deps import EmbeddedAutopilot, PlanId, SettingsDep, StoreDep, Uploads
+from service.routes.deps import (
+    LinksDep,
+    PlanId,
+    StoreDep,
+    TargetsDep,
+    TransferPoolDep,
+    Uploads,
+)
 from service.routes.models import UploadReportDocument, UploadStatusDocument
 from service.security import ApiKey
-from service.settings import Settings
+from service.targets import EMBEDDED
 from service.uploads import (
     MAX_TIMEOUT_S,
     MIN_TIMEOUT_S,
+    TransferPool,
+    TransfersBusyError,
     UploadInProgressError,
     UploadTracker,
     report_document,
@@ -40,8 +50,6 @@ from service.uploads import (
 )
 
 router = APIRouter(tags=["missions"])
-
-EMBEDDED = "embedded"
 
 
 class UploadRequest(BaseModel):
@@ -57,8 +65,9 @@ class UploadRequest(BaseModel):
         default=EMBEDDED,
         min_length=1,
         max_length=256,
-        description="`embedded` (this service's mock autopilot) or a MAVLink connection URL: "
-        "`udpout:HOST:PORT`, `udpin:HOST:PORT`, `tcp:HOST:PORT`, `serial:DEVICE:BAUD`.",
+        description="`embedded` (this service's mock autopilot) or the MAVLink connection URL "
+        "of a vehicle the operator allows (`CURVEPLAN_AUTOPILOT_TARGETS`): `udpout:HOST:PORT`, "
+        "`udpin:HOST:PORT`, `tcp:HOST:PORT`, `serial:DEVICE:BAUD`.",
     )
     verify: bool = Field(
         default=True, description="Read the mission back and compare it item by item."
@@ -97,42 +106,30 @@ def mission_of(document: dict[str, Any] | None, plan_id: str, status: int) -> Mi
     return mission
 
 
-def resolve_target(target: str, autopilot: MockAutopilot | None, field: str) -> str:
-    """The link URL an upload ``target`` names; 422 naming ``field`` when it names none."""
-    if target == EMBEDDED:
-        if autopilot is None:
-            raise invalid_input(
-                field, "no embedded autopilot runs (CURVEPLAN_AUTOPILOT_EMBEDDED is off)"
-            )
-        return autopilot.gcs_url
-    try:
-        parse_url(target)
-    except MissionTransferError as exc:
-        raise mavlink_problem(exc, target_field=field) from exc
-    return target
-
-
 def perform_upload(
     plan_id: str,
     mission: Mission,
-    url: str,
+    vehicle: Vehicle,
     spec: UploadRequest,
-    settings: Settings,
+    links: VehicleLinks,
     uploads: UploadTracker,
+    started: float,
 ) -> dict[str, Any]:
-    """Upload ``mission`` to ``url``, tracked under ``plan_id``; the report as JSON data, or the
-    mavlink failure raised as the problem that answers it (and recorded as the upload's end)."""
+    """Upload ``mission`` to ``vehicle`` within ``spec.timeout_s`` of ``started``, tracked under
+    ``plan_id``; the report as JSON data, or the mavlink failure raised as the problem that
+    answers it (and recorded as the upload's end)."""
     try:
-        status = uploads.begin(plan_id, url, len(mission.items))
+        status = uploads.begin(plan_id, vehicle.url, len(mission.items))
     except UploadInProgressError as exc:
         raise ProblemError(409, "upload-in-progress", "Upload in progress", str(exc)) from exc
     try:
         report = upload_mission(
             mission,
-            url,
+            vehicle,
+            links,
             verify=spec.verify,
             timeout_s=spec.timeout_s,
-            signing_key=settings.signing_secret(),
+            started=started,
             progress=status.advance,
         )
     except MissionTransferError as exc:
@@ -142,6 +139,21 @@ def perform_upload(
     document = report_document(report)
     status.succeed(document)
     return document
+
+
+async def upload_in_pool(
+    pool: TransferPool, plan_id: str, mission: Mission, vehicle: Vehicle, spec: UploadRequest,
+    links: VehicleLinks, uploads: UploadTracker,
+) -> dict[str, Any]:
+    """:func:`perform_upload` in a transfer thread; its time limit runs from now."""
+    started = time.monotonic()
+    try:
+        return await pool.run(
+            started + spec.timeout_s,
+            perform_upload, plan_id, mission, vehicle, spec, links, uploads, started,
+        )
+    except TransfersBusyError as exc:
+        raise transfers_busy(exc) from exc
 
 
 MissionFormat = Literal[tuple(MISSION_FILES)]
@@ -189,31 +201,35 @@ def get_mission_file(
     "/plans/{plan_id}/upload",
     response_model=UploadReportDocument,
     summary="Upload a stored plan's mission to an autopilot",
-    responses=problem_responses(401, 404, 409, 422, 502, 503, 504),
+    responses=problem_responses(401, 403, 404, 409, 422, 502, 503, 504),
 )
-def upload_plan(
+async def upload_plan(
     plan_id: PlanId,
     spec: UploadRequest,
     store: StoreDep,
-    settings: SettingsDep,
-    autopilot: EmbeddedAutopilot,
+    targets: TargetsDep,
+    links: LinksDep,
+    pool: TransferPoolDep,
     uploads: Uploads,
     _: ApiKey,
 ) -> dict[str, Any]:
     """Answers when the vehicle holds the mission (and, with `verify`, it read back equal).
     While it runs, `GET /plans/{plan_id}/upload` shows how far it is."""
-    mission = mission_of(store.get(plan_id), plan_id, 409)
-    url = resolve_target(spec.target, autopilot, "target")
-    return perform_upload(plan_id, mission, url, spec, settings, uploads)
+    document = await anyio.to_thread.run_sync(store.get, plan_id)
+    mission = mission_of(document, plan_id, 409)
+    vehicle = targets.vehicle(spec.target, "target")
+    return await upload_in_pool(pool, plan_id, mission, vehicle, spec, links, uploads)
 
 
 @router.get(
     "/plans/{plan_id}/upload",
     response_model=UploadStatusDocument,
     summary="The progress of a stored plan's latest upload",
-    responses=problem_responses(404, 422, 503),
+    responses=problem_responses(401, 404, 422, 503),
 )
-def get_upload(plan_id: PlanId, store: StoreDep, uploads: Uploads) -> dict[str, Any]:
+def get_upload(plan_id: PlanId, store: StoreDep, uploads: Uploads, _: ApiKey) -> dict[str, Any]:
+    """Where the upload goes and how far it is; it names a vehicle, so it needs the API key
+    when the service has keys."""
     if not store.exists(plan_id):
         raise plan_not_found(plan_id)
     status = uploads.latest(plan_id)

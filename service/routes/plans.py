@@ -17,19 +17,15 @@ from pydantic import Field
 
 from service.http_problems import ProblemError, invalid_input, plan_not_found, problem_responses
 from service.routes.deps import (
-    EmbeddedAutopilot,
+    LinksDep,
     PlanId,
     PlannerDep,
-    SettingsDep,
     StoreDep,
+    TargetsDep,
+    TransferPoolDep,
     Uploads,
 )
-from service.routes.missions import (
-    UploadRequest,
-    mission_of,
-    perform_upload,
-    resolve_target,
-)
+from service.routes.missions import UploadRequest, mission_of, upload_in_pool
 from service.routes.models import PlanDocument, PlanPage
 from service.schemas import PlanRequest
 from service.security import ApiKey
@@ -58,27 +54,28 @@ class PlanCreate(PlanRequest):
             "description": "Planned and stored; `Location` is the plan's URL.",
             "headers": {"Location": {"description": "`/plans/{id}`", "schema": {"type": "string"}}},
         },
-        **problem_responses(401, 413, 422, 503),
+        **problem_responses(401, 403, 413, 422, 503),
     },
 )
 async def create_plan(
     body: PlanCreate,
     request: Request,
-    settings: SettingsDep,
     store: StoreDep,
     planner: PlannerDep,
-    autopilot: EmbeddedAutopilot,
+    targets: TargetsDep,
+    links: LinksDep,
+    pool: TransferPoolDep,
     uploads: Uploads,
     _: ApiKey,
 ) -> JSONResponse:
     """Plan the request (the same document `curveplan plan` prints) and store it with the
     request that made it; with `upload`, then upload its mission (the plan is stored whether
     or not the upload succeeds)."""
-    url = None
+    vehicle = None
     if body.upload is not None:
         if body.origin is None:
             raise invalid_input("origin", "an upload needs a mission, and a mission an origin")
-        url = resolve_target(body.upload.target, autopilot, "upload.target")
+        vehicle = targets.vehicle(body.upload.target, "upload.target")
     document = await planner.plan(body)
     stored = await anyio.to_thread.run_sync(store.insert, body, document)
     plan_id = stored.document["id"]
@@ -92,9 +89,7 @@ async def create_plan(
     # itself was made and stored, so the answer is still 201.
     mission = mission_of(stored.document, plan_id, 409)
     with contextlib.suppress(ProblemError):
-        await anyio.to_thread.run_sync(
-            perform_upload, plan_id, mission, url, body.upload, settings, uploads
-        )
+        await upload_in_pool(pool, plan_id, mission, vehicle, body.upload, links, uploads)
     answer = stored.document | {"upload": uploads.latest(plan_id)}
     return JSONResponse(answer, status_code=201, headers=headers)
 

@@ -39,6 +39,12 @@ def embedded(make_client):
 
 
 @pytest.fixture
+def allowing(make_client):
+    """``allowing(*urls)``: a client of an app that may upload to the vehicles at ``urls``."""
+    return lambda *urls: make_client(autopilot_targets=list(urls))
+
+
+@pytest.fixture
 def slow_autopilot():
     """A mock autopilot whose every answer takes 40 ms: an upload of 40 items takes seconds."""
     with MockAutopilot("udpin:127.0.0.1:0", send_faults=Faults(delay=0.04)) as autopilot:
@@ -94,27 +100,31 @@ def test_an_upload_signed_with_the_services_key_reaches_a_signing_autopilot(make
     assert client.app.state.autopilot.rejected_frames == 0
 
 
-def test_an_upload_to_another_autopilot_by_url(client):
+def test_an_upload_to_another_allowed_autopilot_by_url(allowing):
     with MockAutopilot("udpin:127.0.0.1:0", flavour="ardupilot") as vehicle:
+        client = allowing(vehicle.gcs_url)
         plan_id, mission = planned(client)
         response = client.post(f"/plans/{plan_id}/upload", json={"target": vehicle.gcs_url})
         assert response.status_code == 200, response.text
         assert diff_items(mission.items, vehicle.mission(), ignore={"current"}) == []
 
 
-def test_a_second_upload_on_a_busy_link_is_a_409_while_the_first_shows_progress(
-    client, slow_autopilot, assert_problem
+def test_a_second_upload_waits_its_turn_while_the_first_shows_progress(
+    allowing, slow_autopilot, assert_problem
 ):
+    client = allowing(slow_autopilot.gcs_url)
     first_id, mission = planned(client, waypoints={"count": 40})
-    second_id, _ = planned(client, waypoints={"count": 40})
+    second_id, second_mission = planned(client, waypoints={"count": 41})
+    third_id, _ = planned(client, waypoints={"count": 42})
     target = {"target": slow_autopilot.gcs_url, "verify": False}
     answers = {}
 
-    def upload_first() -> None:
-        answers["first"] = client.post(f"/plans/{first_id}/upload", json=target)
+    def upload(name: str, plan_id: str) -> None:
+        answers[name] = client.post(f"/plans/{plan_id}/upload", json=target)
 
-    first = threading.Thread(target=upload_first)
+    first = threading.Thread(target=upload, args=("first", first_id))
     first.start()
+    second = None
     try:
         deadline = time.monotonic() + 10
         while time.monotonic() < deadline:
@@ -126,26 +136,33 @@ def test_a_second_upload_on_a_busy_link_is_a_409_while_the_first_shows_progress(
         assert progress["state"] == "running"
         assert 0 < progress["done"] < progress["total"] == len(mission.items)
 
-        busy = client.post(f"/plans/{second_id}/upload", json=target)
-        problem = assert_problem(busy, 409)
-        assert problem["type"] == "urn:curveplan:problem:link-busy"
+        second = threading.Thread(target=upload, args=("second", second_id))
+        second.start()
         again = client.post(f"/plans/{first_id}/upload", json=target)  # the same plan, again
         assert assert_problem(again, 409)["type"] == "urn:curveplan:problem:upload-in-progress"
+        # One whose time limit passes while it waits in line is turned away, and says why.
+        impatient = client.post(
+            f"/plans/{third_id}/upload", json=target | {"timeout_s": 0.3}
+        )
+        problem = assert_problem(impatient, 409)
+        assert problem["type"] == "urn:curveplan:problem:link-busy"
+        assert "time limit" in problem["detail"]
     finally:
         first.join(timeout=60)
+        if second is not None:
+            second.join(timeout=60)
     assert answers["first"].status_code == 200, answers["first"].text
-    assert client.get(f"/plans/{first_id}/upload").json()["state"] == "succeeded"
-    second = client.get(f"/plans/{second_id}/upload").json()
-    assert second["state"] == "failed"
-    assert second["problem"]["status"] == 409
-    # Once the link is free, the second plan goes through.
-    assert client.post(f"/plans/{second_id}/upload", json=target).status_code == 200
+    assert answers["second"].status_code == 200, answers["second"].text
+    assert client.get(f"/plans/{second_id}/upload").json()["state"] == "succeeded"
+    # The second ran after the first, whole: the vehicle holds its mission, not a mix.
+    assert slow_autopilot.mission() == list(second_mission.items)
 
 
-def test_an_autopilot_that_never_answers_is_a_504_within_the_timeout(client, assert_problem):
+def test_an_autopilot_that_never_answers_is_a_504_within_the_timeout(allowing, assert_problem):
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as silent:
         silent.bind(("127.0.0.1", 0))
         target = f"udpout:127.0.0.1:{silent.getsockname()[1]}"
+        client = allowing(target)
         plan_id, _ = planned(client)
         started = time.monotonic()
         response = client.post(
@@ -160,8 +177,9 @@ def test_an_autopilot_that_never_answers_is_a_504_within_the_timeout(client, ass
     assert status["problem"]["status"] == 504
 
 
-def test_a_refused_upload_is_a_502_naming_the_mav_mission_result(client, assert_problem):
+def test_a_refused_upload_is_a_502_naming_the_mav_mission_result(allowing, assert_problem):
     with MockAutopilot("udpin:127.0.0.1:0", capacity=5) as small:
+        client = allowing(small.gcs_url)
         plan_id, mission = planned(client)
         assert len(mission.items) > 5
         response = client.post(f"/plans/{plan_id}/upload", json={"target": small.gcs_url})
@@ -247,7 +265,12 @@ def test_uploads_need_the_api_key_when_one_is_configured(make_client, assert_pro
     assert_problem(client.post(f"/plans/{plan_id}/upload", json={}), 401)
     authorised = client.post(f"/plans/{plan_id}/upload", json={}, headers=key)
     assert authorised.status_code == 200
-    assert client.get(f"/plans/{plan_id}/upload").status_code == 200  # reading needs none
+    # The upload's status names the vehicle, and what the vehicle holds is the vehicle's:
+    # reading either needs the key too.
+    assert_problem(client.get(f"/plans/{plan_id}/upload"), 401)
+    assert_problem(client.get("/autopilot/mission"), 401)
+    assert client.get(f"/plans/{plan_id}/upload", headers=key).status_code == 200
+    assert client.get("/autopilot/mission", headers=key).status_code == 200
 
 
 def test_the_autopilot_mission_without_an_embedded_autopilot_is_a_404(client, assert_problem):
@@ -327,10 +350,11 @@ def test_post_plan_with_an_upload_plans_stores_and_flies_it(embedded):
     assert diff_items(mission_from_dict(plan["mission"]).items, held, ignore={"current"}) == []
 
 
-def test_post_plan_whose_upload_fails_still_stores_the_plan_and_says_why(client):
+def test_post_plan_whose_upload_fails_still_stores_the_plan_and_says_why(allowing):
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as silent:
         silent.bind(("127.0.0.1", 0))
         target = f"udpout:127.0.0.1:{silent.getsockname()[1]}"
+        client = allowing(target)
         upload = {"target": target, "timeout_s": 0.5}
         response = client.post("/plan", json=paper_example() | {"upload": upload})
     assert response.status_code == 201

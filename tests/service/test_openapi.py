@@ -109,10 +109,18 @@ def test_every_operation_is_summarised_and_its_errors_are_problems(method, path,
 
 
 @pytest.mark.parametrize(("method", "path", "operation"), OPERATIONS, ids=lambda v: str(v)[:20])
-def test_writes_declare_the_api_key_and_its_401_and_reads_do_not(method, path, operation):
+def test_writes_and_vehicle_reads_declare_the_api_key_and_its_401_and_other_reads_do_not(
+    method, path, operation
+):
     writes = method in ("POST", "PUT", "PATCH", "DELETE")
-    assert (operation.get("security") == [{"ApiKey": []}]) is writes, (method, path)
-    assert ("401" in operation["responses"]) is writes, (method, path)
+    # These two name or ask a vehicle: what it holds, where an upload goes.
+    vehicle_reads = (method, path) in {
+        ("GET", "/autopilot/mission"),
+        ("GET", "/plans/{plan_id}/upload"),
+    }
+    keyed = writes or vehicle_reads
+    assert (operation.get("security") == [{"ApiKey": []}]) is keyed, (method, path)
+    assert ("401" in operation["responses"]) is keyed, (method, path)
 
 
 def test_the_api_key_scheme_is_a_bearer_token():

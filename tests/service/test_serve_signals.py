@@ -3,11 +3,14 @@ terminal, SIGINT or SIGTERM from a supervisor, or SIGKILL, after which the worke
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import signal
+import socket
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -16,6 +19,7 @@ from pathlib import Path
 import httpx
 import pytest
 
+from service.app import SHUTDOWN_GRACE_S
 from service.schemas import paper_example
 
 pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
@@ -52,13 +56,17 @@ def _wait_until_gone(pids: set[int]) -> set[int]:
 
 
 @contextmanager
-def served(tmp_path: Path, workers: int = 2) -> Iterator[tuple[subprocess.Popen, set[int]]]:
+def served(
+    tmp_path: Path, workers: int = 2, **settings: str
+) -> Iterator[tuple[subprocess.Popen, set[int], str]]:
     """A ``curveplan serve`` that has planned once, in its own process group (as a terminal
-    starts a command), and the processes it started."""
+    starts a command), the processes it started, and its base URL; ``settings`` are more
+    ``CURVEPLAN_*`` variables, by their lower-case names."""
     env = os.environ | {
         "CURVEPLAN_DATABASE": str(tmp_path / "plans.sqlite3"),
         "CURVEPLAN_AUTOPILOT_ADDRESS": "udpin:127.0.0.1:0",
         "CURVEPLAN_PLANNING_WORKERS": str(workers),
+        **{f"CURVEPLAN_{name.upper()}": value for name, value in settings.items()},
     }
     server = subprocess.Popen(
         [sys.executable, "-m", "service.cli", "serve", "--port", "0"],
@@ -75,11 +83,12 @@ def served(tmp_path: Path, workers: int = 2) -> Iterator[tuple[subprocess.Popen,
                 break
         else:
             raise AssertionError("the server did not start")
-        with httpx.Client(base_url=f"http://127.0.0.1:{found[1]}", timeout=30) as http:
+        base_url = f"http://127.0.0.1:{found[1]}"
+        with httpx.Client(base_url=base_url, timeout=30) as http:
             assert http.post("/plan", json=paper_example()).status_code == 201
         children = _children_of(server.pid)
         assert len(children) >= workers, children
-        yield server, children
+        yield server, children, base_url
     finally:
         if server.poll() is None:
             server.kill()
@@ -99,7 +108,7 @@ def _stopped_quietly(server: subprocess.Popen, signum: int = signal.SIGINT) -> N
 
 def test_ctrl_c_stops_the_served_api_and_its_workers_quietly(tmp_path):
     """Ctrl-C in a terminal interrupts the whole process group: server and workers alike."""
-    with served(tmp_path) as (server, children):
+    with served(tmp_path) as (server, children, _):
         os.killpg(server.pid, signal.SIGINT)
         _stopped_quietly(server)
         assert _wait_until_gone(children) == set()
@@ -108,7 +117,7 @@ def test_ctrl_c_stops_the_served_api_and_its_workers_quietly(tmp_path):
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_signal_to_the_server_alone_stops_it_and_its_workers(tmp_path, signum):
     """What a supervisor or ``timeout --signal=INT`` sends: to the server's process only."""
-    with served(tmp_path) as (server, children):
+    with served(tmp_path) as (server, children, _):
         server.send_signal(signum)
         _stopped_quietly(server, signum)
         assert _wait_until_gone(children) == set()
@@ -117,7 +126,36 @@ def test_a_signal_to_the_server_alone_stops_it_and_its_workers(tmp_path, signum)
 def test_workers_of_a_killed_server_exit_by_themselves(tmp_path):
     """SIGKILL (the OOM killer, a supervisor's last resort) gives the server no chance to stop
     its workers: they notice it is gone."""
-    with served(tmp_path) as (server, children):
+    with served(tmp_path) as (server, children, _):
         server.kill()
         server.wait()
         assert _wait_until_gone(children) == set()
+
+
+def test_ctrl_c_during_an_upload_to_a_silent_vehicle_stops_within_the_grace(tmp_path):
+    """The upload would wait a minute for its vehicle: the stop cancels it after the grace."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as silent:
+        silent.bind(("127.0.0.1", 0))
+        target = f"udpout:127.0.0.1:{silent.getsockname()[1]}"
+        with (
+            served(tmp_path, autopilot_targets=target) as (server, children, base_url),
+            httpx.Client(base_url=base_url, timeout=90) as http,
+        ):
+            plan_id = http.post("/plan", json=paper_example()).json()["id"]
+            body = {"target": target, "timeout_s": 60}
+
+            def upload() -> None:
+                # The stop closes the connection: no answer is expected.
+                with contextlib.suppress(httpx.HTTPError):
+                    http.post(f"/plans/{plan_id}/upload", json=body)
+
+            uploading = threading.Thread(target=upload)
+            uploading.start()
+            deadline = time.monotonic() + 10
+            while http.get(f"/plans/{plan_id}/upload").status_code != 200:
+                assert time.monotonic() < deadline, "the upload never started"
+                time.sleep(0.05)
+            os.killpg(server.pid, signal.SIGINT)
+            server.communicate(timeout=SHUTDOWN_GRACE_S + STOP_WITHIN_S)
+            uploading.join(STOP_WITHIN_S)
+            assert _wait_until_gone(children) == set()
