@@ -113,7 +113,9 @@ class _Line:
             if not self._running and not self._waiting:
                 self._running = True
                 return
-            if len(self._waiting) >= self._max_waiting:
+            # Counted with the one running: the moment it leaves, the next in line has yet to
+            # take its turn, and the caller that just left may already be asking again.
+            if len(self._waiting) + self._running > self._max_waiting:
                 raise LinkBusy(
                     f"{self.vehicle.url} is busy: one mission transfer runs and "
                     f"{len(self._waiting)} wait for their turn; try again when they are done"
