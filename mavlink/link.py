@@ -227,7 +227,28 @@ class Link(Protocol):
 _PEER_TIMEOUT = 10.0
 
 
-class _UdpTransport:
+class _PolledSocket:
+    """A non-blocking socket, waited on with poll: what the UDP and TCP transports share."""
+
+    def __init__(self, sock: socket.socket) -> None:
+        self.sock = sock
+        self.sock.setblocking(False)
+        self._poll = select.poll()
+        self._poll.register(self.sock, select.POLLIN)
+
+    @property
+    def local_port(self) -> int:
+        return self.sock.getsockname()[1]
+
+    def wait(self, timeout: float) -> bool:
+        """Whether data is waiting, after at most ``timeout`` seconds."""
+        return bool(self._poll.poll(timeout * 1000.0))
+
+    def close(self) -> None:
+        self.sock.close()
+
+
+class _UdpTransport(_PolledSocket):
     """A UDP socket. pymavlink is used for the codec only: its ``mavudp`` bookkeeping per
     message (timestamps, per-system state) cost as much as the rest of an upload.
 
@@ -238,24 +259,18 @@ class _UdpTransport:
 
     def __init__(self, address: LinkAddress) -> None:
         self.listens = address.listens
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
             if self.listens:
-                self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-                self.sock.bind((address.host, address.port))
+                sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+                sock.bind((address.host, address.port))
                 self.peers: dict[tuple[str, int], float] = {}  # peer -> when last heard
             else:
                 self.peers = {(socket.gethostbyname(address.host), address.port): 0.0}
         except OSError:
-            self.sock.close()
+            sock.close()
             raise
-        self.sock.setblocking(False)
-        self._poll = select.poll()
-        self._poll.register(self.sock, select.POLLIN)
-
-    @property
-    def local_port(self) -> int:
-        return self.sock.getsockname()[1]
+        super().__init__(sock)
 
     def write(self, buf: bytes) -> None:
         if len(self.peers) > 1:
@@ -279,10 +294,6 @@ class _UdpTransport:
             self.peers[peer] = time.monotonic()
         return data
 
-    def wait(self, timeout: float) -> bool:
-        """Whether a datagram is waiting, after at most ``timeout`` seconds."""
-        return bool(self._poll.poll(timeout * 1000.0))
-
     def discard(self) -> int:
         """Drop the datagrams waiting, unparsed (one datagram holds whole frames)."""
         count = 0
@@ -294,24 +305,15 @@ class _UdpTransport:
     def can_send(self) -> bool:
         return bool(self.peers)
 
-    def close(self) -> None:
-        self.sock.close()
 
-
-class _TcpTransport:
+class _TcpTransport(_PolledSocket):
     """A TCP connection to a vehicle that listens (``tcp:``), made within a time limit:
     pymavlink's own connect blocks for as long as the system's TCP timeout (minutes)."""
 
     def __init__(self, address: LinkAddress, connect_timeout: float | None) -> None:
-        self.sock = socket.create_connection((address.host, address.port), connect_timeout)
-        self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-        self.sock.setblocking(False)
-        self._poll = select.poll()
-        self._poll.register(self.sock, select.POLLIN)
-
-    @property
-    def local_port(self) -> int:
-        return self.sock.getsockname()[1]
+        sock = socket.create_connection((address.host, address.port), connect_timeout)
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        super().__init__(sock)
 
     def write(self, buf: bytes) -> None:
         # A mission message is a few dozen bytes: the socket's buffer takes it whole unless the
@@ -331,18 +333,12 @@ class _TcpTransport:
             raise ConnectionResetError("the vehicle closed the TCP connection")
         return data
 
-    def wait(self, timeout: float) -> bool:
-        return bool(self._poll.poll(timeout * 1000.0))
-
     def discard(self) -> int:
         return 0  # a byte stream is parsed to its frame boundaries by SocketLink.drain
 
     @property
     def can_send(self) -> bool:
         return True
-
-    def close(self) -> None:
-        self.sock.close()
 
 
 class _MavfileTransport:

@@ -12,6 +12,7 @@ from contextlib import ExitStack, asynccontextmanager
 from pathlib import Path
 from typing import Any
 
+import anyio
 import uvicorn
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
@@ -63,7 +64,9 @@ async def _lifespan(app: FastAPI) -> AsyncIterator[None]:
         if settings.autopilot_embedded:
             app.state.autopilot = start_embedded_autopilot(settings)
             stack.callback(app.state.autopilot.stop)
-        app.state.targets = Targets.from_settings(
+        # In a thread: an allowed target's host name is looked up, which may take seconds.
+        app.state.targets = await anyio.to_thread.run_sync(
+            Targets.from_settings,
             settings.autopilot_targets,
             settings.autopilot_address,
             app.state.autopilot.gcs_url if app.state.autopilot is not None else None,

@@ -104,13 +104,6 @@ class Settings(BaseSettings):
         parse_url(address)  # raises InvalidLinkUrl (a ValueError) naming what is wrong
         return address
 
-    @field_validator("autopilot_targets", mode="before")
-    @classmethod
-    def _split_targets(cls, value: object) -> object:
-        if isinstance(value, str):
-            return [url.strip() for url in value.split(",") if url.strip()]
-        return value
-
     @field_validator("autopilot_targets")
     @classmethod
     def _link_urls(cls, urls: list[str]) -> list[str]:
@@ -125,7 +118,7 @@ class Settings(BaseSettings):
             raise ValueError("the signing key must not be empty")
         return key
 
-    @field_validator("api_keys", mode="before")
+    @field_validator("autopilot_targets", "api_keys", mode="before")
     @classmethod
     def _split_comma_separated(cls, value: object) -> object:
         if isinstance(value, str):
