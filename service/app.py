@@ -20,8 +20,11 @@ from fastapi.openapi.utils import get_openapi
 from mavlink.autopilot import MockAutopilot
 from mavlink.vehicles import VehicleLinks
 from service import views
+from service.http_methods import HttpMethods
 from service.http_problems import BodySizeLimit, add_problem_schemas, install_problem_handlers
+from service.http_server import header_timeout_protocol
 from service.planning import Planner
+from service.request_guards import ApiKeyBeforeBody, BodyReadTimeout
 from service.routes import autopilot, health, missions, plans
 from service.settings import Settings
 from service.store import PlanStore
@@ -95,7 +98,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.uploads = UploadTracker()
     install_problem_handlers(app)
+    # The last added runs first: methods, then the key (from the headers alone), then the
+    # body's size and pace as it is read.
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
+    app.add_middleware(
+        BodyReadTimeout, idle_s=settings.body_idle_timeout_s, total_s=settings.body_timeout_s
+    )
+    app.add_middleware(ApiKeyBeforeBody, settings=settings)
+    app.add_middleware(HttpMethods)
     app.include_router(plans.router)
     app.include_router(missions.router)
     app.include_router(autopilot.router)
@@ -143,6 +153,7 @@ def serve(
 ) -> None:
     """Run the API under uvicorn until interrupted (``curveplan serve``); port 0 lets the OS
     choose (uvicorn logs the address)."""
+    settings = settings if settings is not None else Settings()
     uvicorn.run(
         create_app(settings),
         host=host,
@@ -151,4 +162,6 @@ def serve(
         # A stop waits this long for requests in flight, then cancels them; the transfers
         # among them are then cancelled by the lifespan (the vehicles keep their missions).
         timeout_graceful_shutdown=SHUTDOWN_GRACE_S,
+        # Closes connections whose request headers do not arrive in time (slowloris).
+        http=header_timeout_protocol(settings.header_timeout_s),
     )

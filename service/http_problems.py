@@ -19,7 +19,8 @@ planner: grid, weights, start/goal ...  422     ``invalid-request`` (also the cu
 planner: more paths than allowed        422     ``too-many-paths``
 unknown plan id                         404     ``plan-not-found``
 body over ``max_body_bytes``            413     ``body-too-large``
-missing or wrong API key                401     ``unauthorized``
+body arriving too slowly                408     ``body-timeout`` (the connection is closed)
+missing or wrong API key                401     ``unauthorized`` (before a body is read)
 any other HTTP error (route, method)    4xx     ``about:blank`` (the status says it all)
 plan without a mission, upload asked    409     ``no-mission``
 another transfer holds the link         409     ``link-busy`` (also: its line stayed full)
@@ -270,17 +271,38 @@ def _summary(errors: Sequence[FieldError]) -> str:
 
 
 async def _on_problem(request: Request, exc: ProblemError) -> JSONResponse:
+    return problem_answer(exc, request.url.path)
+
+
+def problem_answer(problem: ProblemError, path: str, *, close: bool = False) -> JSONResponse:
+    """The answer of ``problem`` to a request for ``path``. ``close`` ends the connection after
+    it: for an answer given before the request's body was read, so that the unread rest of the
+    body neither keeps the connection busy nor is taken for the next request."""
+    headers = dict(problem.headers or {}) | ({"Connection": "close"} if close else {})
     return JSONResponse(
-        exc.document(request.url.path), exc.status_code, headers=exc.headers,
+        problem.document(path), problem.status_code, headers=headers,
         media_type=PROBLEM_MEDIA_TYPE,
     )
 
 
+def _unreadable_json(cause: BaseException | None) -> str | None:
+    """Why :func:`json.loads` could not read a body, for the errors FastAPI answers with a bare
+    400 "error parsing the body" (it turns only :class:`json.JSONDecodeError` into a 422)."""
+    if isinstance(cause, UnicodeDecodeError):
+        return "malformed JSON: not UTF-8"
+    if isinstance(cause, RecursionError):
+        return "malformed JSON: nested deeper than the parser can follow"
+    if isinstance(cause, ValueError):
+        # The one other ValueError json.loads raises: an integer literal longer than Python
+        # converts (sys.get_int_max_str_digits(), 4300 digits by default).
+        return "malformed JSON: a number with more digits than any field accepts"
+    return None
+
+
 async def _on_http_error(request: Request, exc: StarletteHTTPException) -> JSONResponse:
-    if isinstance(exc.__cause__, UnicodeDecodeError):
-        # FastAPI answers a body that is not UTF-8 with a bare 400; it is malformed JSON like
-        # any other, so it gets the same 422 as malformed JSON.
-        return await _on_problem(request, invalid_input("request", "malformed JSON: not UTF-8"))
+    if exc.status_code == 400 and (reason := _unreadable_json(exc.__cause__)) is not None:
+        # A body FastAPI could not parse is malformed JSON like any other: the same 422.
+        return await _on_problem(request, invalid_input("request", reason))
     title = http.HTTPStatus(exc.status_code).phrase
     detail = exc.detail if isinstance(exc.detail, str) else title
     return problem_response(
@@ -391,6 +413,9 @@ def body_too_large(limit: int) -> ProblemError:
         "Request body too large",
         f"the request body exceeds the limit of {limit} bytes",
         errors=[FieldError(field="request", in_="body", reason=f"larger than {limit} bytes")],
+        # Answered before the body is read (or all of it): the connection cannot carry another
+        # request, and must not stay busy with the unread rest.
+        headers={"Connection": "close"},
     )
 
 
@@ -429,6 +454,25 @@ class BodySizeLimit:
         await self.app(scope, counting_receive, send)
 
 
+def body_timeout(seconds: float, *, stalled: bool) -> ProblemError:
+    """408: the body sent nothing for ``seconds`` (``stalled``), or was not all there after
+    ``seconds``."""
+    reason = (
+        f"no part of it arrived for {seconds:g} s"
+        if stalled
+        else f"not all of it arrived within {seconds:g} s"
+    )
+    return ProblemError(
+        408,
+        "body-timeout",
+        "Request body timeout",
+        f"the request body timed out: {reason}",
+        errors=[FieldError(field="request", in_="body", reason=reason)],
+        # The rest of the body may still come: the connection cannot carry another request.
+        headers={"Connection": "close"},
+    )
+
+
 def _content_length(scope: Scope) -> int | None:
     for name, value in scope["headers"]:
         if name == b"content-length":
@@ -451,6 +495,7 @@ def problem_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
 
 _RESPONSE_DESCRIPTIONS = {
     401: "No API key, or a wrong one, where the service asks for one.",
+    408: "The request body stalled or took too long to arrive; the connection is closed.",
     403: "The target is not a vehicle the operator allows (`CURVEPLAN_AUTOPILOT_TARGETS`).",
     404: "No plan has this id.",
     409: "The plan has no mission, or another transfer is using the link.",

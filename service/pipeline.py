@@ -19,6 +19,7 @@ from mavlink.files import dumps_geojson, dumps_plan, dumps_waypoints
 from mavlink.geo import Origin
 from mavlink.mission import Mission, build_mission, mission_from_dict, mission_to_dict
 from planner.arclength import Waypoints
+from planner.curve import CurveError
 from planner.tiebreak import rank_by_curvature
 from service.schemas import PlanRequest, WeightedObjective
 
@@ -30,6 +31,9 @@ class Limits:
     max_grid_nodes: int = 4_000_000
     max_permutation_paths: int = 5_000_000
     max_waypoints: int = 100_000
+    # A profile is drawn, not flown: 10 000 points are five times a 4K screen's width, and
+    # their document some 0.8 MB (10**6 took 6 s and 82 MB).
+    max_profile_samples: int = 10_000
 
 
 def build_grid(request: PlanRequest) -> planner.Grid:
@@ -118,6 +122,12 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
         raise planner.GridError(
             f"grid: {request.grid.rows} x {request.grid.cols} = {nodes} nodes exceed "
             f"the limit of {limits.max_grid_nodes}"
+        )
+    samples = request.curve.profile_samples
+    if samples > limits.max_profile_samples:
+        raise CurveError(
+            "curve.profile_samples",
+            f"asks for {samples} samples, more than the limit of {limits.max_profile_samples}",
         )
     check_heights(request)
     watch = _Stopwatch()

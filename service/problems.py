@@ -12,9 +12,15 @@ from pydantic import ValidationError
 
 
 def field_path(loc: Sequence[str | int]) -> str:
-    """``("weights", "edges", 3, "cost")`` -> ``"weights.edges[3].cost"``."""
+    """``("weights", "edges", 3, "cost")`` -> ``"weights.edges[3].cost"``.
+
+    A name that cannot be written as UTF-8 (a lone surrogate, as a JSON key may hold) is spelt
+    with a backslash escape, ``cost.\\ud800``: the path is answered and printed, and must encode.
+    """
     text = ""
     for part in loc:
+        if isinstance(part, str):
+            part = part.encode("utf-8", "backslashreplace").decode("utf-8")
         text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
     return text
 

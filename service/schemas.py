@@ -12,7 +12,20 @@ import json
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+import numpy as np
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    GetPydanticSchema,
+    PlainSerializer,
+    ValidatorFunctionWrapHandler,
+    WrapValidator,
+    model_validator,
+)
+
+from planner.grid import DIRECTIONS
 
 EXAMPLES_DIR = Path(__file__).parent / "examples"
 PAPER_EXAMPLE = EXAMPLES_DIR / "paper-4x4.json"
@@ -30,6 +43,50 @@ def _example(*keys: str | int) -> ConfigDict:
         part = part[key]
     return ConfigDict(json_schema_extra={"examples": [part]})
 
+
+# Every size a request can set is bounded, here or further on; where no Field bound stands, a
+# comment names what bounds it: the body size (max_body_bytes, answered 413 before parsing), the
+# grid node limit (max_grid_nodes), or another setting the pipeline checks.
+
+#: The most objectives one request may name. Each is one more float64 (rows, cols) array per
+#: move direction in the planner: at the default node limit (4 000 000) with 8-neighbour moves,
+#: 8 objectives hold 2 GB. The paper has two; distance, time, fuel and risk are four.
+MAX_OBJECTIVES = 8
+#: The longest objective name: a word, not a document (names are repeated in every edge's cost
+#: and every path of the plan document).
+MAX_NAME_LENGTH = 64
+#: The largest random weight: every path cost is then an exact integer in float64 (ties are
+#: exact), since a path of the default node limit's 4e6 edges sums at most 4e15 per objective and
+#: 8e15 over two, below 2**53 (9.007e15). numpy's generator itself stops at 2**63 - 1.
+MAX_RANDOM_WEIGHT = 10**9
+#: The largest seed: numpy takes a seed of any size, but 2**53 seeds name more grids than anyone
+#: will draw, and 2**53 is the largest integer every JSON client reads exactly (the OpenAPI
+#: document's bound too).
+MAX_SEED = 2**53
+
+
+def _encodable(value: object) -> object:
+    """Refuse text that cannot be written as UTF-8: a lone surrogate (JSON's ``"\\ud800"``) is
+    valid JSON but no character, and would fail where the plan is stored or answered.
+
+    A before-validator, so that this message, not a generic one, is what the user reads (today
+    pydantic's length constraints refuse such text too, with "unable to parse raw data").
+    """
+    if isinstance(value, str):
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError as exc:
+            raise ValueError(
+                f"must be valid Unicode text: {value[exc.start]!a} at position {exc.start} is a "
+                "lone surrogate, not a character"
+            ) from None
+    return value
+
+
+#: Any name a request gives: objectives, directions, the objective asked for.
+Name = Annotated[
+    str, BeforeValidator(_encodable), Field(min_length=1, max_length=MAX_NAME_LENGTH)
+]
 
 #: A node's height above node 1: within 10 km either way, more than any terrain differs from
 #: node 1 and far from where squared distances overflow.
@@ -59,6 +116,7 @@ class GridSpec(_Strict):
         allow_inf_nan=False,
         description="Distance between neighbouring nodes, metres.",
     )
+    # Sizes: bounded by the body size; the pipeline then checks them against rows x cols.
     up_m: list[list[Height]] | None = Field(
         default=None,
         description=(
@@ -70,7 +128,9 @@ class GridSpec(_Strict):
     )
 
 
-Cost = dict[str, Annotated[float, Field(allow_inf_nan=True)]]
+Cost = Annotated[
+    dict[Name, Annotated[float, Field(allow_inf_nan=True)]], Field(max_length=MAX_OBJECTIVES)
+]
 
 
 class EdgeWeight(_Strict):
@@ -95,12 +155,17 @@ class RandomWeights(_Strict):
         }
     )
 
-    objectives: list[str] = Field(
-        default=["distance", "time"], min_length=1, description="The objectives to draw."
+    objectives: list[Name] = Field(
+        default=["distance", "time"],
+        min_length=1,
+        max_length=MAX_OBJECTIVES,
+        description="The objectives to draw.",
     )
-    low: int = Field(default=1, ge=0, description="Smallest weight drawn.")
-    high: int = Field(default=9, ge=0, description="Largest weight drawn.")
-    seed: int = Field(default=0, ge=0, description="Seed: the same seed draws the same grid.")
+    low: int = Field(default=1, ge=0, le=MAX_RANDOM_WEIGHT, description="Smallest weight drawn.")
+    high: int = Field(default=9, ge=0, le=MAX_RANDOM_WEIGHT, description="Largest weight drawn.")
+    seed: int = Field(
+        default=0, ge=0, le=MAX_SEED, description="Seed: the same seed draws the same grid."
+    )
 
     @model_validator(mode="after")
     def _low_not_above_high(self) -> RandomWeights:
@@ -109,7 +174,65 @@ class RandomWeights(_Strict):
         return self
 
 
-DenseArray = list[list[float | None]]
+_NUMBER_TYPES = {int, float, type(None)}
+
+
+def _dense_array(value: object, validate: ValidatorFunctionWrapHandler) -> np.ndarray:
+    """Rows of numbers or nulls -> a ``(rows, cols)`` array, straight from the parsed JSON.
+
+    A maximal body is millions of numbers: validated as ``list[list[float]]`` each integer would
+    become a float object (32 bytes where JSON spent 2: ``"1,"``) and be pickled to a planning
+    worker as such. Here no number is copied into Python: the rows' types are checked in bulk,
+    numpy reads them at once, and integers keep the narrowest dtype that holds them exactly
+    (``uint8`` for 1-digit weights), which the planner widens to float64 itself. Nulls (entries
+    off the grid) become NaN. Anything else (a string, a boolean, a row that is no list) goes
+    to pydantic's own strict validation, for its message naming the entry (``[2][3]``).
+    """
+    if not isinstance(value, list) or not all(isinstance(row, list) for row in value):
+        validate(value)  # raises, naming what is not a list
+    types: set[type] = set()
+    for row in value:
+        types.update(map(type, row))  # no per-number Python code: map and set run in C
+    if not types <= _NUMBER_TYPES:
+        validate(value)  # raises for the first entry that is no number
+    if len({len(row) for row in value}) > 1:
+        raise ValueError("must be a (rows, cols) array: its rows have different lengths")
+    if types <= {int}:
+        try:
+            integers = np.array(value, dtype=np.int64)
+        except OverflowError:  # beyond int64: as floats, as the planner would take them
+            pass
+        else:
+            if integers.size == 0:
+                return integers
+            narrow = np.result_type(
+                np.min_scalar_type(integers.min()), np.min_scalar_type(integers.max())
+            )
+            return integers.astype(narrow)
+    try:
+        return np.array(value, dtype=np.float64)
+    except OverflowError:
+        raise ValueError("must hold numbers within the float64 range") from None
+
+
+def _dense_list(array: np.ndarray) -> list:
+    """The array as the request's JSON gave it: rows of numbers, NaN as null."""
+    if array.dtype.kind == "f" and np.isnan(array).any():
+        spelt = array.astype(object)
+        spelt[np.isnan(array)] = None
+        return spelt.tolist()
+    return array.tolist()
+
+
+#: One objective's costs in one direction, shape (rows, cols): JSON rows of numbers or nulls,
+#: held as a numpy array (see :func:`_dense_array`). The JSON schema is the rows'.
+DenseArray = Annotated[
+    np.ndarray,
+    # Validated, and documented, as the JSON rows; the wrap turns them into the array.
+    GetPydanticSchema(lambda _, handler: handler(list[list[float | None]])),
+    WrapValidator(_dense_array),
+    PlainSerializer(_dense_list, return_type=list[list[float | None]]),
+]
 
 
 class WeightsSpec(_Strict):
@@ -117,10 +240,18 @@ class WeightsSpec(_Strict):
 
     model_config = ConfigDict(json_schema_extra={"examples": [{"random": {"seed": 7}}]})
 
+    # Sizes: the edge count and the arrays' rows are bounded by the body size; the arrays' shapes
+    # are checked against rows x cols (the node limit) by the planner.
     edges: list[EdgeWeight] | None = Field(
         default=None, description="The paper's matrix form: one entry per directed edge."
     )
-    arrays: dict[str, dict[str, DenseArray]] | None = Field(
+    arrays: (
+        Annotated[
+            dict[Name, Annotated[dict[Name, DenseArray], Field(max_length=len(DIRECTIONS))]],
+            Field(max_length=MAX_OBJECTIVES),
+        ]
+        | None
+    ) = Field(
         default=None,
         description=(
             "Dense arrays for big grids: arrays[objective][direction] has shape (rows, cols); "
@@ -139,6 +270,25 @@ class WeightsSpec(_Strict):
             )
         return self
 
+    def __eq__(self, other: object) -> bool:
+        # The dense arrays are numpy arrays, whose == answers entry by entry: the same weights
+        # are equal whatever their dtype (NaN, off the grid, equal to NaN).
+        if not isinstance(other, WeightsSpec):
+            return NotImplemented
+        if (self.edges, self.random) != (other.edges, other.random):
+            return False
+        mine, theirs = self.arrays, other.arrays
+        if mine is None or theirs is None:
+            return mine is theirs
+        return mine.keys() == theirs.keys() and all(
+            mine[name].keys() == theirs[name].keys()
+            and all(
+                np.array_equal(array, theirs[name][direction], equal_nan=True)
+                for direction, array in mine[name].items()
+            )
+            for name in mine
+        )
+
 
 class WeightedObjective(_Strict):
     """A weighted sum of the objectives."""
@@ -147,13 +297,14 @@ class WeightedObjective(_Strict):
         json_schema_extra={"examples": [{"weighted": {"distance": 0.7, "time": 0.3}}]}
     )
 
-    weighted: dict[str, float] = Field(
+    weighted: dict[Name, float] = Field(
+        max_length=MAX_OBJECTIVES,
         description="The weight of each objective in the sum.",
         examples=[{"distance": 0.7, "time": 0.3}],
     )
 
 
-Objective = str | WeightedObjective
+Objective = Name | WeightedObjective
 
 
 class CurveSpec(_Strict):
@@ -168,6 +319,7 @@ class CurveSpec(_Strict):
             "'piecewise': low-degree segments that stay within 0.2 cells of the path."
         ),
     )
+    # Bounded by the max_profile_samples setting, which the pipeline checks.
     profile_samples: int = Field(default=200, ge=2, description="Points in the curvature profile.")
 
 
@@ -179,6 +331,7 @@ class WaypointSpec(_Strict):
     spacing_m: float | None = Field(
         default=None, gt=0, allow_inf_nan=False, description="Metres between waypoints."
     )
+    # Bounded by the max_waypoints setting, as is the count a spacing_m gives.
     count: int | None = Field(default=None, ge=2, description="How many waypoints in all.")
 
     @model_validator(mode="after")
@@ -235,6 +388,7 @@ class PlanRequest(_Strict):
     moves: Literal["NW", "4", "8"] = Field(
         default="NW", description="'NW': the paper's monotone moves; '4' and '8' neighbours."
     )
+    # Bounded by the body size (an id is at least 2 bytes, "1,").
     blocked: list[int] = Field(default=[], description="Node ids no path may enter.")
     objective: Objective = Field(
         default="combined",

@@ -13,6 +13,10 @@ variable                             default                    what it sets
 ``CURVEPLAN_MAX_PERMUTATION_PATHS``  ``5000000``                paths the paper's method may try
 ``CURVEPLAN_MAX_WAYPOINTS``          ``100000``                 waypoints of one plan
 ``CURVEPLAN_MAX_BODY_BYTES``         ``33554432`` (32 MiB)      raw request body size
+``CURVEPLAN_MAX_PROFILE_SAMPLES``    ``10000``                  curvature profile points
+``CURVEPLAN_HEADER_TIMEOUT_S``       ``10``                     request line and headers
+``CURVEPLAN_BODY_IDLE_TIMEOUT_S``    ``20``                     a body's longest pause
+``CURVEPLAN_BODY_TIMEOUT_S``         ``120``                    a whole body
 ``CURVEPLAN_PLANNING_WORKERS``       CPUs - 1, in [1, 8]        processes computing plans
 ===================================  =========================  ================================
 
@@ -86,6 +90,14 @@ class Settings(BaseSettings):
     max_permutation_paths: int = Field(default=_DEFAULT_LIMITS.max_permutation_paths, ge=1)
     max_waypoints: int = Field(default=_DEFAULT_LIMITS.max_waypoints, ge=2)
     max_body_bytes: int = Field(default=32 * 1024 * 1024, ge=1024)
+    max_profile_samples: int = Field(default=_DEFAULT_LIMITS.max_profile_samples, ge=2)
+    # Slow clients: a connection whose headers or body stall is closed (a body's with a 408),
+    # so that trickling bytes cannot hold connections for ever. The body's total allows a
+    # maximal body (32 MiB) at about 2 Mbit/s. Settings, not constants, so that an operator
+    # behind slow links can raise them and a test can lower them to a fraction of a second.
+    header_timeout_s: float = Field(default=10.0, gt=0, le=3600)
+    body_idle_timeout_s: float = Field(default=20.0, gt=0, le=3600)
+    body_timeout_s: float = Field(default=120.0, gt=0, le=86400)
     # One per CPU but the one the server's event loop needs: it spends about 2 ms on each
     # request it hands over. Measured on 2 cores with 32 clients of 4x4 plans: one worker
     # answers about 410 plans/s, two 320 (bench/bench_api.py). At most 8: each worker holds
@@ -151,4 +163,5 @@ class Settings(BaseSettings):
             max_grid_nodes=self.max_grid_nodes,
             max_permutation_paths=self.max_permutation_paths,
             max_waypoints=self.max_waypoints,
+            max_profile_samples=self.max_profile_samples,
         )

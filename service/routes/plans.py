@@ -54,7 +54,7 @@ class PlanCreate(PlanRequest):
             "description": "Planned and stored; `Location` is the plan's URL.",
             "headers": {"Location": {"description": "`/plans/{id}`", "schema": {"type": "string"}}},
         },
-        **problem_responses(401, 403, 413, 422, 503),
+        **problem_responses(401, 403, 408, 413, 422, 503),
     },
 )
 async def create_plan(

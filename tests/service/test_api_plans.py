@@ -314,7 +314,7 @@ def test_an_unknown_route_and_a_wrong_method_are_problems(client, assert_problem
     assert_problem(client.get("/no/such/thing"), 404)
     response = client.put("/plans")
     assert_problem(response, 405)
-    assert response.headers["allow"] == "GET"
+    assert response.headers["allow"] == "GET, HEAD, OPTIONS"  # HEAD and OPTIONS: every path
 
 
 def test_plans_survive_a_restart_of_the_app(make_client):

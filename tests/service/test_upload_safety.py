@@ -208,7 +208,8 @@ def test_the_service_answers_while_fifty_transfers_are_in_flight(make_client):
         threads = [threading.Thread(target=upload, args=(i,)) for i in range(50)]
         for thread in threads:
             thread.start()
-        # 10 run (one per vehicle) and 40 wait in line: all are still in flight.
+        # 10 run (one per vehicle), the rest wait in line or for a transfer thread: all are
+        # still in flight.
         health = client.get("/health")
         listing = client.get("/plans?limit=5")
         answered_in_flight = not finished.is_set()
@@ -220,6 +221,7 @@ def test_the_service_answers_while_fifty_transfers_are_in_flight(make_client):
     assert health.status_code == 200
     assert listing.status_code == 200
     assert answered_in_flight
-    # Each vehicle was silent: the one running timed out, those in line ran out of time too.
+    # Each vehicle was silent: the one running timed out, those in line ran out of time too,
+    # and those still waiting for one of the 16 transfer threads were told to come back.
     assert len(statuses) == 50
-    assert set(statuses) <= {504, 409}
+    assert set(statuses) <= {504, 409, 503}
