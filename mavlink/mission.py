@@ -66,7 +66,7 @@ from mavlink.geo import (
     finite_number,
 )
 from mavlink.items import Command, Frame, MissionItem, MissionType, as_float32, as_float32_list
-from mavlink.wire import GLOBAL_FRAMES
+from mavlink.wire import GLOBAL_FRAMES, has_global_position
 
 __all__ = [
     "ALTITUDE_RANGE_M",
@@ -159,7 +159,20 @@ def check_float32(value: float, field: str) -> float:
 
 
 def check_item(item: MissionItem, field: str) -> None:
-    """Raise :class:`MissionError` (``field.<name>``) unless ``item`` can be sent as it is."""
+    """Raise :class:`MissionError` (``field.<name>``) unless ``item`` can be sent as it is.
+
+    Latitude, longitude and altitude are checked only where x, y and z are a position (a global
+    frame and a command with one, see :mod:`mavlink.wire`): elsewhere params 5 to 7 are plain
+    numbers, such as NAV_SCRIPT_TIME's arguments, and need only fit the wire. The position comes
+    first so that a latitude of 300 is refused as a latitude, not as an int32."""
+    if has_global_position(item.frame, item.command):
+        if not -90.0 <= item.lat_deg <= 90.0:
+            raise MissionError(f"{field}.x", f"latitude {item.lat_deg} is outside [-90, 90]")
+        if not -180.0 <= item.lon_deg <= 180.0:
+            raise MissionError(f"{field}.y", f"longitude {item.lon_deg} is outside [-180, 180]")
+        low, high = ALTITUDE_RANGE_M
+        if not low <= item.z <= high:  # False for NaN as well
+            raise MissionError(f"{field}.z", f"altitude {item.z} m is outside [{low:g}, {high:g}]")
     for name, (low, high) in _INT_RANGES.items():
         value = getattr(item, name)
         if not low <= value <= high:
@@ -169,15 +182,6 @@ def check_item(item: MissionItem, field: str) -> None:
     for name in (*_PARAMS, "z"):
         if math.isinf(getattr(item, name)):
             raise MissionError(f"{field}.{name}", "must be finite, or NaN for unset")
-    if item.frame not in GLOBAL_FRAMES:
-        return
-    if not -90.0 <= item.lat_deg <= 90.0:
-        raise MissionError(f"{field}.x", f"latitude {item.lat_deg} is outside [-90, 90]")
-    if not -180.0 <= item.lon_deg <= 180.0:
-        raise MissionError(f"{field}.y", f"longitude {item.lon_deg} is outside [-180, 180]")
-    low, high = ALTITUDE_RANGE_M
-    if not low <= item.z <= high:  # False for NaN as well
-        raise MissionError(f"{field}.z", f"altitude {item.z} m is outside [{low:g}, {high:g}]")
 
 
 def home_item(home: Origin, *, seq: int = 0, current: int = 1) -> MissionItem:
@@ -204,8 +208,9 @@ class Mission:
 
     ``home`` is quantised as the wire carries it (1e-7 degree, float32 altitude) so that a mission
     written to a file and read back compares equal. For ``ardupilot`` it is item 0 (given or
-    not: a different one is an error); for ``px4`` it is separate and may be unknown (``None``),
-    e.g. for a mission downloaded from a vehicle.
+    not: a different one is an error), a command with a position in a global frame, its altitude
+    as that frame has it (GLOBAL's is above mean sea level); for ``px4`` it is separate and may
+    be unknown (``None``), e.g. for a mission downloaded from a vehicle.
     """
 
     items: tuple[MissionItem, ...]
@@ -238,11 +243,19 @@ class Mission:
             )
         home = None if self.home is None else _home_of(home_item(self.home))
         if self.flavour == "ardupilot" and items:
-            if items[0].frame not in (Frame.GLOBAL, Frame.GLOBAL_INT):
+            # Home has a position. Its frame may be any global one: ArduPilot replaces item 0
+            # with the home it knows, and its own autotest files write some in frame 3.
+            if items[0].frame not in GLOBAL_FRAMES:
                 raise MissionError(
                     "mission.items[0].frame",
-                    "an ardupilot mission's item 0 is home, in frame GLOBAL (0); "
+                    "an ardupilot mission's item 0 is home, in a global frame (e.g. GLOBAL, 0); "
                     f"got {items[0].frame}",
+                )
+            if not has_global_position(items[0].frame, items[0].command):
+                raise MissionError(
+                    "mission.items[0].command",
+                    "an ardupilot mission's item 0 is home, a command with a position "
+                    f"(e.g. NAV_WAYPOINT, 16); got {items[0].command}",
                 )
             item_home = _home_of(items[0])
             if home is not None and home != item_home:

@@ -117,10 +117,15 @@ def timeout_seconds(text: str) -> float:
 
 
 def cmd_upload(args: argparse.Namespace) -> None:
+    from mavlink.files import MissionFileWarning
     from mavlink.vehicles import VehicleLinks, vehicle_at
     from service.uploads import report_document, upload_mission
 
-    mission = read_mission_file(args.file, flavour=args.flavour)
+    def say(warning: MissionFileWarning) -> None:
+        # What the file reader renumbered or left out, before anything flies: one line each.
+        print(f"curveplan upload: warning: {warning}", file=sys.stderr)
+
+    mission = read_mission_file(args.file, flavour=args.flavour, on_warning=say)
     with VehicleLinks() as links:
         report = upload_mission(
             mission,

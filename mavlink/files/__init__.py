@@ -1,15 +1,22 @@
-"""Mission files other tools open: QGC WPL 110 (``.waypoints``), QGroundControl ``.plan``, GeoJSON.
+"""Mission files other tools open: QGC WPL 110 (``.waypoints``, ArduPilot's ``.txt``),
+QGroundControl ``.plan``, GeoJSON.
 
 Every writer has a string form (``dumps_*``) and a path form (``write_*``) that writes atomically:
 the text goes to a temporary file in the same folder, is flushed to disk, and replaces the old
 file with ``os.replace``, so a crash leaves either the old file or the new one, never half of
 one. The readers (``loads_*`` / ``read_*``) return a whole :class:`~mavlink.mission.Mission` or
 raise :class:`MissionFileError` with the line (WPL) or JSON path (``.plan``) of the first fault;
-``write`` then ``read`` gives back an equal mission (``==``).
+``write`` then ``read`` gives back an equal mission (``==``), whatever its items.
+
+What a reader changes or leaves out of a file it still reads (renumbered lines, a fence, a
+fraction the wire cannot carry) it reports as a :class:`MissionFileWarning`, to the
+``on_warning`` callable it is given (``on_warning=found.append`` collects them); by default
+they go to Python's :mod:`warnings`, so none is lost unasked.
 
 One module per format (:mod:`~mavlink.files.wpl`, :mod:`~mavlink.files.qgc_plan`,
-:mod:`~mavlink.files.geojson`) over :mod:`~mavlink.files.common` (the error, the atomic writer,
-reading text); this package holds their public API and the choice of format by file extension.
+:mod:`~mavlink.files.geojson`) over :mod:`~mavlink.files.common` (the error and warning, the
+atomic writer, reading text); this package holds their public API, the choice of format by
+content for reading (:func:`read_mission_file`) and by extension for writing.
 """
 
 from __future__ import annotations
@@ -17,19 +24,33 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from mavlink.files.common import MissionFileError
+from mavlink.files.common import (
+    MissionFileError,
+    MissionFileWarning,
+    OnWarning,
+    python_warning,
+    read_text,
+)
 from mavlink.files.common import write_atomically as write_atomically
 from mavlink.files.geojson import dumps_geojson, geojson_document, write_geojson
 from mavlink.files.qgc_plan import dumps_plan, loads_plan, plan_document, read_plan, write_plan
-from mavlink.files.wpl import dumps_waypoints, loads_waypoints, read_waypoints, write_waypoints
+from mavlink.files.wpl import (
+    WPL_HEADER,
+    dumps_waypoints,
+    loads_waypoints,
+    read_waypoints,
+    write_waypoints,
+)
 from mavlink.mission import Mission
 
 __all__ = [
     "MissionFileError",
+    "MissionFileWarning",
     "dumps_geojson",
     "dumps_plan",
     "dumps_waypoints",
     "geojson_document",
+    "loads_mission_file",
     "loads_plan",
     "loads_waypoints",
     "plan_document",
@@ -42,17 +63,45 @@ __all__ = [
     "write_waypoints",
 ]
 
+_EXPECTED = (
+    f"expected a QGC WPL 110 file (first line {WPL_HEADER!r}) or a QGroundControl plan "
+    '(a JSON object with "fileType": "Plan")'
+)
 
-def read_mission_file(path: str | os.PathLike[str], *, flavour: str | None = None) -> Mission:
-    """Read a ``.waypoints`` or ``.plan`` file, chosen by extension (for ``curveplan upload``).
-    ``flavour`` defaults to ``ardupilot`` for ``.waypoints`` and to the plan's firmware type."""
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix == ".waypoints":
-        return read_waypoints(path, flavour=flavour or "ardupilot")
-    if suffix == ".plan":
-        return read_plan(path, flavour=flavour)
-    raise _unknown_file_type(path)
+
+def loads_mission_file(
+    text: str,
+    *,
+    flavour: str | None = None,
+    source: str | None = None,
+    on_warning: OnWarning = python_warning,
+) -> Mission:
+    """Read a QGC WPL 110 file or a ``.plan``, told apart by content, not name (ArduPilot's
+    missions are ``.txt``): a first line ``QGC WPL 110``, or a JSON object. ``flavour`` defaults
+    to ``ardupilot`` for WPL and to the plan's firmware type."""
+    body = text.removeprefix("\ufeff")
+    first = body.split("\n", 1)[0].strip()
+    if first == WPL_HEADER:
+        return loads_waypoints(
+            text, flavour=flavour or "ardupilot", source=source, on_warning=on_warning
+        )
+    if body.lstrip().startswith("{"):  # the plan reader names what is wrong with it, if anything
+        return loads_plan(text, flavour=flavour, source=source, on_warning=on_warning)
+    got = repr(first[:40]) if first else "an empty file"  # a line, not a whole binary-ish file
+    raise MissionFileError(source, "", f"not a mission file: {_EXPECTED}; got {got}")
+
+
+def read_mission_file(
+    path: str | os.PathLike[str],
+    *,
+    flavour: str | None = None,
+    on_warning: OnWarning = python_warning,
+) -> Mission:
+    """Read a mission file with :func:`loads_mission_file` (for ``curveplan upload``); errors
+    and warnings start with the path."""
+    return loads_mission_file(
+        read_text(Path(path)), flavour=flavour, source=str(path), on_warning=on_warning
+    )
 
 
 def write_mission_file(path: str | os.PathLike[str], mission: Mission) -> None:
@@ -64,10 +113,8 @@ def write_mission_file(path: str | os.PathLike[str], mission: Mission) -> None:
     elif suffix == ".plan":
         write_plan(path, mission)
     else:
-        raise _unknown_file_type(path)
-
-
-def _unknown_file_type(path: Path) -> MissionFileError:
-    return MissionFileError(
-        str(path), "", f"unknown mission file type {path.suffix!r}: expected .waypoints or .plan"
-    )
+        raise MissionFileError(
+            str(path),
+            "",
+            f"unknown mission file type {path.suffix!r}: expected .waypoints or .plan",
+        )

@@ -1,7 +1,10 @@
-"""What every mission file format shares: its error, the atomic writer, reading text, degrees.
+"""What every mission file format shares: its error and warning, the atomic writer, reading
+text, and params 5/6 as the wire's integers.
 
-The WPL and ``.plan`` readers and writers both hold the wire's latitude and longitude as integer
-degrees x 1e7 and name an item's seven numbers in the same order, so those live here once.
+The WPL and ``.plan`` readers and writers both turn a command's params 5 and 6 into the wire's
+int32 ``x`` and ``y`` by the rule of :mod:`mavlink.wire` (degrees x 1e7 for a position in a global
+frame, metres x 1e4 in a local one, else the plain value) and name an item's seven numbers in
+the same order, so those live here once.
 """
 
 from __future__ import annotations
@@ -9,16 +12,22 @@ from __future__ import annotations
 import os
 import re
 import uuid
+import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 from mavlink.errors import InvalidMission
 from mavlink.geo import Origin
 from mavlink.items import MissionType
 from mavlink.mission import FLAVOURS, Mission, MissionError
+from mavlink.wire import POSITION_COMMANDS, xy_scale, xy_to_wire
 
-DEG_E7 = 10**7
-# The MissionItem fields a WPL line holds in its columns P1 .. ALT and a .plan item in params[0..6].
+# The MissionItem fields a WPL line holds in its columns P1 .. P7 and a .plan item in params[0..6].
 NUMBER_FIELDS = ("param1", "param2", "param3", "param4", "x", "y", "z")
+
+
+def _located(source: str | None, where: str, reason: str) -> str:
+    return ": ".join(part for part in (source, where, reason) if part)
 
 
 class MissionFileError(InvalidMission):
@@ -30,11 +39,34 @@ class MissionFileError(InvalidMission):
     """
 
     def __init__(self, source: str | None, where: str, reason: str, *, line: int | None = None):
-        prefix = f"{source}: " if source else ""
-        message = f"{prefix}{where}: {reason}" if where else f"{prefix}{reason}"
-        super().__init__(message, field=where)
+        super().__init__(_located(source, where, reason), field=where)
         self.reason = reason
         self.line = line
+
+
+class MissionFileWarning(UserWarning):
+    """Something a reader changed or left out of a file it read (the file is still read):
+    renumbered lines, a fence it does not read, a fraction the wire cannot carry.
+
+    Its text reads like :class:`MissionFileError`'s (``source: where: reason``); ``field``,
+    ``reason`` and ``line`` are as there.
+    """
+
+    def __init__(self, source: str | None, where: str, reason: str, *, line: int | None = None):
+        super().__init__(_located(source, where, reason))
+        self.field = where
+        self.reason = reason
+        self.line = line
+
+
+#: What a reader calls with each warning (``on_warning=``): e.g. ``list.append``, or a printer.
+OnWarning = Callable[[MissionFileWarning], None]
+
+
+def python_warning(warning: MissionFileWarning) -> None:
+    """The readers' default ``on_warning``: Python's warnings machinery, which shows each on
+    stderr unless the program filters them, so that a warning is never lost unasked."""
+    warnings.warn(warning, stacklevel=2)
 
 
 def check_writable(mission: Mission) -> Origin:
@@ -52,9 +84,23 @@ def check_flavour(flavour: str) -> None:
         raise MissionError("mission.flavour", f"expected 'ardupilot' or 'px4', got {flavour!r}")
 
 
-def e7_from_degrees(degrees: float) -> int:
-    """Degrees as the wire's integer degrees x 1e7 (nearest), as every reader stores them."""
-    return round(degrees * DEG_E7)
+def wire_xy(value: float, frame: int, command: int, name: str) -> tuple[int, str | None]:
+    """A finite param 5 or 6 read from a file as MISSION_ITEM_INT's ``name`` (``x`` or ``y``) by
+    the rule of :func:`mavlink.wire.xy_scale`; and, if the wire cannot carry it as it is (a
+    fraction where the wire has a plain integer), the reason for a warning, saying why."""
+    scale = xy_scale(frame, command)
+    wire = xy_to_wire(value, scale)
+    if scale != 1 or wire == value:
+        return wire, None
+    why = (
+        f"params 5/6 are no position in frame {frame}"
+        if command in POSITION_COMMANDS
+        else f"command {command} has no position in params 5/6"
+    )
+    return (
+        wire,
+        f"{value!r} goes on the wire as the integer {wire} (MISSION_ITEM_INT.{name}): {why}",
+    )
 
 
 def item_and_field(field: str) -> tuple[int | None, str | None]:
@@ -70,7 +116,11 @@ def item_and_field(field: str) -> tuple[int | None, str | None]:
 def read_text(path: Path) -> str:
     """The file as UTF-8 text (a leading byte-order mark dropped); errors start with the path."""
     try:
-        return path.read_bytes().decode("utf-8-sig")
+        data = path.read_bytes()
+    except OSError as exc:  # a user's mistake (a typo, a folder), said as plainly as a bad line
+        raise MissionFileError(str(path), "", f"cannot read: {exc.strerror}") from exc
+    try:
+        return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise MissionFileError(str(path), "", f"not UTF-8 text (byte {exc.start})") from exc
 

@@ -20,7 +20,7 @@ from mavlink.files.common import write_atomically
 from mavlink.geo import GeoError, Origin, as_points, enu_to_geodetic
 from mavlink.items import Command, Frame, MissionItem
 from mavlink.mission import Mission, MissionError
-from mavlink.wire import GLOBAL_FRAMES
+from mavlink.wire import has_global_position
 
 __all__ = ["dumps_geojson", "geojson_document", "write_geojson"]
 
@@ -42,7 +42,8 @@ def geojson_document(
     The curve is given either as ``curve_enu`` ``(m, 2|3)`` grid metres around ``origin``
     (default: ``mission.home``) turned by ``rotation_deg``, or as ``curve_latlon`` ``(m, 2)``
     ``[lat, lon]`` degrees; it becomes a LineString feature (``"name": "curve"``). Every item
-    with a position becomes a Point with properties ``seq``, ``command`` (number), ``name``
+    with a position (a global frame and a command whose params 5/6 are one, see
+    :mod:`mavlink.wire`) becomes a Point with properties ``seq``, ``command`` (number), ``name``
     (e.g. ``NAV_WAYPOINT``), ``frame``, ``altitude_rel_m`` (above home) and ``altitude_amsl_m``;
     ArduPilot's takeoff at 0, 0 ("here") is left out, it has no position.
     """
@@ -79,7 +80,7 @@ def geojson_document(
     features.extend(
         _point_feature(item, mission.home)
         for item in mission.items
-        if item.frame in GLOBAL_FRAMES and (item.x, item.y) != (0, 0)
+        if has_global_position(item.frame, item.command) and (item.x, item.y) != (0, 0)
     )
     return {"type": "FeatureCollection", "features": features}
 

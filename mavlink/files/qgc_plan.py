@@ -2,12 +2,25 @@
 
 ``plannedHomePosition`` is the home, never an item (for both flavours): reading an
 ``ardupilot`` plan rebuilds seq 0 from it. Items are ``SimpleItem`` with ``params`` [p1..p4,
-lat, lon, alt] (``null`` for NaN), ``doJumpId`` numbered from 1, and, for items with a
-position (a global frame), ``Altitude`` / ``AltitudeMode`` / ``AMSLAltAboveTerrain`` as
-QGroundControl writes them; non-positional items (speed, RTL) carry none, as in QGC's own
-files. The file keeps no ``current`` flag: reading sets it on the first item, as the builder
-does. Fence and rally points are not read: a plan that holds any is refused rather than
-half-loaded.
+p5, p6, p7] (``null`` for NaN), ``doJumpId`` numbered from 1, and, for items with a position
+in a global frame, ``Altitude`` / ``AltitudeMode`` / ``AMSLAltAboveTerrain`` as QGroundControl
+writes them; other items (speed, RTL, camera) carry none, as in QGC's own files. Params 5 and 6
+are degrees for a position in a global frame, metres in a local frame, and otherwise the plain
+value the wire carries as an integer (see :mod:`mavlink.wire`).
+
+QGroundControl keeps no ``current`` flag and rebuilds ArduPilot's seq 0 from
+``plannedHomePosition``, so a reader sets ``current`` on seq 0 and makes seq 0 a plain
+NAV_WAYPOINT home. Where a mission differs from that, the writer says so in keys QGroundControl
+and MAVSDK ignore, so that every mission comes back equal: ``"current"`` on an item whose flag
+differs, and ``mission.ardupilotHomeItem`` (a SimpleItem) when ArduPilot's seq 0 is not the plain
+home (a ``px4`` reading has no home item and ignores it). Ordinary files carry neither.
+
+Reading also takes what QGroundControl wrote in other versions and plans: items in the older
+form (``coordinate`` [lat, lon, alt] and four ``params``); survey and corridor-scan
+``ComplexItem``\\ s, flown as the simple items QGroundControl stored in them
+(``TransectStyleComplexItem.Items``), as MAVSDK's importer flies them. A complex item that stores
+none (a structure scan) is refused. Fences and rally points are not read: they are left out with
+a warning.
 """
 
 from __future__ import annotations
@@ -20,20 +33,22 @@ from pathlib import Path
 from typing import Any
 
 from mavlink.files.common import (
-    DEG_E7,
     NUMBER_FIELDS,
     MissionFileError,
+    MissionFileWarning,
+    OnWarning,
     check_flavour,
     check_writable,
-    e7_from_degrees,
     item_and_field,
+    python_warning,
     read_text,
+    wire_xy,
     write_atomically,
 )
 from mavlink.geo import GeoError, Origin
 from mavlink.items import Frame, MissionItem
 from mavlink.mission import Mission, MissionError, check_float32, compact_float32, home_item
-from mavlink.wire import GLOBAL_FRAMES
+from mavlink.wire import DEG_E7, has_global_position, xy_scale
 
 __all__ = ["dumps_plan", "loads_plan", "plan_document", "read_plan", "write_plan"]
 
@@ -49,46 +64,54 @@ PLAN_ALTITUDE_MODES = {
     Frame.GLOBAL_TERRAIN_ALT: 4,
     Frame.GLOBAL_TERRAIN_ALT_INT: 4,
 }
+# QGroundControl's AltitudeMode whose AMSL altitude it looks up in terrain data at upload time.
+_CALCULATED_ABOVE_TERRAIN = 3
+HOME_ITEM_KEY = "ardupilotHomeItem"  # ArduPilot's seq 0 when it is not the plain home
 
-# Where each MissionItem field lives in a .plan item, for error messages.
+# Where each MissionItem field lives in a .plan item, for error messages: params[0..6], and in
+# the older form coordinate[0..2] for params 5-7.
 _PLAN_KEY_OF = {
     "autocontinue": "autoContinue",
     **{name: f"params[{i}]" for i, name in enumerate(NUMBER_FIELDS)},  # param1 .. z
 }
+_OLDER_KEY_OF = {**_PLAN_KEY_OF, "x": "coordinate[0]", "y": "coordinate[1]", "z": "coordinate[2]"}
 
 
 def _json_number(value: float) -> float | int | None:
-    """A float32 (or degrees) value as QGroundControl writes it: integral values as integers,
-    others as their shortest float32 decimal, NaN as ``null``."""
+    """A float32 value as QGroundControl writes it: integral values as integers, others as their
+    shortest float32 decimal, NaN as ``null``."""
     compact = compact_float32(value)
     if compact is not None and compact.is_integer() and abs(compact) < 2**53:
         return int(compact)
     return compact
 
 
-def _json_degrees(value_e7: int) -> float | int:
-    degrees = value_e7 / DEG_E7
-    return int(degrees) if degrees.is_integer() else degrees
+def _json_xy(value: int, scale: int) -> float | int:
+    """Param 5 or 6 from the wire's integer: degrees or metres (one correctly rounded division,
+    which reads back to the same integer), or the plain integer."""
+    number = value / scale
+    return int(number) if number.is_integer() else number
 
 
-def _plan_item(item: MissionItem, jump_id: int) -> dict[str, Any]:
+def _plan_item(item: MissionItem) -> dict[str, Any]:
+    """The SimpleItem of ``item``, but for its ``doJumpId``."""
+    scale = xy_scale(item.frame, item.command)
     entry: dict[str, Any] = {
         "autoContinue": bool(item.autocontinue),
         "command": item.command,
-        "doJumpId": jump_id,
         "frame": item.frame,
         "params": [
             _json_number(item.param1),
             _json_number(item.param2),
             _json_number(item.param3),
             _json_number(item.param4),
-            _json_degrees(item.x),
-            _json_degrees(item.y),
+            _json_xy(item.x, scale),
+            _json_xy(item.y, scale),
             _json_number(item.z),
         ],
         "type": "SimpleItem",
     }
-    if item.frame in GLOBAL_FRAMES:
+    if has_global_position(item.frame, item.command):
         entry.update(
             {
                 "AMSLAltAboveTerrain": None,
@@ -96,7 +119,14 @@ def _plan_item(item: MissionItem, jump_id: int) -> dict[str, Any]:
                 "AltitudeMode": PLAN_ALTITUDE_MODES[Frame(item.frame)],
             }
         )
+    if item.current != _default_current(item.seq):
+        entry["current"] = item.current
     return entry
+
+
+def _default_current(seq: int) -> int:
+    """The ``current`` flag a reader gives an item that does not carry one: set on seq 0."""
+    return int(seq == 0)
 
 
 def plan_document(mission: Mission) -> dict[str, Any]:
@@ -110,23 +140,28 @@ def plan_document(mission: Mission) -> dict[str, Any]:
         else dict.fromkeys(PLAN_DEFAULT_SPEEDS, _json_number(speed))
     )
     home_wire = home_item(home)
+    plan: dict[str, Any] = {
+        **speeds,
+        "firmwareType": PLAN_FIRMWARE[mission.flavour],
+        "globalPlanAltitudeMode": 1,
+        "items": [
+            {**_plan_item(item), "doJumpId": jump_id} for jump_id, item in enumerate(items, 1)
+        ],
+        "plannedHomePosition": [
+            _json_xy(home_wire.x, DEG_E7),
+            _json_xy(home_wire.y, DEG_E7),
+            _json_number(home_wire.z),
+        ],
+        "vehicleType": PLAN_VEHICLE_QUADROTOR,
+        "version": 2,
+    }
+    if mission.flavour == "ardupilot" and mission.items and mission.items[0] != home_wire:
+        plan[HOME_ITEM_KEY] = _plan_item(mission.items[0])
     return {
         "fileType": "Plan",
         "geoFence": {"circles": [], "polygons": [], "version": 2},
         "groundStation": "curveplan",
-        "mission": {
-            **speeds,
-            "firmwareType": PLAN_FIRMWARE[mission.flavour],
-            "globalPlanAltitudeMode": 1,
-            "items": [_plan_item(item, jump_id) for jump_id, item in enumerate(items, start=1)],
-            "plannedHomePosition": [
-                _json_degrees(home_wire.x),
-                _json_degrees(home_wire.y),
-                _json_number(home_wire.z),
-            ],
-            "vehicleType": PLAN_VEHICLE_QUADROTOR,
-            "version": 2,
-        },
+        "mission": plan,
         "rallyPoints": {"points": [], "version": 2},
         "version": 1,
     }
@@ -152,13 +187,18 @@ _JSON_KINDS: dict[str, Callable[[Any], bool]] = {
 
 
 class _PlanReader:
-    """Walks a parsed ``.plan`` document, naming the JSON path of anything wrong."""
+    """Walks a parsed ``.plan`` document, naming the JSON path of anything wrong, and keeps the
+    warnings until the whole file is known to be readable."""
 
     def __init__(self, source: str | None) -> None:
         self.source = source or ".plan"
+        self.warnings: list[MissionFileWarning] = []
 
     def error(self, path: str, reason: str) -> MissionFileError:
         return MissionFileError(self.source, path, reason)
+
+    def warn(self, path: str, reason: str) -> None:
+        self.warnings.append(MissionFileWarning(self.source, path, reason))
 
     def get(self, obj: dict[str, Any], key: str, path: str, kind: str) -> Any:
         where = f"{path}.{key}" if path else key
@@ -197,33 +237,48 @@ def _parse_json(text: str, reader: _PlanReader) -> Any:
         ) from exc
 
 
-# The lists of fence shapes and rally points, in the current and the older plan formats.
-_FENCE_AND_RALLY_LISTS = {
-    "geoFence": ("circles", "polygons", "polygon"),
-    "rallyPoints": ("points",),
+# What a plan's fence and rally sections may hold (current and older formats), as a warning
+# counts it: the list's key, and its entries' noun in the singular and the plural.
+_LEFT_OUT = {
+    "geoFence": (
+        ("circles", "circle", "circles"),
+        ("polygons", "polygon", "polygons"),
+        ("polygon", "polygon vertex", "polygon vertices"),
+    ),
+    "rallyPoints": (("points", "point", "points"),),
 }
 
 
-def _check_no_fence_or_rally(document: dict[str, Any], reader: _PlanReader) -> None:
-    for section, keys in _FENCE_AND_RALLY_LISTS.items():
+def _warn_of_fence_and_rally(document: dict[str, Any], reader: _PlanReader) -> None:
+    """Fences and rally points are not read yet: name what is left out, never refuse the file."""
+    for section, lists in _LEFT_OUT.items():
         if section not in document:
             continue
         content = reader.expect(document[section], section, "object")
-        for key in keys:
-            value = content.get(key)
-            if isinstance(value, list) and value:
-                raise reader.error(
-                    f"{section}.{key}",
-                    f"is not empty ({len(value)} in the list): curveplan reads the mission "
-                    "only and would drop it",
-                )
+        parts = [
+            f"{len(value)} {one if len(value) == 1 else many}"
+            for key, one, many in lists
+            if isinstance(value := content.get(key), list) and value
+        ]
+        if section == "geoFence" and content.get("breachReturn"):
+            parts.append("a breach return point")
+        if parts:
+            listed = parts[0] if len(parts) == 1 else f"{', '.join(parts[:-1])} and {parts[-1]}"
+            reader.warn(section, f"{listed} left out: curveplan reads the mission only")
 
 
-def loads_plan(text: str, *, flavour: str | None = None, source: str | None = None) -> Mission:
+def loads_plan(
+    text: str,
+    *,
+    flavour: str | None = None,
+    source: str | None = None,
+    on_warning: OnWarning = python_warning,
+) -> Mission:
     """Read a QGroundControl ``.plan``. The flavour comes from ``mission.firmwareType`` (3
-    ArduPilot, 12 PX4) unless ``flavour`` overrides it."""
+    ArduPilot, 12 PX4) unless ``flavour`` overrides it. What reading leaves out (fences, rally
+    points) or changes goes to ``on_warning``, once the file is known to be readable."""
     reader = _PlanReader(source)
-    document = reader.expect(_parse_json(text, reader), "", "object")
+    document = reader.expect(_parse_json(text.removeprefix("\ufeff"), reader), "", "object")
     if document.get("fileType") != "Plan":
         raise reader.error("fileType", f"expected 'Plan', got {document.get('fileType')!r}")
     reader.equal(document, "version", "", 1)
@@ -242,8 +297,37 @@ def loads_plan(text: str, *, flavour: str | None = None, source: str | None = No
     for key in ("cruiseSpeed", "hoverSpeed"):
         if key in mission:
             reader.expect(mission[key], f"mission.{key}", "number")
-    _check_no_fence_or_rally(document, reader)
+    _warn_of_fence_and_rally(document, reader)
 
+    home = _planned_home(mission, reader)
+    # Each item, and the JSON path it came from (with its older form or not) for errors.
+    items: list[MissionItem] = []
+    paths: list[tuple[str, bool]] = []
+    if flavour == "ardupilot":  # seq 0 is home: plannedHomePosition, or the item stored for it
+        path = f"mission.{HOME_ITEM_KEY}"
+        stored = mission.get(HOME_ITEM_KEY)
+        items.append(home_item(home) if stored is None else _read_item(stored, path, 0, reader))
+        paths.append((path if stored is not None else "mission.plannedHomePosition", False))
+    entries = reader.get(mission, "items", "mission", "list")
+    for index, entry in enumerate(entries):
+        for path, simple in _simple_items(entry, f"mission.items[{index}]", reader):
+            items.append(_read_item(simple, path, len(items), reader))
+            paths.append((path, "coordinate" in simple))
+    try:
+        result = Mission.from_items(items, flavour=flavour, home=home)
+    except MissionError as exc:
+        index, name = item_and_field(exc.field)
+        if index is None:
+            raise reader.error("mission.items", exc.reason) from exc
+        path, older = paths[index]
+        keys = _OLDER_KEY_OF if older else _PLAN_KEY_OF
+        raise reader.error(f"{path}.{keys.get(name, name)}" if name else path, exc.reason) from exc
+    for warning in reader.warnings:
+        on_warning(warning)
+    return result
+
+
+def _planned_home(mission: dict[str, Any], reader: _PlanReader) -> Origin:
     position = reader.get(mission, "plannedHomePosition", "mission", "list")
     if len(position) != 3:
         raise reader.error(
@@ -252,70 +336,109 @@ def loads_plan(text: str, *, flavour: str | None = None, source: str | None = No
     for index, value in enumerate(position):
         reader.expect(value, f"mission.plannedHomePosition[{index}]", "number")
     try:
-        home = Origin(*position)
+        return Origin(*position)
     except GeoError as exc:
         index = ("origin.lat", "origin.lon", "origin.alt_m").index(exc.field)
         raise reader.error(f"mission.plannedHomePosition[{index}]", exc.reason) from exc
 
-    entries = reader.get(mission, "items", "mission", "list")
-    items = [home_item(home)] if flavour == "ardupilot" else []
-    offset = len(items)  # ArduPilot's seq 0 is plannedHomePosition, not an entry
-    for index, entry in enumerate(entries):
-        items.append(_read_plan_item(entry, f"mission.items[{index}]", index + offset, reader))
-    try:
-        return Mission.from_items(items, flavour=flavour, home=home)
-    except MissionError as exc:
-        index, name = item_and_field(exc.field)
-        if index is None:
-            raise reader.error("mission.items", exc.reason) from exc
-        where = f"mission.items[{index - offset}]"
-        raise reader.error(f"{where}.{_PLAN_KEY_OF.get(name, name)}", exc.reason) from exc
+
+def _simple_items(entry: Any, path: str, reader: _PlanReader) -> list[tuple[str, Any]]:
+    """The simple items an entry of ``mission.items`` flies, with their JSON paths: itself, or
+    those QGroundControl stored in a survey or corridor scan."""
+    entry = reader.expect(entry, path, "object")
+    kind = entry.get("type")
+    if kind == "SimpleItem":
+        return [(path, entry)]
+    if kind != "ComplexItem":
+        raise reader.error(f"{path}.type", f"expected 'SimpleItem' or 'ComplexItem', got {kind!r}")
+    transect = entry.get("TransectStyleComplexItem")
+    stored = transect.get("Items") if isinstance(transect, dict) else None
+    if not isinstance(stored, list):
+        raise reader.error(
+            path,
+            f"a {entry.get('complexItemType')!r} complex item holds no mission items "
+            "(TransectStyleComplexItem.Items): QGroundControl makes them when it opens the plan",
+        )
+    inner = f"{path}.TransectStyleComplexItem.Items"
+    return [(f"{inner}[{index}]", simple) for index, simple in enumerate(stored)]
 
 
-def _read_plan_item(entry: Any, path: str, seq: int, reader: _PlanReader) -> MissionItem:
+def _read_item(entry: Any, path: str, seq: int, reader: _PlanReader) -> MissionItem:
+    """One SimpleItem (ranges not yet checked but for what a MissionItem cannot hold)."""
     entry = reader.expect(entry, path, "object")
     kind = entry.get("type")
     if kind != "SimpleItem":
+        raise reader.error(f"{path}.type", f"expected 'SimpleItem', got {kind!r}")
+    frame = reader.get(entry, "frame", path, "int")
+    command = reader.get(entry, "command", path, "int")
+    numbers = _seven_numbers(entry, path, reader)
+    for index, value in enumerate(numbers):
+        reader.expect(value, _number_path(entry, path, index), "number or null")
+    if numbers[6] is None and entry.get("AltitudeMode") == _CALCULATED_ABOVE_TERRAIN:
         raise reader.error(
-            f"{path}.type",
-            f"expected 'SimpleItem', got {kind!r} (complex items "
-            "such as surveys are not supported)",
+            _number_path(entry, path, 6),
+            "null: QGroundControl works this altitude out from terrain data when it uploads "
+            "(AltitudeMode 3, calculated above terrain), and the plan holds none to fly",
         )
-    params = reader.get(entry, "params", path, "list")
-    if len(params) != 7:
-        raise reader.error(f"{path}.params", f"expected 7 values, got {len(params)}")
-    for index, value in enumerate(params):
-        kind = "number" if index in (4, 5) else "number or null"
-        reader.expect(value, f"{path}.params[{index}]", kind)
-    lat, lon = params[4], params[5]
-    for index, degrees in ((4, lat), (5, lon)):
-        if not math.isfinite(degrees):  # json.loads may give inf for 1e999
-            raise reader.error(f"{path}.params[{index}]", f"expected finite degrees, got {degrees}")
-    for index in (0, 1, 2, 3, 6):
-        if params[index] is not None:
+    values: dict[str, Any] = {}
+    for index, (name, value) in enumerate(zip(NUMBER_FIELDS, numbers, strict=True)):
+        where = _number_path(entry, path, index)
+        if name in ("x", "y"):
+            values[name] = _read_xy(value, frame, command, name, where, reader)
+        elif value is None:
+            values[name] = math.nan  # QGroundControl's null: NaN, "not set"
+        else:
             try:
-                check_float32(params[index], f"{path}.params[{index}]")
+                values[name] = check_float32(value, where)
             except MissionError as exc:
                 raise reader.error(exc.field, exc.reason) from exc
-    item = MissionItem(
+    current = entry.get("current", _default_current(seq))
+    return MissionItem(
         seq=seq,
-        frame=reader.get(entry, "frame", path, "int"),
-        command=reader.get(entry, "command", path, "int"),
-        current=int(seq == 0),
+        frame=frame,
+        command=command,
+        current=reader.expect(current, f"{path}.current", "int"),
         autocontinue=int(reader.get(entry, "autoContinue", path, "bool")),
-        param1=_nan_if_null(params[0]),
-        param2=_nan_if_null(params[1]),
-        param3=_nan_if_null(params[2]),
-        param4=_nan_if_null(params[3]),
-        x=e7_from_degrees(lat),
-        y=e7_from_degrees(lon),
-        z=_nan_if_null(params[6]),
+        **values,
     )
-    return item
 
 
-def _nan_if_null(value: float | None) -> float:
-    return math.nan if value is None else float(value)
+def _seven_numbers(entry: dict[str, Any], path: str, reader: _PlanReader) -> list[Any]:
+    """Params 1-7: ``params``, or in the older form four ``params`` and ``coordinate``."""
+    params = reader.get(entry, "params", path, "list")
+    if "coordinate" not in entry:
+        if len(params) != 7:
+            raise reader.error(f"{path}.params", f"expected 7 values, got {len(params)}")
+        return params
+    coordinate = reader.get(entry, "coordinate", path, "list")
+    if len(params) != 4 or len(coordinate) != 3:
+        raise reader.error(
+            path,
+            "expected 7 params, or 4 params and a coordinate [lat, lon, alt] (the older form), "
+            f"got {len(params)} and {len(coordinate)}",
+        )
+    return [*params, *coordinate]
+
+
+def _number_path(entry: dict[str, Any], path: str, index: int) -> str:
+    if "coordinate" in entry and index >= 4:
+        return f"{path}.coordinate[{index - 4}]"
+    return f"{path}.params[{index}]"
+
+
+def _read_xy(
+    value: float | None, frame: int, command: int, name: str, where: str, reader: _PlanReader
+) -> int:
+    if value is None:
+        if xy_scale(frame, command) == 1:
+            return 0  # unset, where the wire has an integer: 0, as MAVSDK reads it
+        raise reader.error(where, "expected a number, got null")
+    if not math.isfinite(value):  # json.loads gives inf for 1e999
+        raise reader.error(where, f"expected a finite number, got {value}")
+    wire, changed = wire_xy(value, frame, command, name)
+    if changed:
+        reader.warn(where, changed)
+    return wire
 
 
 def write_plan(path: str | os.PathLike[str], mission: Mission) -> None:
@@ -323,6 +446,13 @@ def write_plan(path: str | os.PathLike[str], mission: Mission) -> None:
     write_atomically(Path(path), dumps_plan(mission))
 
 
-def read_plan(path: str | os.PathLike[str], *, flavour: str | None = None) -> Mission:
+def read_plan(
+    path: str | os.PathLike[str],
+    *,
+    flavour: str | None = None,
+    on_warning: OnWarning = python_warning,
+) -> Mission:
     """Read a ``.plan`` file with :func:`loads_plan`; errors start with the path."""
-    return loads_plan(read_text(Path(path)), flavour=flavour, source=str(path))
+    return loads_plan(
+        read_text(Path(path)), flavour=flavour, source=str(path), on_warning=on_warning
+    )

@@ -1,15 +1,25 @@
-"""QGC WPL 110 (``.waypoints``: Mission Planner, MAVProxy, QGroundControl).
+"""QGC WPL 110 (``.waypoints``, ArduPilot's ``.txt``: Mission Planner, MAVProxy, QGroundControl).
 
 ``QGC WPL 110`` then one tab-separated line per item: ``INDEX CURRENT FRAME COMMAND P1 P2 P3
-P4 LAT LON ALT AUTOCONTINUE``. Line 0 is always the home position, as ArduPilot tools expect
-(QGroundControl too reads line 0 of a 110 file as the planned home): for ``ardupilot`` it is
-the mission's item 0; for ``px4``, which has no home item, a home line is written from
-``mission.home`` and the items follow from index 1 (they get their seq back, from 0, on
-reading). Latitude and longitude are written as the exact decimal of the wire's integer
-degrees x 1e7 (8 decimals, like Mission Planner), so they read back to the same integer;
-params and altitude as the shortest decimal of their float32 value. NaN is written ``NaN``:
-pymavlink and MAVProxy read it with ``float()``, Mission Planner with ``double.Parse``, and
-QGroundControl with ``QString::toDouble``, all of which take that spelling.
+P4 P5 P6 P7 AUTOCONTINUE``, where P5-P7 are LAT LON ALT for an item with a position. Line 0 is
+always the home position, as ArduPilot tools expect (QGroundControl too reads line 0 of a 110
+file as the planned home): for ``ardupilot`` it is the mission's item 0; for ``px4``, which has
+no home item, a home line is written from ``mission.home`` and the items follow from index 1
+(they get their seq back, from 0, on reading).
+
+P5 and P6 are written as the wire's integers read (:mod:`mavlink.wire`), exactly, so that they
+read back to the same integer: a latitude/longitude with 8 decimals of degrees (like Mission
+Planner), metres of a local frame with 4, any other value as the integer it is. The other params
+and P7 as the shortest decimal of their float32 value. NaN is written ``NaN``: pymavlink and
+MAVProxy read it with ``float()``, Mission Planner with ``double.Parse``, and QGroundControl with
+``QString::toDouble``, all of which take that spelling.
+
+Reading is as lenient as pymavlink's ``mavwp``: fields separated by any whitespace, blank lines
+and ``#`` comments skipped, Windows line ends and a byte-order mark accepted, Mission Planner's
+home with command 0 read as NAV_WAYPOINT. INDEX is not trusted: the items are numbered in file
+order, as mavwp and MAVSDK number them, with a warning where the file says otherwise. Where the
+wire carries P5/P6 as plain integers, a fraction is cut toward zero (with a warning) and NaN
+("unset") is 0.
 """
 
 from __future__ import annotations
@@ -21,43 +31,59 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from pymavlink.dialects.v20.ardupilotmega import MAV_CMD_DO_JUMP
 
 from mavlink.files.common import (
-    DEG_E7,
     NUMBER_FIELDS,
     MissionFileError,
+    MissionFileWarning,
+    OnWarning,
     check_flavour,
     check_writable,
-    e7_from_degrees,
     item_and_field,
+    python_warning,
     read_text,
+    wire_xy,
     write_atomically,
 )
 from mavlink.geo import Origin
 from mavlink.items import Command, Frame, MissionItem
 from mavlink.mission import Mission, MissionError, check_float32, check_item, home_item
+from mavlink.wire import DEG_E7, METRE_E4, has_global_position, xy_scale
 
 __all__ = ["dumps_waypoints", "loads_waypoints", "read_waypoints", "write_waypoints"]
 
 WPL_HEADER = "QGC WPL 110"
-# fmt: off
-WPL_COLUMNS = ("INDEX", "CURRENT", "FRAME", "COMMAND", "P1", "P2", "P3", "P4",
-               "LAT", "LON", "ALT", "AUTOCONTINUE")
-# fmt: on
-# The MissionItem field each column holds, in the same order.
+# The MissionItem field each column holds, in order, and the column's name.
 _WPL_FIELDS = ("seq", "current", "frame", "command", *NUMBER_FIELDS, "autocontinue")
-_WPL_COLUMN_OF = dict(zip(_WPL_FIELDS, WPL_COLUMNS, strict=True))
+# fmt: off
+_COLUMN_OF = dict(zip(_WPL_FIELDS, ("INDEX", "CURRENT", "FRAME", "COMMAND", "P1", "P2", "P3",
+                                    "P4", "P5", "P6", "P7", "AUTOCONTINUE"), strict=True))
+# fmt: on
+_POSITION_COLUMN_OF = {"x": "LAT", "y": "LON", "z": "ALT"}
 _FLOAT_FIELDS = frozenset({"param1", "param2", "param3", "param4", "z"})
+# Decimals written for each scale of P5/P6: 8 of degrees, as Mission Planner writes them.
+_DECIMALS = {DEG_E7: 8, METRE_E4: 4}
+
+
+def _column(name: str, frame: int, command: int) -> str:
+    """A field's column as messages name it: LAT, LON and ALT only where they are a position."""
+    if name in _POSITION_COLUMN_OF and has_global_position(frame, command):
+        return _POSITION_COLUMN_OF[name]
+    return _COLUMN_OF[name]
 
 
 def _wpl_float(value: float) -> str:
     return "NaN" if math.isnan(value) else str(np.float32(value))
 
 
-def _wpl_degrees(value_e7: int) -> str:
-    """The exact decimal of ``value_e7 / 1e7`` with 8 decimals: ``-1234567`` -> ``-0.12345670``."""
-    whole, fraction = divmod(abs(value_e7), DEG_E7)
-    return f"{'-' if value_e7 < 0 else ''}{whole}.{fraction:07d}0"
+def _exact_decimal(value: int, scale: int) -> str:
+    """The exact decimal of ``value / scale``: ``(-1234567, DEG_E7)`` -> ``-0.12345670``."""
+    if scale == 1:
+        return str(value)
+    decimals = _DECIMALS[scale]
+    whole, fraction = divmod(abs(value), scale)
+    return f"{'-' if value < 0 else ''}{whole}.{fraction * 10**decimals // scale:0{decimals}d}"
 
 
 def dumps_waypoints(mission: Mission) -> str:
@@ -74,21 +100,35 @@ def dumps_waypoints(mission: Mission) -> str:
 def _wpl_text(item: MissionItem, name: str) -> str:
     value = getattr(item, name)
     if name in ("x", "y"):
-        return _wpl_degrees(value)
+        return _exact_decimal(value, xy_scale(item.frame, item.command))
     return _wpl_float(value) if name in _FLOAT_FIELDS else str(value)
 
 
-def _parse_wpl_line(fields: list[str], error: Callable[[str], MissionFileError]) -> dict[str, Any]:
-    """The MissionItem fields of one line (numbers parsed, ranges not yet checked)."""
-    if len(fields) != len(WPL_COLUMNS):
-        raise error(f"expected {len(WPL_COLUMNS)} tab-separated fields, got {len(fields)}")
+def _parse_wpl_line(
+    fields: list[str],
+    first: bool,
+    error: Callable[[str], MissionFileError],
+    warn: Callable[[str], None],
+) -> dict[str, Any]:
+    """The MissionItem fields of one line (numbers parsed, ranges not yet checked). ``first``:
+    the first line after the header, where Mission Planner writes home with command 0."""
+    if len(fields) != len(_WPL_FIELDS):
+        raise error(f"expected {len(_WPL_FIELDS)} tab-separated fields, got {len(fields)}")
     values: dict[str, Any] = {}
-    for name, column, text in zip(_WPL_FIELDS, WPL_COLUMNS, fields, strict=True):
+    for name, text in zip(_WPL_FIELDS, fields, strict=True):
+        # FRAME and COMMAND come before the params: what P5-P7 mean is known by then.
+        column = _column(name, values.get("frame", -1), values.get("command", -1))
         if name in ("x", "y"):
+            scale = xy_scale(values["frame"], values["command"])
             number = _parse_float(text, column, error)
+            if scale == 1 and math.isnan(number):
+                values[name] = 0  # unset, where the wire has an integer: 0, as MAVSDK reads it
+                continue
             if not math.isfinite(number):
                 raise error(f"{column}: expected a finite number, got {text!r}")
-            values[name] = e7_from_degrees(number)
+            values[name], changed = wire_xy(number, values["frame"], values["command"], name)
+            if changed:
+                warn(f"{column}: {changed}")
         elif name in _FLOAT_FIELDS:
             values[name] = _parse_float(text, column, error)
             try:
@@ -100,6 +140,8 @@ def _parse_wpl_line(fields: list[str], error: Callable[[str], MissionFileError])
                 values[name] = int(text)
             except ValueError:
                 raise error(f"{column}: expected an integer, got {text!r}") from None
+        if name == "command" and first and values["command"] == 0:
+            values["command"] = Command.NAV_WAYPOINT  # Mission Planner's home, as mavwp reads it
     return values
 
 
@@ -110,11 +152,16 @@ def _parse_float(text: str, column: str, error: Callable[[str], MissionFileError
         raise error(f"{column}: expected a number, got {text!r}") from None
 
 
-def loads_waypoints(text: str, *, flavour: str = "ardupilot", source: str | None = None) -> Mission:
-    """Read a QGC WPL 110 file. Line 0 is home: item 0 for ``ardupilot``, ``mission.home`` (and
-    not an item) for ``px4``. Blank lines and ``#`` comments are skipped, fields may be separated
-    by any whitespace (as pymavlink reads them), and Mission Planner's home with command 0 is
-    read as NAV_WAYPOINT, as pymavlink does."""
+def loads_waypoints(
+    text: str,
+    *,
+    flavour: str = "ardupilot",
+    source: str | None = None,
+    on_warning: OnWarning = python_warning,
+) -> Mission:
+    """Read a QGC WPL 110 file (see the module docstring). Line 0 is home: item 0 for
+    ``ardupilot``, ``mission.home`` (and not an item) for ``px4``. What reading changes (the
+    numbering, a fraction) goes to ``on_warning``, once the file is known to be readable."""
     check_flavour(flavour)
     lines = text.removeprefix("\ufeff").splitlines()
     header = lines[0].strip() if lines else ""
@@ -126,6 +173,8 @@ def loads_waypoints(text: str, *, flavour: str = "ardupilot", source: str | None
     items: list[MissionItem] = []
     line_of: list[int] = []
     home: Origin | None = None
+    found: list[MissionFileWarning] = []
+    renumbered: tuple[int, int, int] | None = None  # the first line whose INDEX was not its place
     for number, line in enumerate(lines[1:], start=2):
         if not line.strip() or line.lstrip().startswith("#"):
             continue
@@ -133,28 +182,48 @@ def loads_waypoints(text: str, *, flavour: str = "ardupilot", source: str | None
         def error(reason: str, number: int = number) -> MissionFileError:
             return MissionFileError(source, f"line {number}", reason, line=number)
 
-        values = _parse_wpl_line(line.split(), error)
+        def warn(reason: str, number: int = number) -> None:
+            found.append(MissionFileWarning(source, f"line {number}", reason, line=number))
+
+        values = _parse_wpl_line(line.split(), not (items or home), error, warn)
         index = len(items) + (home is not None)
-        if values["seq"] != index:
-            raise error(f"INDEX: expected {index} (lines are numbered from 0), got {values['seq']}")
-        if index == 0 and values["command"] == 0:  # Mission Planner's home line
-            values["command"] = Command.NAV_WAYPOINT
+        if values["seq"] != index and renumbered is None:
+            renumbered = (number, values["seq"], index)
         if index == 0 and flavour == "px4":
-            home = _wpl_home(MissionItem(**values), error)
+            home = _wpl_home(MissionItem(**{**values, "seq": 0}), error)
             continue
         values["seq"] = len(items)
         items.append(MissionItem(**values))
         line_of.append(number)
     try:
-        return Mission.from_items(items, flavour=flavour, home=home)
+        mission = Mission.from_items(items, flavour=flavour, home=home)
     except MissionError as exc:
         # The Mission names the item and field; the reader names the line and column.
         index, name = item_and_field(exc.field)
         if index is None:
             raise MissionFileError(source, "", exc.reason) from exc
-        number = line_of[index]
-        reason = f"{_WPL_COLUMN_OF[name]}: {exc.reason}" if name in _WPL_COLUMN_OF else exc.reason
+        number, item = line_of[index], items[index]
+        reason = f"{_column(name, item.frame, item.command)}: {exc.reason}" if name else exc.reason
         raise MissionFileError(source, f"line {number}", reason, line=number) from exc
+    if renumbered is not None:
+        found.append(_renumbering_warning(renumbered, mission, source))
+    for warning in sorted(found, key=lambda warning: warning.line or 0):
+        on_warning(warning)
+    return mission
+
+
+def _renumbering_warning(
+    renumbered: tuple[int, int, int], mission: Mission, source: str | None
+) -> MissionFileWarning:
+    number, written, index = renumbered
+    reason = (
+        f"INDEX: {written} read as {index}: the items are numbered in file order, as pymavlink "
+        "and MAVSDK read them"
+    )
+    # A jump names its target by seq: it now lands where the renumbered item is, as in those tools.
+    if any(item.command == MAV_CMD_DO_JUMP for item in mission.items):
+        reason += "; DO_JUMP targets (P1) are left as written"
+    return MissionFileWarning(source, f"line {number}", reason, line=number)
 
 
 def _wpl_home(item: MissionItem, error: Callable[[str], MissionFileError]) -> Origin:
@@ -163,9 +232,11 @@ def _wpl_home(item: MissionItem, error: Callable[[str], MissionFileError]) -> Or
         check_item(item, "home")
     except MissionError as exc:
         name = exc.field.rsplit(".", 1)[-1]
-        raise error(f"{_WPL_COLUMN_OF[name]}: {exc.reason}") from exc
+        raise error(f"{_column(name, item.frame, item.command)}: {exc.reason}") from exc
     if item.frame not in (Frame.GLOBAL, Frame.GLOBAL_INT):
         raise error(f"FRAME: the home line is in frame GLOBAL (0), got {item.frame}")
+    if not has_global_position(item.frame, item.command):
+        raise error(f"COMMAND: the home line is a command with a position, got {item.command}")
     return Origin(item.lat_deg, item.lon_deg, item.z)  # in range: check_item passed
 
 
@@ -174,6 +245,13 @@ def write_waypoints(path: str | os.PathLike[str], mission: Mission) -> None:
     write_atomically(Path(path), dumps_waypoints(mission))
 
 
-def read_waypoints(path: str | os.PathLike[str], *, flavour: str = "ardupilot") -> Mission:
+def read_waypoints(
+    path: str | os.PathLike[str],
+    *,
+    flavour: str = "ardupilot",
+    on_warning: OnWarning = python_warning,
+) -> Mission:
     """Read a ``.waypoints`` file with :func:`loads_waypoints`; errors start with the path."""
-    return loads_waypoints(read_text(Path(path)), flavour=flavour, source=str(path))
+    return loads_waypoints(
+        read_text(Path(path)), flavour=flavour, source=str(path), on_warning=on_warning
+    )

@@ -41,6 +41,7 @@ from mavlink.files import (
 from mavlink.geo import Origin, enu_to_geodetic
 from mavlink.items import Command, Frame, MissionItem
 from mavlink.mission import Mission, MissionError, build_mission
+from mavlink.wire import has_global_position
 
 from .conftest import SQUARE, ZURICH, item_fields, item_from, sendable_items, square_mission
 
@@ -77,6 +78,62 @@ missions = st.builds(
 )
 raw_items = st.lists(sendable_items(st.just(0), [2, 3]), max_size=20)
 
+# Commands whose params 5/6 are a position (by pymavlink's dialect), and some that have none.
+POSITION_COMMANDS = [16, 17, 21, 22, 82, 201, 5001, 5100]  # waypoint .. ROI, fence, rally
+PLAIN_COMMANDS = [20, 93, 177, 178, 203, 206, 530, 2000, 42702]  # RTL .. camera, script time
+FLOAT32S = st.floats(width=32, allow_infinity=False)  # NaN included: "not set"
+INT32S = st.integers(-(2**31), 2**31 - 1)
+
+
+@st.composite
+def varied_items(
+    draw: st.DrawFn, seq: int, frames: tuple[int, ...] = (0, 1, 2, 3, 5, 6, 10)
+) -> MissionItem:
+    """Any sendable item, its x/y/z drawn for what they are: a position in range where they are
+    one (a global frame and a command with a position), any int32 and float32 elsewhere."""
+    frame = draw(st.sampled_from(frames))
+    command = draw(st.sampled_from(POSITION_COMMANDS + PLAIN_COMMANDS) | st.integers(0, 65_535))
+    if has_global_position(frame, command):
+        x = draw(st.integers(-900_000_000, 900_000_000))
+        y = draw(st.integers(-1_800_000_000, 1_800_000_000))
+        z = draw(st.floats(-500, 10_000, width=32))
+    else:
+        x, y, z = draw(INT32S), draw(INT32S), draw(FLOAT32S)
+    return MissionItem(
+        seq=seq,
+        frame=frame,
+        command=command,
+        current=draw(st.integers(0, 1)),
+        autocontinue=draw(st.integers(0, 1)),
+        param1=draw(FLOAT32S),
+        param2=draw(FLOAT32S),
+        param3=draw(FLOAT32S),
+        param4=draw(FLOAT32S),
+        x=x,
+        y=y,
+        z=z,
+    )
+
+
+@st.composite
+def varied_missions(draw: st.DrawFn) -> Mission:
+    """Missions of :func:`varied_items` for both flavours; an ArduPilot seq 0 is any command
+    with a position in frame GLOBAL or GLOBAL_INT, as a Mission allows."""
+    count = draw(st.integers(0, 12))
+    if draw(st.booleans()):
+        home = draw(
+            varied_items(0, frames=(0, 5)).filter(lambda i: has_global_position(i.frame, i.command))
+        )
+        rest = [draw(varied_items(seq)) for seq in range(1, count + 1)]
+        return Mission.from_items([home, *rest], flavour="ardupilot")
+    origin = draw(
+        st.builds(
+            Origin, lat=st.floats(-90, 90), lon=st.floats(-180, 180), alt_m=st.floats(-500, 10_000)
+        )
+    )
+    items = [draw(varied_items(seq)) for seq in range(count)]
+    return Mission.from_items(items, flavour="px4", home=origin)
+
 
 def px4_mission_of(items: list[MissionItem]) -> Mission:
     numbered = [item.with_seq(seq) for seq, item in enumerate(items)]
@@ -98,13 +155,18 @@ class TestRoundTrips:
 
     @settings(derandomize=True, deadline=None, max_examples=80)
     @given(items=raw_items)
-    def test_any_items_come_back_equal_from_plan_but_for_the_current_flag(
-        self, items: list[MissionItem]
+    def test_any_items_come_back_equal_from_plan(self, items: list[MissionItem]) -> None:
+        mission = px4_mission_of(items)
+        assert loads_plan(dumps_plan(mission)) == mission
+
+    @settings(derandomize=True, deadline=None, max_examples=150)
+    @given(mission=varied_missions())
+    def test_every_kind_of_mission_comes_back_equal_from_both_formats(
+        self, mission: Mission
     ) -> None:
-        flagged = [
-            MissionItem(**{**fields_of(i), "current": int(n == 0)}) for n, i in enumerate(items)
-        ]
-        mission = px4_mission_of(flagged)
+        # Commands with and without a position, global, local and MISSION frames, NaN params,
+        # any current flags, and ArduPilot homes that are not the plain NAV_WAYPOINT.
+        assert loads_waypoints(dumps_waypoints(mission), flavour=mission.flavour) == mission
         assert loads_plan(dumps_plan(mission)) == mission
 
     def test_paths_round_trip(self, tmp_path: Path) -> None:
@@ -120,10 +182,6 @@ class TestRoundTrips:
             assert read_mission_file(tmp_path / "n.waypoints", flavour=flavour) == mission
 
 
-def fields_of(item: MissionItem) -> dict:
-    return {name: getattr(item, name) for name in MissionItem.__dataclass_fields__}
-
-
 class TestWplText:
     def test_known_answer(self) -> None:
         mission = build_mission(
@@ -134,9 +192,9 @@ class TestWplText:
             "QGC WPL 110\n"
             "0\t1\t0\t16\t0.0\t0.0\t0.0\t0.0\t47.39775070\t8.54560740\t488.0\t1\n"
             "1\t0\t3\t22\t0.0\t0.0\t0.0\tNaN\t0.00000000\t0.00000000\t30.0\t1\n"
-            "2\t0\t2\t178\t1.0\t0.1\t-1.0\t0.0\t0.00000000\t0.00000000\t0.0\t1\n"
+            "2\t0\t2\t178\t1.0\t0.1\t-1.0\t0.0\t0\t0\t0.0\t1\n"  # no position: plain integers
             f"3\t0\t3\t16\t0.0\t2.0\t0.0\tNaN\t{wp.x / 1e7:.8f}\t{wp.y / 1e7:.8f}\t30.0\t1\n"
-            "4\t0\t2\t20\t0.0\t0.0\t0.0\t0.0\t0.00000000\t0.00000000\t0.0\t1\n"
+            "4\t0\t2\t20\t0.0\t0.0\t0.0\t0.0\t0\t0\t0.0\t1\n"
         )
 
     def test_px4_files_begin_with_a_home_line_that_is_not_an_item(self) -> None:
@@ -565,10 +623,6 @@ class TestMalformedWpl:
                 "line 3: FRAME: expected an integer, got '3.5'",
             ),
             (
-                with_line(GOOD_WPL, 3, "5\t0\t3\t22\t0\t0\t0\tNaN\t0\t0\t30\t1"),
-                "line 3: INDEX: expected 1 (lines are numbered from 0), got 5",
-            ),
-            (
                 with_line(GOOD_WPL, 5, "3\t0\t3\t16\t0\t2\t0\tNaN\t95.0\t8.5\t30\t1"),
                 "line 5: LAT: latitude 95.0 is outside [-90, 90]",
             ),
@@ -589,8 +643,9 @@ class TestMalformedWpl:
                 "line 5: CURRENT: 2 is outside [0, 1]",
             ),
             (
-                with_line(GOOD_WPL, 2, "0\t1\t3\t16\t0\t0\t0\t0\t47\t8.5\t30\t1"),
-                "line 2: FRAME: an ardupilot mission's item 0 is home, in frame GLOBAL (0); got 3",
+                with_line(GOOD_WPL, 2, "0\t1\t2\t16\t0\t0\t0\t0\t47\t8.5\t30\t1"),
+                "line 2: FRAME: an ardupilot mission's item 0 is home, in a global frame "
+                "(e.g. GLOBAL, 0); got 2",
             ),
         ],
     )
@@ -685,8 +740,8 @@ class TestMalformedPlan:
                 '.plan: mission.items[0].params[1]: expected a number or null, got "x"',
             ),
             (
-                changed(lambda d: items_of(d)[1]["params"].__setitem__(4, None)),
-                ".plan: mission.items[1].params[4]: expected a number, got null",
+                changed(lambda d: items_of(d)[2]["params"].__setitem__(4, None)),
+                ".plan: mission.items[2].params[4]: expected a number, got null",
             ),
             (
                 changed(lambda d: items_of(d)[3]["params"].__setitem__(4, 95.0)),
@@ -697,9 +752,9 @@ class TestMalformedPlan:
                 ".plan: mission.items[3].params[1]: 1e+39 is outside the float32 range of MAVLink",
             ),
             (
-                changed(lambda d: items_of(d)[0].update(type="ComplexItem")),
-                ".plan: mission.items[0].type: expected 'SimpleItem', got 'ComplexItem' "
-                "(complex items such as surveys are not supported)",
+                changed(lambda d: items_of(d)[0].update(type="Waypoint")),
+                ".plan: mission.items[0].type: expected 'SimpleItem' or 'ComplexItem', "
+                "got 'Waypoint'",
             ),
             (
                 changed(lambda d: items_of(d)[0].pop("autoContinue")),
@@ -716,16 +771,6 @@ class TestMalformedPlan:
             (
                 changed(lambda d: items_of(d).__setitem__(1, [])),
                 ".plan: mission.items[1]: expected an object, got []",
-            ),
-            (
-                changed(lambda d: d["geoFence"]["polygons"].append({"polygon": [[0, 0]]})),
-                ".plan: geoFence.polygons: is not empty (1 in the list): curveplan reads the "
-                "mission only and would drop it",
-            ),
-            (
-                changed(lambda d: d["rallyPoints"]["points"].append([47, 8, 30])),
-                ".plan: rallyPoints.points: is not empty (1 in the list): curveplan reads the "
-                "mission only and would drop it",
             ),
         ],
     )
@@ -746,13 +791,12 @@ class TestMalformedPlan:
             read_mission_file(path)
         assert str(caught.value) == f"{path}: mission.items[2].params: expected 7 values, got 6"
 
-    def test_an_unknown_extension_is_refused(self, tmp_path: Path) -> None:
+    def test_an_unknown_extension_is_refused_for_writing(self, tmp_path: Path) -> None:
+        # Reading goes by content (tests/mavlink/test_files_real.py); writing needs a format.
         with pytest.raises(MissionFileError) as caught:
-            read_mission_file(tmp_path / "mission.txt")
+            write_mission_file(tmp_path / "mission.json", square_mission())
         assert str(caught.value) == (
-            f"{tmp_path / 'mission.txt'}: unknown mission file type '.txt': "
+            f"{tmp_path / 'mission.json'}: unknown mission file type '.json': "
             "expected .waypoints or .plan"
         )
-        with pytest.raises(MissionFileError):
-            write_mission_file(tmp_path / "mission.json", square_mission())
         assert list(tmp_path.iterdir()) == []

@@ -33,6 +33,7 @@ from .conftest import SQUARE, ZURICH, sendable_items, square_mission
 
 WIRE_TOLERANCE_M = 0.01  # 1e-7 degree on the wire is 1.1 cm at most; half of it by rounding
 NAN = math.nan
+NAV_SCRIPT_TIME = 42702  # ArduPilot: params 5/6 are script arguments, not a position
 
 # Items, homes and parameters compare exactly (==) in this file, and rightly: an item holds lat/lon
 # as the wire's int32 and params and z as float32, and every float compared is a caller's value
@@ -389,13 +390,37 @@ class TestMissionValue:
             Mission.from_items(items, flavour="px4")
         assert str(caught.value) == message
 
+    @pytest.mark.parametrize("frame", [Frame.GLOBAL, Frame.GLOBAL_RELATIVE_ALT, Frame.MISSION, 1])
+    def test_params_5_to_7_without_a_position_are_not_checked_as_one(self, frame: int) -> None:
+        # NAV_SCRIPT_TIME's arguments 150 and -400 and a p7 of NaN or 20 km are no position.
+        for z in (NAN, 20_000.0):
+            script = item(0, frame=frame, command=NAV_SCRIPT_TIME, x=150, y=-400, z=z)
+            assert Mission.from_items([script], flavour="px4").items == (script,)
+
+    def test_a_local_position_is_metres_not_degrees(self) -> None:
+        local = item(0, frame=1, x=2_000_000_000, y=-2_000_000_000, z=-50_000.0)  # 200 km NED
+        assert Mission.from_items([local], flavour="px4").items == (local,)
+
+    def test_a_latitude_beyond_int32_is_refused_as_a_latitude(self) -> None:
+        with pytest.raises(MissionError) as caught:
+            Mission.from_items([item(0, x=3_000_000_000)], flavour="px4")
+        assert str(caught.value) == "mission.items[0].x: latitude 300.0 is outside [-90, 90]"
+
     def test_an_ardupilot_mission_starts_with_a_global_home(self) -> None:
         with pytest.raises(MissionError) as caught:
-            Mission.from_items([item(0)], flavour="ardupilot")
+            Mission.from_items([item(0, frame=Frame.MISSION)], flavour="ardupilot")
         assert str(caught.value) == (
             "mission.items[0].frame: an ardupilot mission's item 0 is home, "
-            "in frame GLOBAL (0); got 3"
+            "in a global frame (e.g. GLOBAL, 0); got 2"
         )
+        with pytest.raises(MissionError) as caught:
+            Mission.from_items([item(0, command=NAV_SCRIPT_TIME)], flavour="ardupilot")
+        assert str(caught.value) == (
+            "mission.items[0].command: an ardupilot mission's item 0 is home, a command with a "
+            "position (e.g. NAV_WAYPOINT, 16); got 42702"
+        )
+        # In frame 3 too, as ArduPilot's own autotest missions have it (ArduPilot replaces it).
+        assert Mission.from_items([item(0, x=-272744390)]).home == Origin(-27.274439, 1e-7, 10)
 
     def test_an_ardupilot_home_is_item_0(self) -> None:
         mission = square_mission(flavour="ardupilot")
