@@ -71,8 +71,10 @@ def as_float32_list(values: ArrayLike) -> list[float]:
 class MissionItem:
     """One ``MISSION_ITEM_INT``.
 
-    ``x`` and ``y`` are latitude and longitude in degrees x 1e7 (integers, as on the wire), ``z``
-    the altitude in metres in ``frame``. Non-positional commands carry ``x = y = 0``.
+    ``x`` and ``y`` are the integers the wire carries: latitude and longitude in degrees x 1e7
+    where the item has a global position, metres x 1e4 where it has a local one, and params 5
+    and 6 as plain integers where it has none (the rule and its table: :mod:`mavlink.wire`).
+    ``z`` is param 7: for a position, the altitude in metres in ``frame``.
 
     A parameter may be NaN ("unset": PX4 reads a NaN yaw as "keep the current heading", where 0
     would mean north), so equality treats NaN as equal to NaN; otherwise a mission downloaded
@@ -114,6 +116,7 @@ class MissionItem:
 
     @property
     def lat_deg(self) -> float:
+        """``x`` as degrees: meaningful only for an item with a global position."""
         return self.x / 1e7
 
     @property

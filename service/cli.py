@@ -239,8 +239,10 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--port", type=int, default=8000)
     serve.set_defaults(run=cmd_serve)
 
-    upload = commands.add_parser("upload", help="upload a .waypoints or .plan file")
-    upload.add_argument("file", help="mission file: .waypoints (QGC WPL 110) or .plan")
+    upload = commands.add_parser("upload", help="upload a mission file")
+    upload.add_argument(
+        "file", help="mission file: QGC WPL 110 (.waypoints, ArduPilot's .txt) or .plan"
+    )
     upload.add_argument(
         "--target", required=True, help="MAVLink URL, e.g. udpout:127.0.0.1:14550"
     )

@@ -105,10 +105,11 @@ def read_mission_file(
 
 
 def write_mission_file(path: str | os.PathLike[str], mission: Mission) -> None:
-    """Write a ``.waypoints`` or ``.plan`` file, chosen by extension, atomically."""
+    """Write a ``.waypoints`` (or ArduPilot's ``.txt``: the same QGC WPL 110) or ``.plan``
+    file, chosen by extension, atomically."""
     path = Path(path)
     suffix = path.suffix.lower()
-    if suffix == ".waypoints":
+    if suffix in (".waypoints", ".txt"):
         write_waypoints(path, mission)
     elif suffix == ".plan":
         write_plan(path, mission)
@@ -116,5 +117,5 @@ def write_mission_file(path: str | os.PathLike[str], mission: Mission) -> None:
         raise MissionFileError(
             str(path),
             "",
-            f"unknown mission file type {path.suffix!r}: expected .waypoints or .plan",
+            f"unknown mission file type {path.suffix!r}: expected .waypoints, .txt or .plan",
         )

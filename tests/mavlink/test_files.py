@@ -797,6 +797,12 @@ class TestMalformedPlan:
             write_mission_file(tmp_path / "mission.json", square_mission())
         assert str(caught.value) == (
             f"{tmp_path / 'mission.json'}: unknown mission file type '.json': "
-            "expected .waypoints or .plan"
+            "expected .waypoints, .txt or .plan"
         )
         assert list(tmp_path.iterdir()) == []
+
+    def test_a_txt_is_written_as_ardupilot_writes_its_missions(self, tmp_path: Path) -> None:
+        mission = square_mission()
+        write_mission_file(tmp_path / "mission.txt", mission)
+        assert (tmp_path / "mission.txt").read_text().startswith("QGC WPL 110")
+        assert read_mission_file(tmp_path / "mission.txt") == mission
