@@ -1,14 +1,20 @@
 """The plan page and the plan list: self-contained HTML a person reads in a browser.
 
+The markup is in Jinja2 templates (``service/templates/``: ``base.html`` the frame,
+``macros.html`` the tables, facts and link lists, ``plan.html`` and ``plans.html`` the two
+pages); this module turns a plan document into what they show, as plain text. The templates
+autoescape every value, so text from a user (objective names, the plan id, anything in the
+documents) is shown as typed and never read as markup; nothing here builds HTML.
+
 Self-contained means the page needs nothing from outside the service: no scripts at all, no
 web fonts (the system's own sans-serif), no stylesheet to fetch, not even a favicon request. The
-figures are ``<img>`` elements pointing at the figure routes of the same plan, so the HTML stays
-small and the browser fetches, decodes and caches each figure on its own. Every link is relative
-to the page (``figures/grid.svg`` from ``/plans/{id}/view``), so the page also works behind a
-proxy that serves the API under a path prefix.
-
-Every value that came from a user (objective names, the plan id, anything in the documents) goes
-through :func:`html.escape`; the markup is built from those escaped pieces only.
+stylesheet is a static file, ``service/static/plan.css``, whose text each page carries in its
+``<style>`` element, so a saved page looks as it did; the app serves the same file at
+``/static/plan.css`` for anything else that wants it. The figures are ``<img>`` elements
+pointing at the figure routes of the same plan, so the HTML stays small and the browser fetches,
+decodes and caches each figure on its own. Every link is relative to the page
+(``figures/grid.svg`` from ``/plans/{id}/view``), so the page also works behind a proxy that
+serves the API under a path prefix.
 
 Layout: one column up to a laptop's width, figures side by side when there is room for two,
 tables that scroll sideways inside their own box on a narrow screen instead of widening the page.
@@ -16,17 +22,25 @@ tables that scroll sideways inside their own box on a narrow screen instead of w
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
-from html import escape
-from typing import Any
+from importlib import resources
+from typing import Any, ClassVar, Literal
+
+from jinja2 import Environment, PackageLoader, StrictUndefined
+from markupsafe import Markup
 
 from mavlink.items import Command, Frame
 from service.figures import applicable_figures, objective_text
 
 HTML_MEDIA_TYPE = "text/html; charset=utf-8"
+CSS_MEDIA_TYPE = "text/css; charset=utf-8"
+
+#: The stylesheet, in ``service/static/``: inlined into every page, served at ``/static/``.
+STYLESHEET = "plan.css"
 
 #: A path with more nodes than this shows its ends in tables, the rest on demand.
 NODES_SHOWN = 12
@@ -61,85 +75,60 @@ MISSION_FILES = (
     ("geojson", "GeoJSON (.geojson)"),
 )
 
-_STYLE = """
-:root { color-scheme: light; --fg: #1d1d1f; --muted: #5b6068; --line: #d9dce1;
-  --panel: #f5f6f8; --chosen: #fdecea; --link: #0b57d0; }
-* { box-sizing: border-box; }
-html { -webkit-text-size-adjust: 100%; text-size-adjust: 100%; }
-body { margin: 0; color: var(--fg); background: #fff;
-  font: 16px/1.5 system-ui, -apple-system, "Segoe UI", Roboto, "Helvetica Neue", Arial,
-  sans-serif; }
-header, main, footer { max-width: 80rem; margin: 0 auto; padding: 0 1rem; }
-header { padding-top: 1.25rem; }
-footer { color: var(--muted); font-size: .85rem; padding-bottom: 2rem; }
-h1 { font-size: 1.55rem; line-height: 1.25; margin: 0 0 .25rem; overflow-wrap: anywhere; }
-h3 { font-size: 1.05rem; margin: 1.25rem 0 .4rem; }
-h2 { font-size: 1.2rem; margin: 2rem 0 .6rem; padding-bottom: .25rem;
-  border-bottom: 1px solid var(--line); }
-p { margin: .4rem 0; }
-a { color: var(--link); }
-.muted { color: var(--muted); }
-nav ul { list-style: none; margin: .75rem 0 0; padding: 0; display: flex; flex-wrap: wrap;
-  gap: .35rem 1.1rem; }
-.facts { display: grid; grid-template-columns: repeat(auto-fill, minmax(9.5rem, 1fr));
-  gap: .5rem; margin: 1rem 0 0; }
-.facts div { background: var(--panel); border-radius: .5rem; padding: .45rem .75rem; }
-.facts dt { font-size: .8rem; color: var(--muted); }
-.facts dd { margin: 0; font-weight: 600; font-variant-numeric: tabular-nums;
-  overflow-wrap: anywhere; }
-.figures { display: grid; gap: 1.25rem;
-  grid-template-columns: repeat(auto-fit, minmax(min(100%, 34rem), 1fr)); }
-figure { margin: 0; border: 1px solid var(--line); border-radius: .5rem; padding: .5rem;
-  background: #fff; min-width: 0; }
-figure h3 { font-size: 1rem; margin: .1rem .25rem .4rem; }
-figure img { display: block; width: 100%; height: auto; }
-figcaption { font-size: .9rem; color: var(--muted); padding: .4rem .25rem 0; }
-.table-wrap { overflow-x: auto; border: 1px solid var(--line); border-radius: .5rem;
-  max-width: 100%; }
-.table-wrap.tall { max-height: 30rem; overflow-y: auto; }
-table { border-collapse: collapse; width: 100%; font-size: .92rem;
-  font-variant-numeric: tabular-nums; }
-caption { text-align: left; padding: .4rem .6rem; color: var(--muted); font-size: .85rem; }
-th, td { padding: .35rem .65rem; text-align: left; border-bottom: 1px solid var(--line);
-  white-space: nowrap; vertical-align: top; }
-thead th { position: sticky; top: 0; background: var(--panel); z-index: 1;
-  white-space: normal; min-width: 4.5rem; }
-.num { text-align: right; }
-td.nodes { white-space: normal; min-width: 12rem; overflow-wrap: anywhere; }
-tr.chosen td { background: var(--chosen); font-weight: 600; }
-details summary { cursor: pointer; color: var(--link); }
-code { font-family: ui-monospace, SFMono-Regular, Menlo, Consolas, monospace; font-size: .9em; }
-@media (max-width: 40rem) {
-  body { font-size: 15px; }
-  h1 { font-size: 1.3rem; }
-  header, main, footer { padding: 0 .65rem; }
-  header { padding-top: .9rem; }
-}
-"""
+
+# --------------------------------------------------------------------------- templates
+
+#: Every template is HTML, so every one autoescapes; a name the template does not get is an
+#: error, not an empty string. The templates ship inside the package and never change under a
+#: running app, so Jinja need not look at their files again (``auto_reload``).
+_TEMPLATES = Environment(
+    loader=PackageLoader("service", "templates"),
+    autoescape=True,
+    undefined=StrictUndefined,
+    trim_blocks=True,
+    lstrip_blocks=True,
+    keep_trailing_newline=True,
+    auto_reload=False,
+)
+
+
+@functools.cache
+def stylesheet() -> str:
+    """The text of ``service/static/plan.css``, read once from the installed package."""
+    text = resources.files("service").joinpath("static", STYLESHEET).read_text("utf-8")
+    # It goes into a <style> element as it is (CSS must not be HTML-escaped): anything that
+    # could close the element or fetch something would undo the page's promises.
+    for forbidden in ("</", "url(", "@import", "@font-face"):
+        if forbidden in text.lower():
+            raise ValueError(f"{STYLESHEET} must not contain {forbidden!r}")
+    return text
+
+
+def _render(template: str, **values: Any) -> str:
+    """``template`` filled with ``values`` and the stylesheet, the one piece of text it is
+    given as markup (it is ours, and checked by :func:`stylesheet`)."""
+    return _TEMPLATES.get_template(template).render(stylesheet=Markup(stylesheet()), **values)
 
 
 # --------------------------------------------------------------------------- formatting
 
 
-def _e(value: object) -> str:
-    return escape(str(value), quote=True)
-
-
 def number(value: object, digits: int = 4) -> str:
     """A number as a person reads it: integers whole, others to ``digits`` significant
-    figures, infinity as ``∞``, a missing value as ``—``."""
-    if value is None:
-        return "—"
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        return _e(value)
-    if isinstance(value, float):
+    figures, infinity as ``∞``, a missing value as ``—``; anything else as its text.
+
+    >>> [number(v) for v in (61.0, 0.123456, 12, float("inf"), None, "fuel")]
+    ['61', '0.1235', '12', '∞', '—', 'fuel']
+    """
+    if isinstance(value, float):  # most values are: tested first (a page has thousands)
+        if value.is_integer():  # never true of infinity or NaN
+            return str(int(value)) if abs(value) < 1e15 else f"{value:.{digits}g}"
         if math.isinf(value):
             return "∞" if value > 0 else "−∞"
         if math.isnan(value):
             return "—"
-        if value.is_integer() and abs(value) < 1e15:
-            return str(int(value))
-    return f"{value:.{digits}g}" if isinstance(value, float) else str(value)
+        return f"{value:.{digits}g}"
+    return "—" if value is None else str(value)
 
 
 def fixed(value: object, decimals: int = 2) -> str:
@@ -150,11 +139,15 @@ def fixed(value: object, decimals: int = 2) -> str:
 
 
 def timestamp(value: object) -> str:
-    """An ISO 8601 time as a person reads it: ``2026-01-02 03:04:05 UTC``."""
+    """An ISO 8601 time as a person reads it.
+
+    >>> timestamp("2026-01-02T04:04:05+01:00")
+    '2026-01-02 03:04:05 UTC'
+    """
     try:
         moment = datetime.fromisoformat(str(value))
     except ValueError:
-        return _e(value)
+        return str(value)
     if moment.tzinfo is not None:
         moment = moment.astimezone(UTC)
     return moment.strftime("%Y-%m-%d %H:%M:%S") + (" UTC" if moment.tzinfo else "")
@@ -173,49 +166,92 @@ def objective_value(objective: object, costs: Mapping[str, float]) -> float | No
     return None
 
 
-def _nodes_cell(nodes: Sequence[int]) -> str:
-    """The nodes of a path; a long one shows its ends and the whole list on demand."""
-    text = " → ".join(str(int(n)) for n in nodes)
-    if len(nodes) <= NODES_SHOWN:
-        return text
-    ends = (" → ".join(str(int(n)) for n in nodes[:5]) + " → … → "
-            + " → ".join(str(int(n)) for n in nodes[-3:]))
-    return (f"{ends}<details><summary>all {len(nodes)} nodes</summary>{text}</details>")
+# --------------------------------------------------------------------------- what the pages show
+# Plain text and these few shapes; the templates decide the markup.
 
 
-def _table(columns: Sequence[tuple[str, str]], rows: Sequence[tuple[str, Sequence[str]]],
-           *, label: str) -> str:
-    """A table in a box that scrolls sideways (and down, when tall) on its own.
+@dataclass(frozen=True)
+class Link:
+    """A link in a list of links (``nav``): ``download`` asks the browser to save the file."""
 
-    ``columns``: ``(escaped heading, css class)`` with class ``num`` (right-aligned),
-    ``nodes`` (may wrap) or ``""``; ``rows``: ``(row css class, escaped cells)``.
-    """
-    head = "".join(f'<th scope="col" class="{css}">{text}</th>' for text, css in columns)
-    body = []
-    for row_css, cells in rows:
-        tds = "".join(f'<td class="{css}">{cell}</td>'
-                      for cell, (_, css) in zip(cells, columns, strict=True))
-        body.append(f'<tr class="{row_css}">{tds}</tr>')
-    tall = " tall" if len(rows) > TALL_TABLE_ROWS else ""
-    # A scrolling box is focusable and named, so a keyboard user can scroll it too.
-    return (f'<div class="table-wrap{tall}" role="region" aria-label="{_e(label)}" tabindex="0">'
-            f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table></div>")
+    href: str
+    text: str
+    rel: str | None = None
+    download: bool = False
 
 
-def _facts(items: Sequence[tuple[str, str]]) -> str:
-    """A row of labelled values; both already escaped."""
-    cells = "".join(f"<div><dt>{label}</dt><dd>{value}</dd></div>" for label, value in items)
-    return f'<dl class="facts">{cells}</dl>'
+@dataclass(frozen=True)
+class Code:
+    """A table cell in monospace (moves, a plan id), linked when ``href`` is given."""
+
+    kind: ClassVar[str] = "code"
+    text: str
+    href: str | None = None
 
 
-def _document(title: str, body: str) -> str:
-    return ("<!doctype html>\n"
-            '<html lang="en"><head><meta charset="utf-8">'
-            '<meta name="viewport" content="width=device-width, initial-scale=1">'
-            # An empty icon: the browser would otherwise ask for /favicon.ico and log a 404.
-            '<link rel="icon" href="data:,">'
-            f"<title>{title}</title><style>{_STYLE}</style></head>"
-            f"<body>{body}</body></html>\n")
+@dataclass(frozen=True)
+class Nodes:
+    """A table cell with a path's nodes: all of them when short, else the ends (``shown``) and
+    the whole list (``all``) on demand."""
+
+    kind: ClassVar[str] = "nodes"
+    shown: str
+    all: str | None
+    count: int
+
+    @classmethod
+    def of(cls, nodes: Sequence[int]) -> Nodes:
+        text = " → ".join(str(int(n)) for n in nodes)
+        if len(nodes) <= NODES_SHOWN:
+            return cls(text, None, len(nodes))
+        ends = (" → ".join(str(int(n)) for n in nodes[:5]) + " → … → "
+                + " → ".join(str(int(n)) for n in nodes[-3:]))
+        return cls(ends, text, len(nodes))
+
+
+Cell = str | Code | Nodes
+
+
+@dataclass(frozen=True)
+class Column:
+    """A table column: its heading and the class of its cells, ``num`` (right-aligned),
+    ``nodes`` (may wrap) or ``""``."""
+
+    heading: str
+    css: Literal["", "num", "nodes"] = ""
+
+
+@dataclass(frozen=True)
+class Row:
+    cells: Sequence[Cell]
+    css: str = ""  # "chosen" highlights the row
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table named ``label`` (its box's ``aria-label``); ``tall`` once it has more than
+    :data:`TALL_TABLE_ROWS` rows, which then scroll inside the box."""
+
+    label: str
+    columns: Sequence[Column]
+    rows: Sequence[Row] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        for row in self.rows:
+            if len(row.cells) != len(self.columns):
+                raise ValueError(f"table {self.label!r}: a row of {len(row.cells)} cells "
+                                 f"under {len(self.columns)} columns")
+
+    @property
+    def tall(self) -> bool:
+        return len(self.rows) > TALL_TABLE_ROWS
+
+    @property
+    def body(self) -> list[tuple[str, list[tuple[str, Cell]]]]:
+        """Each row's class and its cells, each beside its column's class: what the template's
+        loop takes apart without an index (a big plan's tables have thousands of cells)."""
+        classes = [column.css for column in self.columns]
+        return [(row.css, list(zip(classes, row.cells, strict=True))) for row in self.rows]
 
 
 # --------------------------------------------------------------------------- the plan page
@@ -235,7 +271,7 @@ class PageLinks:
 
 
 def _paths_table(document: Mapping[str, Any], objective: object,
-                 paths: Sequence[tuple[str, Mapping[str, Any]]], *, label: str) -> str:
+                 paths: Sequence[tuple[str, Mapping[str, Any]]], *, label: str) -> Table:
     """One row per ``(role, path)``: nodes, moves, every objective's total, the value of the
     request's ``objective``, and (for tied paths) the curvature summary the tie-break
     compared."""
@@ -243,17 +279,18 @@ def _paths_table(document: Mapping[str, Any], objective: object,
     chosen_nodes = list(document["path"]["nodes"])
     has_value = objective_value(objective, document["path"]["costs"]) is not None
     has_curvature = any(path.get("curvature") for _, path in paths)
-    columns = [("path", ""), ("nodes", "nodes"), ("moves", "nodes")]
-    columns += [(_e(name), "num") for name in objectives]
+    columns = [Column("path"), Column("nodes", "nodes"), Column("moves", "nodes")]
+    columns += [Column(str(name), "num") for name in objectives]
     if has_value:
-        columns.append((f"objective ({_e(objective_text(objective))})", "num"))
+        columns.append(Column(f"objective ({objective_text(objective)})", "num"))
     if has_curvature:
-        columns += [("sign changes", "num"), ("κ range (1/m)", "num"), ("max |κ| (1/m)", "num")]
+        columns += [Column("sign changes", "num"), Column("κ range (1/m)", "num"),
+                    Column("max |κ| (1/m)", "num")]
     rows = []
     for role, path in paths:
         is_chosen = list(path["nodes"]) == chosen_nodes
-        cells = [_e(role) + (" · chosen" if is_chosen and role != "chosen" else ""),
-                 _nodes_cell(path["nodes"]), f"<code>{_e(path['moves'])}</code>"]
+        cells: list[Cell] = [role + (" · chosen" if is_chosen and role != "chosen" else ""),
+                             Nodes.of(path["nodes"]), Code(str(path["moves"]))]
         cells += [number(path["costs"].get(name)) for name in objectives]
         if has_value:
             cells.append(number(objective_value(objective, path["costs"])))
@@ -262,59 +299,57 @@ def _paths_table(document: Mapping[str, Any], objective: object,
             cells += ([number(curvature["sign_changes"]),
                        number(curvature["max"] - curvature["min"]), number(curvature["max_abs"])]
                       if curvature else ["—", "—", "—"])
-        rows.append(("chosen" if is_chosen else "", cells))
-    return _table(columns, rows, label=label)
+        rows.append(Row(cells, "chosen" if is_chosen else ""))
+    return Table(label, columns, rows)
 
 
-def _paths_section(document: Mapping[str, Any], objective: object) -> str:
-    """The chosen path, every tied optimum and every Pareto alternative, with their costs."""
+def _paths(document: Mapping[str, Any], objective: object) -> dict[str, Any]:
+    """The chosen path, every tied optimum and every Pareto alternative, with their costs; and
+    for tied optima, how many there are and what decided between them."""
     ties = list(document.get("ties", ()))
     pareto = list(document.get("pareto", ()))
-    parts = []
     tie_count = document.get("tie_count", 1)
+    shown: dict[str, Any] = {"ties": None, "pareto_table": None}
     if tie_count > 1:
-        listed = (f" The first {len(ties)} are listed." if document.get("ties_capped") else "")
         decided = (document.get("tie_break") or {}).get("decided_by")
-        why = f" Here it was decided by {_e(TIE_BREAK_REASONS.get(decided, decided))}." if (
-            decided) else ""
-        parts.append(
-            f"<p>{number(tie_count)} paths tie at the optimum.{listed} The chosen one has the "
-            "fewest curvature sign changes, then the smallest curvature range, then the "
-            f"smallest max |κ| (the paper's section 4.2).{why}</p>")
+        shown["ties"] = {
+            "count": number(tie_count),
+            "listed": len(ties) if document.get("ties_capped") else None,
+            "decided_by": TIE_BREAK_REASONS.get(decided, decided) if decided else None,
+        }
         # Rank in the tie-break, 1 the chosen path, when the document says.
         order = (document.get("tie_break") or {}).get("order") or []
         rank = {index: place for place, index in enumerate(order, 1)}
         tied = [(f"tie {i}" + (f" (rank {rank[i - 1]})" if i - 1 in rank else ""), tie)
                 for i, tie in enumerate(ties, 1)]
-        parts.append(_paths_table(document, objective, tied, label="tied paths"))
+        shown["paths_table"] = _paths_table(document, objective, tied, label="tied paths")
     else:
         chosen = dict(document["path"])
         chosen.setdefault("curvature", (document.get("curve") or {}).get("curvature"))
-        parts.append(_paths_table(document, objective, [("chosen", chosen)], label="chosen path"))
+        shown["paths_table"] = _paths_table(document, objective, [("chosen", chosen)],
+                                            label="chosen path")
     if pareto:
-        parts.append(f"<h3>Pareto front</h3><p>{len(pareto)} Pareto-optimal paths: for each, no "
-                     "other path is as good in every objective and better in one.</p>")
         front = [(f"Pareto {i}", path) for i, path in enumerate(pareto, 1)]
-        parts.append(_paths_table(document, objective, front, label="Pareto-optimal paths"))
-    return f'<section id="paths"><h2>Paths and their costs</h2>{"".join(parts)}</section>'
+        shown["pareto_table"] = _paths_table(document, objective, front,
+                                             label="Pareto-optimal paths")
+    return shown
 
 
-def _curve_section(document: Mapping[str, Any]) -> str:
+def _curve_facts(document: Mapping[str, Any]) -> list[tuple[str, str]]:
     curve = document.get("curve")
     if not curve:
-        return ""
+        return []
     summary = curve.get("curvature") or {}
     waypoints = document.get("waypoints") or []
     spacing = (waypoints[1]["s_m"] - waypoints[0]["s_m"]) if len(waypoints) > 1 else None
-    kind = "Bézier (every path node a control point)" if curve["kind"] == "bezier" else (
-        "piecewise (rounded corners)")
-    facts = [
-        ("kind", _e(kind)),
+    bezier = curve["kind"] == "bezier"
+    return [
+        ("kind", "Bézier (every path node a control point)" if bezier
+         else "piecewise (rounded corners)"),
         ("length", f"{fixed(curve.get('length_m'))} m"),
         ("max deviation from the path", f"{fixed(curve.get('max_deviation_m'))} m"),
-        ("control points", number(len(curve.get("control_points", ()))))
-        if curve["kind"] == "bezier" else
-        ("cubic segments", number(len(curve.get("control_points", ())))),
+        ("control points" if bezier else "cubic segments",
+         number(len(curve.get("control_points", ())))),
         ("max κ", f"{number(summary.get('max'))} 1/m"),
         ("min κ", f"{number(summary.get('min'))} 1/m"),
         ("max |κ|", f"{number(summary.get('max_abs'))} 1/m"),
@@ -325,45 +360,40 @@ def _curve_section(document: Mapping[str, Any]) -> str:
         ("waypoints", number(len(waypoints))),
         ("waypoint spacing", f"{fixed(spacing, 3)} m" if spacing is not None else "—"),
     ]
-    return f'<section id="curve"><h2>Curve and curvature</h2>{_facts(facts)}</section>'
 
 
-def _waypoints_section(document: Mapping[str, Any]) -> str:
+def _waypoints_table(document: Mapping[str, Any]) -> Table | None:
     waypoints = document.get("waypoints") or []
     if not waypoints:
-        return ""
+        return None
     has_up = any("up_m" in w for w in waypoints)
-    headers = [("seq", "num"), ("east (m)", "num"), ("north (m)", "num")]
-    headers += [("up (m)", "num")] if has_up else []
-    headers += [("arc length s (m)", "num"), ("κ (1/m)", "num")]
+    columns = [Column("seq", "num"), Column("east (m)", "num"), Column("north (m)", "num")]
+    columns += [Column("up (m)", "num")] if has_up else []
+    columns += [Column("arc length s (m)", "num"), Column("κ (1/m)", "num")]
     rows = []
     for w in waypoints:
         cells = [number(w["seq"]), fixed(w["east_m"]), fixed(w["north_m"])]
         cells += [fixed(w.get("up_m"))] if has_up else []
         cells += [fixed(w["s_m"], 3), number(w.get("kappa"))]
-        rows.append(("", cells))
-    return (f'<section id="waypoints"><h2>Waypoints</h2><p>{len(waypoints)} waypoints at equal '
-            "arc length along the curve, metres east and north of node 1.</p>"
-            f"{_table(headers, rows, label='waypoints')}</section>")
+        rows.append(Row(cells))
+    return Table("waypoints", columns, rows)
 
 
 def _enum_name(enum: type[Command] | type[Frame], value: object) -> str:
     try:
         return f"{enum(value).name} ({value})"
     except ValueError:
-        return _e(value)
+        return str(value)
 
 
-def _mission_section(document: Mapping[str, Any], links: PageLinks) -> str:
+def _mission(document: Mapping[str, Any], links: PageLinks) -> dict[str, Any]:
+    """The mission's facts, its files and its items; no table when there is no mission."""
     mission = document.get("mission")
     if not mission or not mission.get("items"):
-        return ('<section id="mission"><h2>Mission</h2><p>No mission: the request gave no '
-                "<code>origin</code> to place node 1 on the map.</p></section>")
-    hrefs = ((_e(links.mission_file.format(suffix=s)), label) for s, label in MISSION_FILES)
-    files = "".join(f'<li><a href="{href}" download>{_e(label)}</a></li>' for href, label in hrefs)
-    headers = [("seq", "num"), ("command", ""), ("frame", ""), ("param1", "num"),
-               ("param2", "num"), ("param3", "num"), ("param4", "num"), ("lat (°)", "num"),
-               ("lon (°)", "num"), ("alt (m)", "num")]
+        return {"mission_table": None}
+    columns = [Column("seq", "num"), Column("command"), Column("frame"), Column("param1", "num"),
+               Column("param2", "num"), Column("param3", "num"), Column("param4", "num"),
+               Column("lat (°)", "num"), Column("lon (°)", "num"), Column("alt (m)", "num")]
     rows = []
     for item in mission["items"]:
         positional = item.get("x", 0) != 0 or item.get("y", 0) != 0
@@ -372,32 +402,28 @@ def _mission_section(document: Mapping[str, Any], links: PageLinks) -> str:
         cells += [number(item.get(f"param{i}")) for i in range(1, 5)]
         cells += ([f"{item['lat']:.7f}", f"{item['lon']:.7f}"] if positional else ["—", "—"])
         cells.append(number(item.get("z")))
-        rows.append(("", cells))
+        rows.append(Row(cells))
     facts = []
     if mission.get("home"):
         home = mission["home"]
         facts = [("home", f"{home['lat']:.7f}, {home['lon']:.7f}"),
                  ("home altitude", f"{fixed(home['alt_m'])} m AMSL")]
-    facts += [("flavour", _e(mission.get("flavour", "—"))), ("items", number(len(rows))),
+    facts += [("flavour", str(mission.get("flavour", "—"))), ("items", number(len(rows))),
               ("speed", f"{number(mission['speed_mps'])} m/s" if mission.get("speed_mps")
                else "vehicle default")]
-    return (f'<section id="mission"><h2>Mission</h2>{_facts(facts)}'
-            f'<p>Download: </p><nav aria-label="mission files"><ul>{files}</ul></nav>'
-            f"{_table(headers, rows, label='mission items')}</section>")
+    return {
+        "mission_table": Table("mission items", columns, rows),
+        "mission_facts": facts,
+        "mission_files": [Link(links.mission_file.format(suffix=suffix), label, download=True)
+                          for suffix, label in MISSION_FILES],
+    }
 
 
-def _figures_section(document: Mapping[str, Any], links: PageLinks) -> str:
-    cards = []
-    for name in applicable_figures(document):
-        svg, png = (_e(links.figure.format(name=name, fmt=fmt)) for fmt in ("svg", "png"))
-        cards.append(
-            f'<figure id="figure-{name}"><h3>{FIGURE_TITLES[name]}</h3>'
-            f'<a href="{svg}"><img src="{svg}" alt="{_e(FIGURE_CAPTIONS[name])}" '
-            f'decoding="async"></a>'
-            f"<figcaption>{_e(FIGURE_CAPTIONS[name])} "
-            f'<a href="{svg}">SVG</a> · <a href="{png}" download>PNG</a></figcaption></figure>')
-    return (f'<section id="figures"><h2>Figures</h2><div class="figures">{"".join(cards)}</div>'
-            "</section>")
+def _figures(document: Mapping[str, Any], links: PageLinks) -> list[dict[str, str]]:
+    return [{"name": name, "title": FIGURE_TITLES[name], "caption": FIGURE_CAPTIONS[name],
+             "svg": links.figure.format(name=name, fmt="svg"),
+             "png": links.figure.format(name=name, fmt="png")}
+            for name in applicable_figures(document)]
 
 
 def plan_page(document: Mapping[str, Any], request: Mapping[str, Any],
@@ -413,39 +439,36 @@ def plan_page(document: Mapping[str, Any], request: Mapping[str, Any],
     grid = request["grid"]
     chosen = document["path"]
     objectives = list(document.get("objectives", ()))
-    costs = ", ".join(f"{_e(name)} {number(chosen['costs'].get(name))}" for name in objectives)
+    costs = ", ".join(f"{name} {number(chosen['costs'].get(name))}" for name in objectives)
     blocked = len(request.get("blocked") or ())
     facts = [
         ("grid", f"{grid['rows']} × {grid['cols']} nodes, {number(grid['cell_size_m'])} m cells"),
         ("start → goal", f"{number(chosen['nodes'][0])} → {number(chosen['nodes'][-1])}"),
-        ("moves", _e(request.get("moves", "NW"))),
-        ("objective", _e(objective_text(objective))),
-        ("method", _e(document.get("method"))),
+        ("moves", str(request.get("moves", "NW"))),
+        ("objective", objective_text(objective)),
+        ("method", str(document.get("method"))),
         ("chosen path", f"{len(chosen['nodes'])} nodes"),
         ("its costs", costs),
         ("tied optima", number(document.get("tie_count", 1))),
     ]
     if blocked:
         facts.append(("blocked nodes", number(blocked)))
-    nav = "".join(f'<li><a href="{_e(href)}">{text}</a></li>' for href, text in (
-        (links.plan_list, "All plans"),
-        (links.plan_json.format(id=plan_id), "Plan (JSON)"),
-        (links.request_json, "Request (JSON)"),
-    ))
-    header = (f"<header><h1>Plan <code>{_e(plan_id)}</code></h1>"
-              f'<p class="muted">Created {timestamp(document.get("created_at", "—"))}</p>'
-              f'<nav aria-label="plan"><ul>{nav}</ul></nav>{_facts(facts)}</header>')
-    main = "".join((
-        _figures_section(document, links),
-        _paths_section(document, objective),
-        _curve_section(document),
-        _waypoints_section(document),
-        _mission_section(document, links),
-    ))
     timings = document.get("timings_ms") or {}
-    planned = ", ".join(f"{_e(stage)} {number(ms, 3)} ms" for stage, ms in timings.items())
-    footer = f"<footer><p>curveplan · planned in {planned or '—'}</p></footer>"
-    return _document(f"Plan {_e(plan_id)} · curveplan", f"{header}<main>{main}</main>{footer}")
+    return _render(
+        "plan.html",
+        plan_id=plan_id,
+        created=timestamp(document.get("created_at", "—")),
+        header_links=[Link(links.plan_list, "All plans"),
+                      Link(links.plan_json.format(id=plan_id), "Plan (JSON)"),
+                      Link(links.request_json, "Request (JSON)")],
+        header_facts=facts,
+        figures=_figures(document, links),
+        **_paths(document, objective),
+        curve_facts=_curve_facts(document),
+        waypoints_table=_waypoints_table(document),
+        **_mission(document, links),
+        timings=", ".join(f"{stage} {number(ms, 3)} ms" for stage, ms in timings.items()),
+    )
 
 
 # --------------------------------------------------------------------------- the plan list
@@ -465,34 +488,31 @@ def plan_list_page(items: Sequence[Mapping[str, Any]], *, total: int,
     objective_names: list[str] = []
     for item in items:
         objective_names += [name for name in item.get("costs", {}) if name not in objective_names]
-    headers = [("created", ""), ("plan", ""), ("grid", ""), ("objective", ""),
-               ("method", "")]
-    headers += [(_e(name), "num") for name in objective_names]
-    headers += [("path nodes", "num"), ("tied optima", "num")]
+    columns = [Column("created"), Column("plan"), Column("grid"), Column("objective"),
+               Column("method")]
+    columns += [Column(str(name), "num") for name in objective_names]
+    columns += [Column("path nodes", "num"), Column("tied optima", "num")]
     rows = []
     for item in items:
         plan_id = str(item["id"])
         grid = item.get("grid", {})
-        cells = [timestamp(item.get("created_at", "—")),
-                 f'<a href="{_e(view_href.format(id=plan_id))}"><code>{_e(plan_id)}</code></a>',
-                 f"{number(grid.get('rows'))} × {number(grid.get('cols'))}",
-                 _e(objective_text(item.get("objective"))), _e(item.get("method", "—"))]
+        cells: list[Cell] = [
+            timestamp(item.get("created_at", "—")),
+            Code(plan_id, href=view_href.format(id=plan_id)),
+            f"{number(grid.get('rows'))} × {number(grid.get('cols'))}",
+            objective_text(item.get("objective")), str(item.get("method", "—")),
+        ]
         cells += [number(item.get("costs", {}).get(name)) for name in objective_names]
         cells += [number(item.get("path_nodes")), number(item.get("tie_count"))]
-        rows.append(("", cells))
+        rows.append(Row(cells))
     pages = []
     if first_href is not None:
-        pages.append(f'<li><a href="{_e(first_href)}">Newest plans</a></li>')
+        pages.append(Link(first_href, "Newest plans"))
     if next_href is not None:
-        pages.append(f'<li><a href="{_e(next_href)}" rel="next">Older plans</a></li>')
-    nav = f'<nav aria-label="pages"><ul>{"".join(pages)}</ul></nav>' if pages else ""
-    listing = (_table(headers, rows, label="stored plans") if rows else
-               "<p>No plans yet: <code>POST /plan</code> a request, or run "
-               "<code>curveplan demo</code>.</p>")
-    body = (f"<header><h1>Plans</h1><p class=\"muted\">{number(total)} stored, newest first."
-            "</p></header>"
-            f"<main>{listing}{nav}</main><footer><p>curveplan</p></footer>")
-    return _document("Plans · curveplan", body)
+        pages.append(Link(next_href, "Older plans", rel="next"))
+    return _render("plans.html", total=number(total),
+                   plans_table=Table("stored plans", columns, rows) if rows else None,
+                   pages=pages)
 
 
 def prefers_html(accept: str | None) -> bool:

@@ -14,17 +14,26 @@ under a running app, or tests that fix ids) can never be shown another plan's pi
 
 from __future__ import annotations
 
+import hashlib
 import threading
 from collections import OrderedDict
 from collections.abc import Callable
 from typing import Annotated, Literal
 
-from fastapi import APIRouter, Depends, Path, Request
+from fastapi import APIRouter, Depends, Header, Path, Request
 from fastapi.responses import HTMLResponse, Response
 
 from service.figures import FIGURE_NAMES, MEDIA_TYPES, FigureNotApplicableError, render
 from service.http_problems import FieldError, ProblemError, plan_not_found, problem_responses
-from service.page import HTML_MEDIA_TYPE, plan_list_page, plan_page, prefers_html
+from service.page import (
+    CSS_MEDIA_TYPE,
+    HTML_MEDIA_TYPE,
+    STYLESHEET,
+    plan_list_page,
+    plan_page,
+    prefers_html,
+    stylesheet,
+)
 from service.routes.deps import StoreDep
 from service.store import PlanPage
 
@@ -187,3 +196,20 @@ def plan_list_response(request: Request, page: PlanPage, *, limit: int,
                           first_href=f"plans?limit={limit}" if cursor is not None else None)
     # Vary: the same URL answers JSON to other clients, so caches must key on Accept.
     return HTMLResponse(html, media_type=HTML_MEDIA_TYPE, headers={"Vary": "Accept"})
+
+
+@router.get(f"/static/{STYLESHEET}", response_class=Response, include_in_schema=False)
+def get_stylesheet(
+    if_none_match: Annotated[str | None, Header(include_in_schema=False)] = None,
+) -> Response:
+    """The stylesheet of the plan page and the plan list, for tools and other pages. The pages
+    themselves carry it inline and never ask for it."""
+    text = stylesheet().encode()
+    # Its URL carries no version, so caches ask again each time (no-cache) and the tag, which
+    # changes with the text, lets an unchanged stylesheet answer 304 without its bytes.
+    headers = {"Cache-Control": "no-cache",
+               "ETag": f'"{hashlib.sha256(text).hexdigest()[:32]}"'}
+    if if_none_match is not None and headers["ETag"] in (
+            tag.strip().removeprefix("W/") for tag in if_none_match.split(",")):
+        return Response(status_code=304, headers=headers)
+    return Response(text, media_type=CSS_MEDIA_TYPE, headers=headers)

@@ -219,6 +219,24 @@ LAYOUT = """({viewport: window.innerWidth, page: document.documentElement.scroll
   tables: Array.from(document.querySelectorAll('.table-wrap')).map(
     (box) => ({right: box.getBoundingClientRect().right})),
   links: Array.from(document.querySelectorAll('a')).map((a) => a.href)})"""
+#: What the inline stylesheet did: parsed to its last rule (the phone's @media) and applied.
+STYLE = """(() => { const body = getComputedStyle(document.body);
+  const sheets = Array.from(document.styleSheets);
+  return {sheets: sheets.length, inline: sheets.every((sheet) => sheet.href === null),
+          media: sheets.some((sheet) => Array.from(sheet.cssRules).some((rule) => rule.media)),
+          margin: body.margin, font: body.fontFamily,
+          header: getComputedStyle(document.querySelector('header')).maxWidth};
+})()"""
+
+
+def assert_styled(style: dict[str, Any], device: str) -> None:
+    """The page's one stylesheet is its own <style> (nothing fetched) and took effect."""
+    assert style["sheets"] == 1, (device, style)
+    assert style["inline"], (device, style)
+    assert style["media"], (device, style)
+    assert style["margin"] == "0px", (device, style)
+    assert "system-ui" in style["font"], (device, style)
+    assert style["header"] == "1280px", (device, style)  # 80rem
 
 
 # --------------------------------------------------------------------------- fixtures
@@ -308,6 +326,7 @@ def test_a_plan_page_reads_well_on_a_laptop_and_a_phone(served, browser, shots, 
         assert layout["page"] <= layout["viewport"], (device, layout["page"])
         assert all(box["right"] <= layout["viewport"] + 0.5 for box in layout["tables"])
         assert not [link for link in layout["links"] if not link.startswith(served)]
+        assert_styled(browser.evaluate(STYLE), device)
         browser.screenshot(shots / f"{request_name}-{device}.png")
 
 
@@ -321,6 +340,7 @@ def test_the_plan_list_in_a_browser_links_each_plan_to_its_page(served, browser,
         f"GET /plans answered a browser with {served_as}: for an Accept header that prefers "
         "HTML (service.page.prefers_html) it must answer service.page.plan_list_page")
     assert problems(events) == []
+    assert_styled(browser.evaluate(STYLE), "laptop")
     links = browser.evaluate("Array.from(document.querySelectorAll('a')).map((a) => a.href)")
     assert f"{served}/plans/{second['id']}/view" in links
     assert f"{served}/plans/{first['id']}/view" in links

@@ -213,7 +213,48 @@ def test_user_text_is_escaped_everywhere():
     assert "script" not in page.tags
     assert len(page.images) == 3  # the figures only: the objective's <img> stayed text
     assert hostile in "".join(page.text)  # shown to the reader as typed
-    assert "&lt;img src=x onerror=&quot;alert(1)&quot;&gt;&amp;" in html
+    assert "&lt;img src=x onerror=&#34;alert(1)&#34;&gt;&amp;" in html  # as MarkupSafe escapes
+
+
+#: Markup, and template syntax, where a user may write text: both must come out as typed.
+SCRIPT = '<script>alert("owned")</script>{{ 7 * 7 }}'
+SCRIPT_ESCAPED = "&lt;script&gt;alert(&#34;owned&#34;)&lt;/script&gt;{{ 7 * 7 }}"
+
+
+def test_a_script_in_an_objective_name_or_any_field_is_shown_escaped():
+    request = {"grid": {"rows": 3, "cols": 3}, "origin": paper_example()["origin"],
+               "weights": {"random": {"objectives": [SCRIPT, "time"], "seed": 1}},
+               "objective": SCRIPT}
+    document, stored_request = planned(request)
+    # Every other text field of a stored document too, as a store file edited by hand has them.
+    document = stored(document, plan_id=SCRIPT) | {"method": SCRIPT, "timings_ms": {SCRIPT: 1.0}}
+    document["mission"] = document["mission"] | {"flavour": SCRIPT}
+    html = plan_page(document, stored_request)
+    assert "<script" not in html.lower()
+    page = Page(html)
+    assert "script" not in page.tags
+    text = "".join(page.text)
+    # The plan id (title, heading, the JSON link), the objective (facts, a column heading, the
+    # objective's heading), the method, the mission's flavour, the footer's stage.
+    assert html.count(SCRIPT_ESCAPED) >= 8
+    assert text.count(SCRIPT) >= 7
+    assert f"../{SCRIPT}" in page.links  # an attribute, escaped and read back as written
+    (table,) = [label for label in page.tables if label in ("tied paths", "chosen path")]
+    assert SCRIPT in page.tables[table][0]
+
+
+def test_a_script_in_a_listed_plan_is_shown_escaped():
+    item = {"id": SCRIPT, "created_at": SCRIPT, "grid": {"rows": 3, "cols": 3},
+            "objective": SCRIPT, "method": SCRIPT, "costs": {SCRIPT: 1.0, "time": 2.0},
+            "path_nodes": 5, "tie_count": 1}
+    html = plan_list_page([item], total=1, next_href=f"plans?cursor={SCRIPT}")
+    assert "<script" not in html.lower()
+    page = Page(html)
+    (row,) = page.rows("stored plans")
+    assert row["plan"] == row["objective"] == row["method"] == row["created"] == SCRIPT
+    assert row[SCRIPT] == "1"  # the objective's column, headed by its name
+    assert f"plans/{SCRIPT}/view" in page.links
+    assert f"plans?cursor={SCRIPT}" in page.links
 
 
 #: Every element the page may contain; anything else would have come from user text.
