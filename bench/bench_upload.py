@@ -10,9 +10,9 @@ interpreter with it. Figures (median of the repeats):
    same settings), taking turns so that both meet the same load on the machine (target: within
    1.5x of MAVSDK).
 2. 1000 items at 20 % loss each way (the mock drops received and sent frames, seeded): the
-   upload (target <= 5 s), then the read-back that verifies it. Timeouts and retries: the
-   devguide's (1.5 s, 0.25 s per item, 5 retries) on both sides, adaptive (mavlink.timing),
-   min_timeout 1 ms.
+   upload (target <= 5 s), then the read-back that verifies it. Timeouts: the devguide's
+   (1.5 s, 0.25 s per item) on both sides, adaptive (mavlink.timing), min_timeout 1 ms; each
+   side gives up after 5 s of silence. Heavier loss: bench/bench_lossy.py.
 
 Prints; asserts nothing.
 """
@@ -70,11 +70,15 @@ def survey_mission(n: int) -> list[MissionItem]:
 
 
 @contextmanager
-def mock_process(*, loss: float = 0.0, seed: int = 0, capacity: int = 2000):
-    """Start ``serve_forever`` in a child process; yield the URL a ground station uses."""
+def mock_process(
+    *, loss: float = 0.0, seed: int = 0, capacity: int = 2000, store_path: Path | None = None
+):
+    """Start ``serve_forever`` in a child process (keeping its missions in ``store_path``, if
+    given); yield the URL a ground station uses."""
     code = (
         "from mavlink.autopilot import serve_forever; "
-        f"serve_forever('udpin:127.0.0.1:0', loss={loss}, seed={seed}, capacity={capacity})"
+        f"serve_forever('udpin:127.0.0.1:0', loss={loss}, seed={seed}, capacity={capacity}, "
+        f"store_path={None if store_path is None else str(store_path)!r})"
     )
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     child = subprocess.Popen(
@@ -203,7 +207,7 @@ def main() -> None:
 
     print(
         f"{args.items} items at 20 % loss each way, verified by read-back "
-        "(devguide timeouts 1.5 s / 0.25 s per item, 5 retries, adaptive, min 1 ms):"
+        "(devguide timeouts 1.5 s / 0.25 s per item, adaptive, min 1 ms, patience 5 s):"
     )
     for seed in (1, 2, 3):
         upload_s, verify_s, retries = lossy_upload(items, seed)

@@ -18,7 +18,10 @@ What it does, as system 1 / component 1:
   the item does not exist; with ``set_current_command=False`` it answers UNSUPPORTED, as older
   firmware does, leaving ``MISSION_SET_CURRENT``. Every other command: UNSUPPORTED.
 * The whole mission protocol for missions, fences and rally points
-  (:mod:`mavlink.mission_server`): atomic uploads, capacity, frame and command checks.
+  (:mod:`mavlink.mission_server`): atomic uploads, capacity, frame and command checks (every
+  mission command of the flavour's dialect, see :func:`~mavlink.mission_server.mission_commands`),
+  as patient with a lossy link as PX4 (an upload is given up after 5 s of silence, not after a
+  count of re-requests).
 
 Flavour ``ardupilot`` keeps home at seq 0 of the flight plan, as ArduPilot does: with no mission
 stored (at start, after a clear, after an empty upload) a download returns one item, home (a
@@ -40,13 +43,15 @@ import threading
 from collections.abc import Callable
 from typing import Any, Literal
 
+from pymavlink.dialects.v20 import common
+
 from .autopilot_store import MissionStore
 from .clock import FakeClock, ScheduledCall
 from .errors import LinkError
 from .faults import FaultModel, Faults, FaultyPort
 from .items import Command, Frame, MissionItem, MissionType
 from .link import Link, configure_signing, mavlink, open_link, parse_url
-from .mission_server import MissionServer, VehicleRules
+from .mission_server import MissionServer, VehicleRules, mission_commands
 from .timing import Timing
 
 Message = Any  # a pymavlink MAVLink_message
@@ -58,6 +63,9 @@ DEFAULT_HOME = (47.397742, 8.545594, 488.0)
 _AUTOPILOTS = {"ardupilot": mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, "px4": mavlink.MAV_AUTOPILOT_PX4}
 #: flight_sw_version as (major, minor, patch): releases of each autopilot the mock resembles.
 _SOFTWARE_VERSIONS = {"ardupilot": (4, 5, 7), "px4": (1, 15, 0)}
+#: The dialect each firmware speaks, whose MAV_CMD set it takes in missions: ArduPilot's
+#: ardupilotmega (common and ArduPilot's own commands, e.g. NAV_SCRIPT_TIME), PX4's common.
+_DIALECTS = {"ardupilot": mavlink, "px4": common}
 _CAPABILITIES = (
     mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_INT
     | mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
@@ -77,7 +85,8 @@ class MockAutopilot:
     on a :class:`~mavlink.memory_link.MemoryLink` it runs inside the link's fake clock.
 
     ``capacity``: items per mission type (NO_SPACE beyond). ``store_path``: a JSON file the
-    missions are kept in and loaded from. ``timing``: its re-request timeouts and retries.
+    missions are kept in and loaded from. ``timing``: its re-request timeouts and its patience
+    with a silent ground station.
     ``system_id``/``component_id``: its address on a socket (a memory link brings its own).
     ``set_current_command``: answer MAV_CMD_DO_SET_MISSION_CURRENT (else UNSUPPORTED).
     ``tamper`` (tests): rewrite each completed upload before it is stored.
@@ -111,7 +120,9 @@ class MockAutopilot:
         self.flavour = flavour
         self._system, self._component = system_id, component_id
         self._timing = timing or Timing()
-        self._rules = VehicleRules(capacity=capacity)
+        self._rules = VehicleRules(
+            capacity=capacity, commands=mission_commands(_DIALECTS[flavour])
+        )
         self._signing_key = signing_key
         self._faults = (receive_faults or Faults(), send_faults or Faults(), seed)
         self._set_current_command = set_current_command

@@ -16,7 +16,7 @@ interleave, from however many threads. A second caller waits for the first to en
 ``blocking=False`` gets :class:`~mavlink.errors.LinkBusy` at once. Two clients are two links,
 and a vehicle answers both: a process that talks to a vehicle from several places takes its
 client from :class:`mavlink.vehicles.VehicleLinks`, which keeps one per vehicle.
-The protocol details (retries, what is ignored, what is an error) are in
+The protocol details (resends, what is ignored, what is an error) are in
 :mod:`mavlink.transfer`; timeouts in :mod:`mavlink.timing`.
 """
 
@@ -127,7 +127,7 @@ class MissionClient:
     """The ground-station side of the MAVLink mission protocol on one link.
 
     ``target_system``/``target_component``: the vehicle (1/1 unless :meth:`wait_vehicle` finds
-    another). ``timing``: timeouts and retries (the devguide's, adaptive, by default).
+    another). ``timing``: resend timeouts and patience (adaptive, by default).
     """
 
     def __init__(
@@ -351,7 +351,7 @@ class MissionClient:
         if self.link.can_send:
             return
         if within is None:
-            within = self.timing.timeout * (self.timing.retries + 1)
+            within = self.timing.patience
         deadline = self.link.clock.monotonic() + within
         while not self.link.can_send:
             if cancel.is_set():

@@ -104,7 +104,7 @@ class LinkBusy(MissionTransferError):
 
 
 class TransferTimeout(MissionTransferError):
-    """The vehicle stopped answering within the timeouts and retries.
+    """The vehicle stopped answering: nothing of the transfer was heard for its patience.
 
     ``vehicle_mission`` is what a download found on the vehicle after an upload whose end could
     not be confirmed (``None`` when nothing could be read back).

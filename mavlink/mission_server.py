@@ -3,8 +3,8 @@
 Upload (the GCS sends): ``MISSION_COUNT`` -> we request each item with ``MISSION_REQUEST_INT``,
 re-requesting on our own timer (adaptive, see :mod:`mavlink.timing`) -> ``MISSION_ACK``. The
 new mission replaces the stored one only when its last item has arrived: an upload that is
-rejected, cancelled by the GCS or abandoned after the retries leaves the previous mission as it
-was (unlike ArduPilot, whose uploads are not atomic). Specifically:
+rejected, cancelled by the GCS or abandoned for silence leaves the previous mission as it was
+(unlike ArduPilot, whose uploads are not atomic). Specifically:
 
 * an item out of order is dropped: a duplicate of one already taken is ignored (its successor's
   request is still outstanding, and answering it again would double every later message), a
@@ -15,10 +15,12 @@ was (unlike ArduPilot, whose uploads are not atomic). Specifically:
 * a ``MISSION_COUNT`` from the same GCS restarts its upload; one from another GCS, or for another
   mission type, while an upload is open is DENIED;
 * more items than ``capacity`` are refused with NO_SPACE, an unknown frame with
-  UNSUPPORTED_FRAME, a command the vehicle does not know (for that mission type) with
-  UNSUPPORTED, each with a ``STATUSTEXT`` saying why;
-* after ``retries`` (at the adaptive pace, within the devguide's patience) the upload is
-  abandoned and the GCS told with OPERATION_CANCELLED, as ArduPilot does.
+  UNSUPPORTED_FRAME, a command the vehicle's firmware does not take (for that mission type,
+  see :func:`mission_commands`) with UNSUPPORTED, each with a ``STATUSTEXT`` saying why;
+* re-requests go on, at the adaptive pace (at most ``item_timeout`` apart, PX4's 250 ms), for
+  as long as the GCS is heard: the upload is abandoned only once no message of it (an item,
+  in order or not) has come from the GCS for ``Timing.patience`` seconds (PX4's 5 s), and the
+  GCS is told with OPERATION_CANCELLED, as ArduPilot does.
 
 Download is stateless: ``MISSION_REQUEST_LIST`` is answered with ``MISSION_COUNT``, every
 ``MISSION_REQUEST_INT`` (or legacy ``MISSION_REQUEST``) with the stored ``MISSION_ITEM_INT``,
@@ -29,9 +31,11 @@ INVALID_SEQUENCE. ``MISSION_CLEAR_ALL`` clears one type or all (255). The curren
 
 from __future__ import annotations
 
+import functools
 from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
+from types import ModuleType
 from typing import Any
 
 from .autopilot_store import MissionStore
@@ -47,56 +51,87 @@ Partner = tuple[int, int]  # (system id, component id) of the GCS on the other e
 
 _STORED_TYPES = frozenset({MissionType.MISSION, MissionType.FENCE, MissionType.RALLY})
 
-#: Commands the mock accepts in a flight plan: navigation, conditions and the common DO_ items.
-_MISSION_COMMANDS = frozenset(
+#: Mission items outside the NAV_/DO_/CONDITION_ families: the camera and video commands, which
+#: ArduPilot's AP_Mission and PX4's mission manager both store in a flight plan, and the tag a
+#: DO_JUMP_TAG jumps to.
+_MISSION_ITEMS_BY_NAME = frozenset(
     {
-        16,
-        17,
-        18,
-        19,
-        20,
-        21,
-        22,
-        31,
-        82,
-        84,
-        85,
-        93,  # NAV_*: waypoint .. loiter .. VTOL
-        112,
-        113,
-        114,
-        115,  # CONDITION_DELAY, _CHANGE_ALT, _DISTANCE, _YAW
-        177,
-        178,
-        179,
-        181,
-        183,
-        189,
-        201,
-        205,
-        206,  # DO_JUMP, _CHANGE_SPEED, _SET_HOME, ...
-        2000,
-        2001,
-        2500,
-        2501,  # IMAGE_START/STOP_CAPTURE, VIDEO_START/STOP_CAPTURE
+        "IMAGE_START_CAPTURE",
+        "IMAGE_STOP_CAPTURE",
+        "VIDEO_START_CAPTURE",
+        "VIDEO_STOP_CAPTURE",
+        "SET_CAMERA_MODE",
+        "SET_CAMERA_ZOOM",
+        "SET_CAMERA_FOCUS",
+        "SET_CAMERA_SOURCE",
+        "OBLIQUE_SURVEY",
+        "JUMP_TAG",
     }
 )
-_FENCE_COMMANDS = frozenset({5000, 5001, 5002, 5003, 5004})  # NAV_FENCE_*
-_RALLY_COMMANDS = frozenset({5100})  # NAV_RALLY_POINT
+#: DO_ commands that act at once and only through the command protocol: they steer or set up
+#: the vehicle now (guided repositioning, pausing, following, a mode, a motor test, compass
+#: calibration, ...), so neither firmware takes them as mission items.
+_IMMEDIATE_ONLY = frozenset(
+    {
+        "DO_FOLLOW",
+        "DO_FOLLOW_REPOSITION",
+        "DO_ORBIT",
+        "DO_FIGURE_EIGHT",
+        "DO_REPOSITION",
+        "DO_PAUSE_CONTINUE",
+        "DO_MOTOR_TEST",
+        "DO_GUIDED_MASTER",
+        "DO_SET_MISSION_CURRENT",
+        "DO_SET_STANDARD_MODE",
+        "DO_SET_SAFETY_SWITCH_STATE",
+        "DO_ADSB_OUT_IDENT",
+        "DO_START_MAG_CAL",
+        "DO_ACCEPT_MAG_CAL",
+        "DO_CANCEL_MAG_CAL",
+        "DO_SEND_BANNER",
+    }
+)
+
+
+@functools.cache
+def mission_commands(dialect: ModuleType) -> Mapping[MissionType, frozenset[int]]:
+    """The MAV_CMD values a firmware speaking ``dialect`` stores, by mission type.
+
+    Taken from the dialect's ``enums["MAV_CMD"]`` (pymavlink's generated module, e.g.
+    ``pymavlink.dialects.v20.ardupilotmega`` for ArduPilot, ``common`` for PX4), so a command
+    the dialect gains is accepted without a change here. "Usable in missions" is decided by
+    name, as MAVLink itself sorts its commands: the NAV_ (where to go), DO_ (what to do on the
+    way) and CONDITION_ (when to go on) families, plus the camera and video items named in
+    :data:`_MISSION_ITEMS_BY_NAME`, minus the families' range markers (``*_LAST``), the DO_
+    commands that are only immediate (:data:`_IMMEDIATE_ONLY`), and the fence and rally items
+    (``NAV_FENCE_*``, ``NAV_RALLY_*``), which are the mission types of their own.
+    """
+    names = {
+        value: entry.name.removeprefix("MAV_CMD_")
+        for value, entry in dialect.enums["MAV_CMD"].items()
+        if not entry.name.endswith(("_LAST", "ENUM_END"))
+    }
+    fence = frozenset(v for v, name in names.items() if name.startswith("NAV_FENCE_"))
+    rally = frozenset(v for v, name in names.items() if name.startswith("NAV_RALLY_"))
+    mission = frozenset(
+        v
+        for v, name in names.items()
+        if (name.startswith(("NAV_", "DO_", "CONDITION_")) or name in _MISSION_ITEMS_BY_NAME)
+        and name not in _IMMEDIATE_ONLY
+        and v not in fence | rally
+    )
+    return {MissionType.MISSION: mission, MissionType.FENCE: fence, MissionType.RALLY: rally}
 
 
 @dataclass(frozen=True, slots=True)
 class VehicleRules:
-    """What the mock vehicle can store: items per mission type, frames, commands per type."""
+    """What the mock vehicle can store: items per mission type, frames, commands per type
+    (ArduPilot's by default: :func:`mission_commands` of the ardupilotmega dialect)."""
 
     capacity: int = 724
     frames: frozenset[int] = frozenset(int(f) for f in Frame)
     commands: Mapping[MissionType, frozenset[int]] = field(
-        default_factory=lambda: {
-            MissionType.MISSION: _MISSION_COMMANDS,
-            MissionType.FENCE: _FENCE_COMMANDS,
-            MissionType.RALLY: _RALLY_COMMANDS,
-        }
+        default_factory=lambda: mission_commands(mavlink)
     )
 
     def __post_init__(self) -> None:
@@ -171,7 +206,8 @@ class MissionServer:
         return True
 
     def poll(self) -> None:
-        """Re-request the awaited item when its timer has expired, or give the upload up."""
+        """Re-request the awaited item when its timer has expired, or give the upload up when
+        the GCS has been silent for the patience."""
         up = self._upload
         if up is not None and up.request.expired():
             if up.request.exhausted():
@@ -256,6 +292,7 @@ class MissionServer:
         if up is None or (up.partner, up.mission_type) != (partner, item.mission_type):
             self._stray_item(item, partner)
             return
+        up.request.heard()  # any item of the upload, in order or not: the GCS is still there
         expected = len(up.items)
         if item.seq < expected:
             return

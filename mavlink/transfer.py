@@ -2,7 +2,10 @@
 
 A transfer owns the link for its duration (the client's lock sees to that) and polls it: each
 wait lasts until the deadline of the message that awaits an answer (:mod:`mavlink.timing`),
-sending the GCS heartbeat when due and noticing a cancel request between polls.
+sending the GCS heartbeat when due and noticing a cancel request between polls. A transfer
+gives up only when the vehicle has said nothing of it for ``Timing.patience`` seconds, however
+many messages it had to send again before: each answer that moves the transfer on (or asks
+for a lost message again) starts the silence anew.
 
 Choices where the devguide leaves room (MAVSDK's client makes the same ones unless noted):
 
@@ -16,10 +19,11 @@ Choices where the devguide leaves room (MAVSDK's client makes the same ones unle
   upload with the typed error; OPERATION_CANCELLED from the vehicle means it gave up waiting for
   us, a :class:`TransferTimeout`.
 * After the last item the client waits for the ACK at the adaptive pace, resending the last
-  item (a vehicle that already completed answers it with ACCEPTED again). If no ACK comes, it
-  downloads the mission to learn what the vehicle holds: the same items, and the upload is
-  reported done (``acknowledged=False``); anything else, or nothing readable, is a timeout
-  saying so. A success is never reported for a mission the vehicle does not hold.
+  item (a vehicle that already completed answers it with ACCEPTED again). If no ACK comes
+  within the patience, it downloads the mission to learn what the vehicle holds: the same
+  items, and the upload is reported done (``acknowledged=False``); anything else, or nothing
+  readable, is a timeout saying so. A success is never reported for a mission the vehicle
+  does not hold.
 * ``cancel()`` takes effect before the last item is sent (the client sends MISSION_ACK
   OPERATION_CANCELLED and raises :class:`TransferCancelled`). Once the last item is out the
   vehicle may have taken the mission, so the upload runs to its end and reports the truth.
@@ -137,8 +141,12 @@ class Transfer:
             if getattr(msg, "target_system", 0) in (0, own_system):
                 return msg
 
-    def _new_wait(self, base: float, *, adaptive: bool | None = None) -> Retransmission:
-        return Retransmission(self._clock, self._timing, base, self._rtt, adaptive=adaptive)
+    def _new_wait(
+        self, base: float, *, adaptive: bool | None = None, patience: float | None = None
+    ) -> Retransmission:
+        return Retransmission(
+            self._clock, self._timing, base, self._rtt, adaptive=adaptive, patience=patience
+        )
 
     def send_heartbeat(self) -> None:
         self._link.send(
@@ -162,9 +170,10 @@ class Transfer:
         """Send ``message(0)``, then yield every message from the target until the caller stops.
 
         Each time ``waiter`` expires, ``message(k)`` goes out as the ``k``-th retransmission
-        (the command protocol numbers them; other requests repeat themselves), until the wait is
-        exhausted: then :class:`TransferTimeout` says that ``failing`` failed for want of an
-        answer to ``waited_for``. The caller tells ``waiter`` when its answer has come.
+        (the command protocol numbers them; other requests repeat themselves), until the
+        vehicle has been silent for the patience: then :class:`TransferTimeout` says that
+        ``failing`` failed for want of an answer to ``waited_for``. The caller tells ``waiter``
+        when its answer has come.
         """
         self._link.send(message(0))
         waiter.sent()
@@ -193,8 +202,8 @@ class Transfer:
             )
         return (
             f"no answer to {waited_for} from the autopilot at {self._link.url} (system "
-            f"{self._target[0]}) within the timeouts and {self._timing.retries} retries"
-            f"{hint}{self._said()}"
+            f"{self._target[0]}): nothing heard for {self._timing.patience:g} s, the "
+            f"patience{hint}{self._said()}"
         )
 
     def _cancelled(self, mission_type: int, what: str) -> TransferCancelled:
@@ -306,9 +315,11 @@ class Transfer:
                 f"the autopilot acknowledged the upload (ACCEPTED) after only "
                 f"{sent} of {n} {name} items were sent"
             )
-        if sent == n and ack_wait.resends:
+        if sent == n and (ack_wait.resends or result == MissionResult.OPERATION_CANCELLED):
             # An error answering a resent last item: perhaps the vehicle finished the upload,
-            # lost track of it and calls the repeat a stray. Only a download can tell.
+            # lost track of it and calls the repeat a stray. OPERATION_CANCELLED once the last
+            # item is out may be such an answer to a late duplicate of an earlier item, as
+            # well as the vehicle giving up before the last item came. Only a download can tell.
             return self._confirm_by_download(
                 items,
                 mission_type,
@@ -499,7 +510,7 @@ class Transfer:
 
     def wait_for_heartbeat(self, within: float) -> Message:
         """The first HEARTBEAT from the target, or LinkError after ``within`` seconds."""
-        waiter = self._new_wait(within, adaptive=False)
+        waiter = self._new_wait(within, adaptive=False, patience=within)
         waiter.sent()
         while True:
             msg = self._wait(waiter, cancellable=False)

@@ -167,7 +167,7 @@ class VehicleLinks:
     """One link per vehicle, lent to one operation at a time (see the module docstring).
 
     ``signing_key``: MAVLink 2 signing for every link. ``timing``: the clients' timeouts and
-    retries. Lines are kept for every vehicle used: a service uses the few it is allowed.
+    patience. Lines are kept for every vehicle used: a service uses the few it is allowed.
     """
 
     def __init__(

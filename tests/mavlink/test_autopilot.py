@@ -215,10 +215,9 @@ def test_the_mock_abandons_an_upload_after_its_patience(make_sim):
     with pytest.raises(TransferTimeout, match="gave up the upload of 4 mission items after 2"):
         sim.client.upload(make_items(4))
     assert sim.autopilot.events[-1][0] == "upload-abandoned"
-    # the mock waited item_timeout * (retries + 1) after its first request for item 1
-    assert sim.clock.monotonic() == pytest.approx(
-        timing.item_timeout * (timing.retries + 1), abs=CLOCK_TOLERANCE_S
-    )
+    # item 0 arrived at once; then the mock heard nothing for its patience (re-requesting item 1
+    # every item_timeout, each answered by the client and lost), and gave up
+    assert sim.clock.monotonic() == pytest.approx(timing.patience, abs=CLOCK_TOLERANCE_S)
 
 
 def test_a_mission_set_current_out_of_range_gets_a_statustext(make_sim):

@@ -138,7 +138,7 @@ def test_a_listening_client_waits_for_the_vehicle_to_speak_first():
 
 
 def test_a_listening_client_that_hears_nobody_says_so():
-    timing = Timing(timeout=0.05, retries=1)
+    timing = Timing(timeout=0.05, patience=0.1)
     with (
         MissionClient.connect("udpin:127.0.0.1:0", timing=timing) as client,
         pytest.raises(LinkError, match="cannot send until the vehicle speaks first"),

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -25,6 +27,10 @@ from .conftest import CLOCK_TOLERANCE_S, make_items
 # and z as the float32 it carries, so a download must give them back bit for bit.
 
 FIXED = Timing(adaptive=False)
+#: An unanswered request goes out every FIXED.timeout (1.5 s), an item's every item_timeout
+#: (0.25 s), until the vehicle has said nothing for FIXED.patience (5 s).
+SENDS_IN_PATIENCE = math.ceil(FIXED.patience / FIXED.timeout)  # at 0, 1.5, 3 and 4.5 s
+ITEM_SENDS_IN_PATIENCE = math.ceil(FIXED.patience / FIXED.item_timeout)  # 0, 0.25 .. 4.75 s
 
 
 @pytest.mark.parametrize(
@@ -116,10 +122,8 @@ def test_download_resends_the_request_list_then_times_out(scripted):
     client, vehicle, clock = scripted(lambda msg, vehicle: None, timing=FIXED)
     with pytest.raises(TransferTimeout, match="no answer to MISSION_REQUEST_LIST"):
         client.download()
-    assert len(vehicle.of_type("MISSION_REQUEST_LIST")) == 1 + FIXED.retries
-    assert clock.monotonic() == pytest.approx(
-        FIXED.timeout * (FIXED.retries + 1), abs=CLOCK_TOLERANCE_S
-    )
+    assert len(vehicle.of_type("MISSION_REQUEST_LIST")) == SENDS_IN_PATIENCE
+    assert clock.monotonic() == pytest.approx(FIXED.patience, abs=CLOCK_TOLERANCE_S)
 
 
 def test_download_re_requests_a_missing_item_at_the_item_timeout(scripted):
@@ -130,10 +134,9 @@ def test_download_re_requests_a_missing_item_at_the_item_timeout(scripted):
     client, vehicle, clock = scripted(script, timing=FIXED)
     with pytest.raises(TransferTimeout, match="request for item 0 of 2"):
         client.download()
-    assert [m.seq for m in vehicle.of_type("MISSION_REQUEST_INT")] == [0] * (1 + FIXED.retries)
-    assert clock.monotonic() == pytest.approx(
-        FIXED.item_timeout * (FIXED.retries + 1), abs=CLOCK_TOLERANCE_S
-    )
+    assert [m.seq for m in vehicle.of_type("MISSION_REQUEST_INT")] == [0] * ITEM_SENDS_IN_PATIENCE
+    # the silence began with the MISSION_COUNT, answered at once
+    assert clock.monotonic() == pytest.approx(FIXED.patience, abs=CLOCK_TOLERANCE_S)
 
 
 def test_download_refused_by_the_vehicle_raises_the_typed_error(scripted):
@@ -183,7 +186,7 @@ def test_clear_resends_then_times_out(scripted):
     client, vehicle, _ = scripted(lambda msg, vehicle: None, timing=FIXED)
     with pytest.raises(TransferTimeout, match="clearing the fence failed"):
         client.clear(MissionType.FENCE)
-    assert len(vehicle.of_type("MISSION_CLEAR_ALL")) == 1 + FIXED.retries
+    assert len(vehicle.of_type("MISSION_CLEAR_ALL")) == SENDS_IN_PATIENCE
 
 
 def test_clear_refused_raises_the_typed_error(scripted):
@@ -235,5 +238,5 @@ def test_set_current_resends_the_command_with_a_growing_confirmation(scripted):
     with pytest.raises(TransferTimeout, match="COMMAND_LONG 224"):
         client.set_current(1)
     commands = vehicle.of_type("COMMAND_LONG")
-    assert [c.confirmation for c in commands] == list(range(1 + FIXED.retries))
+    assert [c.confirmation for c in commands] == list(range(SENDS_IN_PATIENCE))
     assert {(c.command, c.param1) for c in commands} == {(224, 1.0)}  # seq 1 as float32: exact

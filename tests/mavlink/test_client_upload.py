@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -34,6 +35,9 @@ from .conftest import CLOCK_TOLERANCE_S, item_fields, make_items
 
 ACCEPTED = MissionResult.ACCEPTED
 FIXED = Timing(adaptive=False)  # the devguide's schedule, to count resends exactly
+#: An unanswered message goes out every FIXED.timeout (1.5 s) until the vehicle has said nothing
+#: for FIXED.patience (5 s): at 0, 1.5, 3 and 4.5 s.
+SENDS_IN_PATIENCE = math.ceil(FIXED.patience / FIXED.timeout)
 
 
 def answer_in_order(n: int):
@@ -241,10 +245,9 @@ def test_upload_resends_count_then_times_out(scripted):
     client, vehicle, clock = scripted(lambda msg, vehicle: None, timing=FIXED)
     with pytest.raises(TransferTimeout, match="no answer to MISSION_COUNT"):
         client.upload(make_items(2))
-    assert len(vehicle.of_type("MISSION_COUNT")) == 1 + FIXED.retries
-    assert clock.monotonic() == pytest.approx(
-        FIXED.timeout * (FIXED.retries + 1), abs=CLOCK_TOLERANCE_S
-    )
+    assert len(vehicle.of_type("MISSION_COUNT")) == SENDS_IN_PATIENCE
+    # given up when the silence reached the patience, not at the next resend (6 s)
+    assert clock.monotonic() == pytest.approx(FIXED.patience, abs=CLOCK_TOLERANCE_S)
 
 
 def test_upload_prompts_a_silent_vehicle_with_its_last_item_then_times_out(scripted):
@@ -252,10 +255,12 @@ def test_upload_prompts_a_silent_vehicle_with_its_last_item_then_times_out(scrip
         if msg.get_type() == "MISSION_COUNT":
             vehicle.request(0)  # and then nothing more
 
-    client, vehicle, _ = scripted(script, timing=FIXED)
+    client, vehicle, clock = scripted(script, timing=FIXED)
     with pytest.raises(TransferTimeout, match="after 1 were sent"):
         client.upload(make_items(3))
-    assert [m.seq for m in vehicle.of_type("MISSION_ITEM_INT")] == [0] * (1 + FIXED.retries)
+    assert [m.seq for m in vehicle.of_type("MISSION_ITEM_INT")] == [0] * SENDS_IN_PATIENCE
+    # the silence began with the vehicle's request for item 0, at once
+    assert clock.monotonic() == pytest.approx(FIXED.patience, abs=CLOCK_TOLERANCE_S)
 
 
 def drop_acks(count: int | None):
@@ -317,6 +322,31 @@ def test_an_error_answering_a_repeated_last_item_is_settled_by_a_download(script
             stored.extend(mission)  # takes the mission, but its ACK is lost...
         elif kind == "MISSION_ITEM_INT":
             vehicle.ack(MissionResult.ERROR)  # ...and calls the repeat a stray
+        elif kind == "MISSION_REQUEST_LIST":
+            vehicle.send(vehicle.mav.mission_count_encode(255, 190, len(stored), 0))
+        elif kind == "MISSION_REQUEST_INT":
+            vehicle.send(
+                vehicle.mav.mission_item_int_encode(255, 190, **item_fields(stored[msg.seq]))
+            )
+
+    client, _, _ = scripted(script)
+    report = client.upload(mission)
+    assert (report.acknowledged, report.verified) == (False, True)
+
+
+def test_a_cancelled_ack_after_the_last_item_is_settled_by_a_download(scripted):
+    mission = make_items(2)
+    stored = []
+
+    def script(msg, vehicle):
+        kind = msg.get_type()
+        if kind == "MISSION_COUNT":
+            vehicle.request(0)
+        elif kind == "MISSION_ITEM_INT" and msg.seq == 0:
+            vehicle.request(1)
+        elif kind == "MISSION_ITEM_INT":
+            stored.extend(mission)  # takes the mission; its ACCEPTED is lost, and then it
+            vehicle.ack(MissionResult.OPERATION_CANCELLED)  # answers a late duplicate of item 0
         elif kind == "MISSION_REQUEST_LIST":
             vehicle.send(vehicle.mav.mission_count_encode(255, 190, len(stored), 0))
         elif kind == "MISSION_REQUEST_INT":

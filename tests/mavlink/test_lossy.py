@@ -31,7 +31,7 @@ def upload_over(make_sim, faults: Faults, seed: int, n: int = 40):
     return sim, previous, new, report, None
 
 
-@pytest.mark.parametrize("loss", [0.05, 0.2, 0.3])
+@pytest.mark.parametrize("loss", [0.05, 0.2, 0.3, 0.5])
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
 def test_a_lossy_upload_verifies_or_times_out_leaving_the_old_mission(make_sim, loss, seed):
     faults = Faults(drop=loss, delay=LATENCY)
@@ -45,9 +45,11 @@ def test_a_lossy_upload_verifies_or_times_out_leaving_the_old_mission(make_sim, 
     assert sim.vehicle.faults.dropped > 0
 
 
-def test_at_five_percent_loss_uploads_complete(make_sim):
+@pytest.mark.parametrize("loss", [0.05, 0.3, 0.5])
+def test_uploads_complete_however_lossy_the_link(make_sim, loss):
+    # the patience is a deadline of silence: loss slows an upload down, it does not end it
     outcomes = [
-        upload_over(make_sim, Faults(drop=0.05, delay=LATENCY), seed)[3] for seed in range(4)
+        upload_over(make_sim, Faults(drop=loss, delay=LATENCY), seed)[3] for seed in range(4)
     ]
     assert all(report is not None and report.verified for report in outcomes)
 
@@ -67,7 +69,7 @@ def test_lost_messages_are_resent_and_counted(make_sim):
     suppress_health_check=[HealthCheck.function_scoped_fixture],
 )
 @given(
-    drop=st.floats(0.0, 0.35),
+    drop=st.floats(0.0, 0.5),
     duplicate=st.floats(0.0, 0.3),
     reorder=st.floats(0.0, 0.3),
     jitter=st.floats(0.0, 0.01),
