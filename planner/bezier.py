@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.special import gammaln
 
-from planner.curve import as_parameters, as_points
+from planner.checks import as_parameters, as_points
 from planner.curvebase import CurveMethods
 
 #: Parameters are evaluated in chunks of this many ``degree + 1`` rows' worth of entries, so the

@@ -30,16 +30,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
 
-from planner.arclength import (
-    ArcLengthTable,
-    ChebyshevPieces,
-    approximate,
-    chebyshev_orders,
-    chebyshev_values,
-)
-from planner.curve import CurveError, clamp
+from planner.arclength import ArcLengthTable
+from planner.chebyshev import ChebyshevPieces, approximate, chebyshev_orders, chebyshev_values
+from planner.checks import clamp
+from planner.errors import CurveError
 
 if TYPE_CHECKING:
+    # The protocol sits at the top (planner.curve); a type-only import runs nothing.
     from planner.curve import Curve
 
 #: Curvature below this many times ``1 / length`` in magnitude is zero (a radius a billion

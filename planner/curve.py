@@ -1,4 +1,4 @@
-"""What every curve kind of curveplan shares: the error, input checks, the interface, the factory.
+"""The top of the curve modules: the interface both curve kinds share, and the factory.
 
 A curve turns the planned path (its nodes, east/north[/up] metres) into something a drone can
 fly. Two kinds exist and both satisfy :class:`Curve`:
@@ -13,98 +13,76 @@ fly. Two kinds exist and both satisfy :class:`Curve`:
 Both kinds derive curvature, arc length, waypoints and the deviation from a path the same way
 from their own derivatives: those methods live once in :class:`planner.curvebase.CurveMethods`.
 
-Every bad input raises :class:`CurveError`; its message starts with the field as the plan
-request names it (``waypoints.spacing_m: must be a positive finite number, got -1.0``).
+Every bad input raises :class:`planner.errors.CurveError`; its message starts with the field
+as the plan request names it (``waypoints.spacing_m: must be a positive finite number, got
+-1.0``).
+
+The curve modules import one another in one direction only, each importing only those listed
+before it here (``tests/planner/test_layering.py`` holds them to it)::
+
+    planner.errors      the exception tree, CurveError among it
+    planner.checks      input checks (points, parameters, cell size) and clamp
+    planner.chebyshev   adaptive Chebyshev pieces of a function on [0, 1]
+    planner.arclength   arc length from the speed's pieces; waypoints at equal spacing
+    planner.curvature   the curvature formula, its profile, the adaptive analysis, the summary
+    planner.deviation   exact distance to a polyline; the curve's largest deviation from it
+    planner.curvebase   the methods every kind derives from its own derivatives
+    planner.bezier      the Bézier curve of any degree
+    planner.smoothing   the piecewise curve: straight runs and rounded corners
+    planner.curve       this module: the Curve protocol and make_curve
+    planner.tiebreak    the paper's tie-break among equally cheap paths' curves
+
+A lower module that names :class:`Curve` in an annotation imports it only for type checkers
+(``if TYPE_CHECKING:``), which runs nothing. For callers that import them from here, this
+module also re-exports :class:`~planner.errors.CurveError`, the checks,
+:class:`~planner.deviation.PolylineDistance`, :func:`~planner.deviation.max_deviation` and its
+constants.
 """
 
 from __future__ import annotations
 
-from functools import cache, cached_property
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.spatial import cKDTree
 
-from planner.errors import PlannerError
+from planner.arclength import ArcLengthTable, Waypoints
+from planner.bezier import BezierCurve
+from planner.checks import as_parameters, as_points, check_cell_size, clamp
+from planner.curvature import CurveAnalysis
+from planner.deviation import (
+    DEVIATION_CANDIDATES,
+    DEVIATION_MAX_SAMPLES,
+    DEVIATION_REFINE_POINTS,
+    DEVIATION_REFINE_ROUNDS,
+    DEVIATION_SAMPLES_PER_SEGMENT,
+    PolylineDistance,
+    max_deviation,
+)
+from planner.errors import CurveError, PlannerError
+from planner.smoothing import PiecewiseCurve
 
-if TYPE_CHECKING:
-    from planner.arclength import ArcLengthTable, Waypoints
-    from planner.curvature import CurveAnalysis
+__all__ = [
+    "CURVE_KINDS",
+    "DEVIATION_CANDIDATES",
+    "DEVIATION_MAX_SAMPLES",
+    "DEVIATION_REFINE_POINTS",
+    "DEVIATION_REFINE_ROUNDS",
+    "DEVIATION_SAMPLES_PER_SEGMENT",
+    "Curve",
+    "CurveError",
+    "PlannerError",
+    "PolylineDistance",
+    "as_parameters",
+    "as_points",
+    "check_cell_size",
+    "clamp",
+    "make_curve",
+    "max_deviation",
+]
 
 #: The curve kinds :func:`make_curve` builds, as the request's ``curve.kind`` names them.
 CURVE_KINDS = ("bezier", "piecewise")
-
-
-class CurveError(PlannerError):
-    """A curve, curvature or waypoint input is invalid.
-
-    ``field`` is the request field at fault (``"waypoints.count"``); the message is
-    ``"<field>: <reason>"``.
-    """
-
-    def __init__(self, field: str, reason: str) -> None:
-        super().__init__(f"{field}: {reason}")
-        self.field = field
-        self.reason = reason
-
-
-def as_points(points: ArrayLike, field: str = "curve.control_points") -> np.ndarray:
-    """Validate and copy control points (or path nodes) into a read-only float64 array.
-
-    Args:
-        points: shape ``(n, 2)`` (east, north) or ``(n, 3)`` (east, north, up), metres.
-        field: the request field named in error messages.
-
-    Returns:
-        A new ``(n, d)`` float64 array that nobody can write to; the caller's array is untouched.
-    """
-    try:
-        array = np.array(points, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise CurveError(field, f"expected numbers, got {type(points).__name__}") from exc
-    if array.ndim != 2 or array.shape[1] not in (2, 3):
-        raise CurveError(
-            field, f"expected an array of shape (n, 2) or (n, 3), got shape {array.shape}"
-        )
-    if array.shape[0] < 2:
-        raise CurveError("curve", f"needs at least 2 control points, got {array.shape[0]}")
-    finite = np.isfinite(array)
-    if not finite.all():
-        bad_rows = np.flatnonzero(~finite.all(axis=1))
-        row = int(bad_rows[0])
-        raise CurveError(
-            field, f"coordinates must be finite, row {row} is {array[row].tolist()}"
-        )
-    array.flags.writeable = False
-    return array
-
-
-def as_parameters(t: ArrayLike) -> np.ndarray:
-    """Curve parameters as a 1-D float64 array, checked to lie in ``[0, 1]``."""
-    values = np.atleast_1d(np.asarray(t, dtype=np.float64))
-    if values.ndim != 1:
-        raise CurveError("t", f"expected a scalar or a 1-D array, got shape {values.shape}")
-    # Two reductions cost a third of np.all over two comparisons; NaN fails both tests.
-    if values.size and not (values.min() >= 0.0 and values.max() <= 1.0):
-        raise CurveError("t", "curve parameters must lie in [0, 1]")
-    return values
-
-
-def clamp(x: np.ndarray, lo: float, hi: float) -> np.ndarray:
-    """``x`` limited to ``[lo, hi]`` (NaN stays NaN): :func:`numpy.clip` without its
-    several microseconds of argument handling, which the small arrays here would notice."""
-    return np.minimum(np.maximum(x, lo), hi)
-
-
-def check_cell_size(cell_size_m: float) -> float:
-    """The grid's cell size in metres, positive and finite."""
-    if isinstance(cell_size_m, bool) or not isinstance(cell_size_m, int | float | np.number):
-        raise CurveError("grid.cell_size_m", f"expected a number, got {cell_size_m!r}")
-    value = float(cell_size_m)
-    if not (np.isfinite(value) and value > 0.0):
-        raise CurveError("grid.cell_size_m", f"must be a positive finite number, got {value!r}")
-    return value
 
 
 @runtime_checkable
@@ -177,7 +155,8 @@ class Curve(Protocol):
         ...
 
     def max_deviation(self, polyline: ArrayLike) -> float:
-        """Largest distance in metres from the curve to ``polyline`` (see :func:`max_deviation`)."""
+        """Largest distance in metres from the curve to ``polyline`` (see
+        :func:`planner.deviation.max_deviation`)."""
         ...
 
 
@@ -193,205 +172,9 @@ def make_curve(points: ArrayLike, kind: str = "bezier", *, cell_size_m: float) -
     >>> make_curve(path, "piecewise", cell_size_m=1.0).max_deviation(path) <= 0.2
     True
     """
-    # Imported here because both kinds import this module (for CurveError and the checks).
-    from planner.bezier import BezierCurve
-    from planner.smoothing import PiecewiseCurve
-
     cell = check_cell_size(cell_size_m)
     if kind == "bezier":
         return BezierCurve(points)
     if kind == "piecewise":
         return PiecewiseCurve.through(points, cell_size_m=cell)
     raise CurveError("curve.kind", f"unknown kind {kind!r}; expected one of {CURVE_KINDS}")
-
-
-class PolylineDistance:
-    """Exact distance from points to a polyline, with a k-d tree so long paths stay fast.
-
-    The polyline's segments are cut into pieces no longer than ``2 h``; a point's nearest piece
-    then has its midpoint within ``distance + h``, so asking the tree for every midpoint in that
-    radius never misses the nearest piece: the answer is exact, not sampled.
-    """
-
-    #: Nearest midpoints checked first; most queries are settled by them alone.
-    NEIGHBOURS = 8
-    #: Up to this many (point, segment) pairs every pair is measured: no tree to build.
-    BRUTE_FORCE_PAIRS = 1 << 16
-
-    def __init__(self, polyline: np.ndarray) -> None:
-        self._starts, self._ends = polyline[:-1], polyline[1:]
-        # For measuring every pair: the segments' starts and directions coordinate-major
-        # ``(d, k, 1)``, and each segment's 1 / |b - a|^2 ``(k, 1)`` (0 for a repeated node:
-        # u = 0 there). Segments run down the first axis so that the nearest is a reduction
-        # across rows, several times faster than one along each short row.
-        self._a = np.ascontiguousarray(self._starts.T)[:, :, None]
-        self._ab = np.ascontiguousarray((self._ends - self._starts).T)[:, :, None]
-        squared = (self._ab * self._ab).sum(axis=0)
-        self._inverse_squared = np.divide(
-            1.0, squared, out=np.zeros_like(squared), where=squared > 0
-        )
-
-    @cached_property
-    def _pieces(self) -> tuple[np.ndarray, np.ndarray, float, cKDTree]:
-        """The segments cut into pieces ``a -> b``, half the longest piece, and a tree of the
-        pieces' midpoints; built on first use (short polylines never need them)."""
-        starts, ends = self._starts, self._ends
-        lengths = np.linalg.norm(ends - starts, axis=1)
-        piece = max(float(np.median(lengths)), float(lengths.max()) / 64.0, 1e-300)
-        cuts = np.maximum(1, np.ceil(lengths / piece).astype(np.int64))
-        owner = np.repeat(np.arange(len(starts)), cuts)
-        k = np.arange(owner.size) - np.repeat(np.cumsum(cuts) - cuts, cuts)
-        fraction = np.stack([k, k + 1], axis=1) / np.repeat(cuts, cuts)[:, None]
-        direction = (ends - starts)[owner]
-        a = starts[owner] + fraction[:, :1] * direction
-        b = starts[owner] + fraction[:, 1:] * direction
-        half = 0.5 * float(np.linalg.norm(b - a, axis=1).max())
-        return a, b, half, cKDTree(0.5 * (a + b))
-
-    @staticmethod
-    def _to_segments(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Distances from points ``(m, 1, d)`` to segments ``a -> b`` (``(m | 1, k, d)``).
-
-        Coordinate by coordinate: numpy sums over a last axis of 2 or 3 slowly.
-        """
-        dims = range(points.shape[-1])
-        ab = [b[..., i] - a[..., i] for i in dims]
-        ap = [points[..., i] - a[..., i] for i in dims]
-        denom = sum(x * x for x in ab)
-        along = sum(x * y for x, y in zip(ap, ab, strict=True))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            u = np.where(denom > 0, np.clip(along / denom, 0.0, 1.0), 0.0)
-        return np.sqrt(sum((x - u * y) ** 2 for x, y in zip(ap, ab, strict=True)))
-
-    def _to_every_segment(self, points: np.ndarray) -> np.ndarray:
-        """Distances from points ``(m, d)`` to their nearest segment, measuring every pair
-        ``(k, m)`` at once, coordinate by coordinate and in place: short paths need only these
-        few array operations."""
-        offsets = [points[:, i] - a for i, a in enumerate(self._a)]
-        along = offsets[0] * self._ab[0]
-        for offset, ab in zip(offsets[1:], self._ab[1:], strict=True):
-            along += offset * ab
-        u = clamp(along * self._inverse_squared, 0.0, 1.0)
-        for offset, ab in zip(offsets, self._ab, strict=True):
-            offset -= u * ab
-            offset *= offset
-        squared = offsets[0]
-        for offset in offsets[1:]:
-            squared += offset
-        # sqrt is monotone and correctly rounded: the root of the least square is the least root.
-        return np.sqrt(squared.min(axis=0))
-
-    def __call__(self, points: np.ndarray) -> np.ndarray:
-        """Distance ``(m,)`` from each of ``points`` ``(m, d)`` to the polyline."""
-        if len(points) * len(self._starts) <= self.BRUTE_FORCE_PAIRS:
-            return self._to_every_segment(points)
-        a, b, half, tree = self._pieces
-        k = min(self.NEIGHBOURS, tree.n)
-        mid_dist, pieces = tree.query(points, k=k)
-        pieces = pieces.reshape(len(points), k)
-        mid_dist = mid_dist.reshape(len(points), k)
-        best = self._to_segments(points[:, None, :], a[pieces], b[pieces]).min(axis=1)
-        if k == tree.n:
-            return best
-        # A piece not among the k nearest midpoints is at least (k-th midpoint distance - h)
-        # away; where that could beat `best`, ask the tree for every candidate.
-        for i in np.flatnonzero(mid_dist[:, -1] - half < best):
-            near = np.array(tree.query_ball_point(points[i], best[i] + half))
-            best[i] = self._to_segments(points[i], a[near], b[near]).min()
-        return best
-
-
-#: Deviation samples per polyline segment length of curve: the distance to the polyline
-#: changes character at every node, so sampling follows the nodes' spacing.
-DEVIATION_SAMPLES_PER_SEGMENT = 4
-#: Cap on those samples, for polylines whose segments differ wildly in length.
-DEVIATION_MAX_SAMPLES = 200_000
-#: Local refinement around the worst samples: each round samples the bracket at this many
-#: points and narrows it 32-fold, so two rounds locate a peak to ~1e-3 of the sample spacing
-#: and its value (flat at a peak) to ~1e-7 of it.
-DEVIATION_REFINE_POINTS = 65
-DEVIATION_REFINE_ROUNDS = 2
-#: Local maxima refined: the worst ones by sampled value.
-DEVIATION_CANDIDATES = 16
-
-
-@cache
-def _refine_grid() -> np.ndarray:
-    """``DEVIATION_REFINE_POINTS`` even fractions from 0 to 1, read-only."""
-    grid = np.linspace(0.0, 1.0, DEVIATION_REFINE_POINTS)
-    grid.flags.writeable = False
-    return grid
-
-
-def _median(values: np.ndarray) -> float:
-    """:func:`numpy.median` of a 1-D array, bit for bit (the middle value, or the mean of the
-    two middle values), without the microseconds of its generality."""
-    ordered = np.sort(values)
-    middle = ordered.size // 2
-    if ordered.size % 2:
-        return float(ordered[middle])
-    return float((ordered[middle - 1] + ordered[middle]) / 2.0)
-
-
-def max_deviation(curve: Curve, polyline: ArrayLike) -> float:
-    r"""The largest distance from the curve to the polyline, in metres.
-
-    .. math::
-
-        \max_{t \in [0, 1]} \; \min_{p \in \text{polyline}} \lVert z(t) - p \rVert
-
-    Distances to the polyline are exact (:class:`PolylineDistance`). The outer maximum samples
-    the curve at equal arc length, :data:`DEVIATION_SAMPLES_PER_SEGMENT` samples per median
-    polyline segment, and at every joint between the curve's pieces; then it resamples a
-    narrowing bracket around each of the worst local maxima. The distance changes by at most
-    the arc length moved, so a peak no refinement visits is under-reported by at most half a
-    sample spacing (an eighth of a cell for a grid path). A refined peak is located to
-    1/2048 of its bracket (two sample spacings), so it is under-reported by at most about a
-    thousandth of a sample spacing where the peak is a kink (the nearest segment changes
-    there, as it usually does on a grid path), and by far less where it is smooth.
-    """
-    nodes = as_points(polyline, "path.nodes")
-    if nodes.shape[1] != curve.dimension:
-        raise CurveError(
-            "path.nodes", f"has {nodes.shape[1]} coordinates, the curve has {curve.dimension}"
-        )
-    distance = PolylineDistance(nodes)
-    table = curve.arc_length_table
-    legs = nodes[1:] - nodes[:-1]
-    step = _median(np.sqrt((legs * legs).sum(axis=1)))
-    step = step / DEVIATION_SAMPLES_PER_SEGMENT if step > 0 else table.length
-    count = int(min(np.ceil(table.length / max(step, 1e-300)), DEVIATION_MAX_SAMPLES))
-    along = table.approximate_parameters(np.linspace(0.0, table.length, max(count, 1) + 1))
-    t = np.unique(np.concatenate([along, curve.breakpoints]))
-    d = distance(curve.evaluate(t))
-    worst = float(d.max())
-    is_peak = np.ones(d.size, dtype=bool)
-    if d.size > 2:
-        is_peak[1:-1] = d[1:-1] >= np.maximum(d[:-2], d[2:])
-    # Between samples the distance exceeds the larger neighbour by at most half the arc
-    # between them: only peaks within that of the worst sample can hide a larger value.
-    spacing = table.length / max(count, 1)
-    peaks = np.flatnonzero(is_peak & (d >= worst - 0.5 * spacing))
-    peaks = peaks[np.argsort(d[peaks])[::-1][:DEVIATION_CANDIDATES]]
-    lo = t[np.maximum(peaks - 1, 0)]
-    hi = t[np.minimum(peaks + 1, t.size - 1)]
-    grid = _refine_grid()
-    # |z'| never exceeds this anywhere (convex hull of the hodograph, piece by piece).
-    speed_bound = float(curve.derivative_bounds(curve.breakpoints)[0].max())
-    for refinement in range(1, DEVIATION_REFINE_ROUNDS + 1):
-        trial = lo[:, None] + (hi - lo)[:, None] * grid
-        dt = distance(curve.evaluate(trial.ravel())).reshape(trial.shape)
-        worst = float(dt.max(initial=worst))  # no bracket left: nothing changes
-        if refinement == DEVIATION_REFINE_ROUNDS:
-            break  # no round left to sample narrower brackets
-        best = dt.argmax(axis=1)
-        rows = np.arange(len(lo))
-        centre = trial[rows, best]
-        half = (hi - lo) / (DEVIATION_REFINE_POINTS - 1)
-        # The distance moves no faster than the curve: in the next bracket (within `half` of
-        # `centre`) it stays below d(centre) + speed_bound * half. Brackets where that is below
-        # the worst so far cannot change the answer, and are dropped: the result is the same.
-        keep = dt[rows, best] + speed_bound * half >= worst
-        centre, half = centre[keep], half[keep]
-        lo, hi = np.maximum(centre - half, 0.0), np.minimum(centre + half, 1.0)
-    return worst

@@ -6,9 +6,10 @@ A curve kind supplies what only it knows: ``evaluate``, ``derivatives``, ``deriv
 and the deviation from a path) once, for :class:`planner.bezier.BezierCurve` and
 :class:`planner.smoothing.PiecewiseCurve` alike.
 
-It lives in a module of its own because it needs :mod:`planner.curvature` and
-:mod:`planner.arclength`, which both import :mod:`planner.curve`: this module sits above all
-three and below the curve kinds, so the imports stay acyclic.
+It lives in a module of its own because it needs :mod:`planner.arclength`,
+:mod:`planner.curvature` and :mod:`planner.deviation`: it sits above all three and below the
+curve kinds, which :mod:`planner.curve` sits above in turn, so the imports stay acyclic (the
+order is drawn in :mod:`planner.curve`).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from planner.arclength import (
     sample_by_arclength,
 )
 from planner.curvature import CurveAnalysis, analyse, curvature_from_derivatives
-from planner.curve import max_deviation
+from planner.deviation import max_deviation
 
 
 class CurveMethods:
@@ -73,5 +74,6 @@ class CurveMethods:
         )
 
     def max_deviation(self, polyline: ArrayLike) -> float:
-        """Largest distance from the curve to ``polyline`` (:func:`planner.curve.max_deviation`)."""
+        """Largest distance from the curve to ``polyline``
+        (:func:`planner.deviation.max_deviation`)."""
         return max_deviation(self, polyline)

@@ -8,7 +8,7 @@ input was wrong can catch one type::
           ├── GridError          bad grid, weights or blocked nodes
           ├── UnreachableError   no path from start to goal with the chosen moves
           ├── TooManyPathsError  the permutation method would examine more paths than allowed
-          └── CurveError         bad curve or waypoint input (planner.curve)
+          └── CurveError         bad curve or waypoint input (the curve modules)
 
 Every message starts with the field it is about, named as in the request JSON the service
 accepts (``weights.edges[3].cost.time: must be finite and >= 0, got nan``), then says why.
@@ -46,3 +46,16 @@ class TooManyPathsError(PlannerError):
         super().__init__(message)
         self.count = count
         self.limit = limit
+
+
+class CurveError(PlannerError):
+    """A curve, curvature or waypoint input is invalid.
+
+    ``field`` is the request field at fault (``"waypoints.count"``); the message is
+    ``"<field>: <reason>"``.
+    """
+
+    def __init__(self, field: str, reason: str) -> None:
+        super().__init__(f"{field}: {reason}")
+        self.field = field
+        self.reason = reason

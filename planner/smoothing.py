@@ -33,8 +33,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from planner.bezier import bernstein_basis, derivative_nodes
-from planner.curve import CurveError, as_parameters, as_points, check_cell_size
+from planner.checks import as_parameters, as_points, check_cell_size
 from planner.curvebase import CurveMethods
+from planner.errors import CurveError
 
 #: Corner shape (see the module docstring), from a search over both: a right-angle corner
 #: between one-cell legs then peaks at 2.5 / cell. alpha = 0.9 would lower that to 2.1 but

@@ -24,6 +24,7 @@ from typing import Any
 
 from numpy.typing import ArrayLike
 
+from planner.checks import as_points
 from planner.curvature import (
     DEFAULT_PROFILE_SAMPLES,
     CurvatureProfile,
@@ -32,7 +33,8 @@ from planner.curvature import (
     curvature_profile,
     summarize_curvature,
 )
-from planner.curve import CurveError, as_points, make_curve
+from planner.curve import make_curve
+from planner.errors import CurveError
 
 #: Relative tolerance for comparing curvature figures: far above their numerical error
 #: (~1e-12 relative) and far below any difference a pilot would feel.

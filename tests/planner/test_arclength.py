@@ -11,13 +11,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import integrate
 
-from planner.arclength import (
-    CHEBYSHEV_RTOL,
-    DEFAULT_MAX_WAYPOINTS,
-    NEWTON_RTOL,
-    sample_by_arclength,
-)
+from planner.arclength import DEFAULT_MAX_WAYPOINTS, NEWTON_RTOL, sample_by_arclength
 from planner.bezier import BezierCurve
+from planner.chebyshev import CHEBYSHEV_RTOL
 from planner.curve import CurveError, make_curve
 
 from .conftest import monotone_path

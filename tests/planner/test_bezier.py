@@ -18,11 +18,15 @@ from planner.curve import CurveError
 from .conftest import EPS, monotone_path
 
 CURVE_MODULES = [
-    "planner.curve",
-    "planner.bezier",
-    "planner.curvature",
+    "planner.checks",
+    "planner.chebyshev",
     "planner.arclength",
+    "planner.curvature",
+    "planner.deviation",
+    "planner.curvebase",
+    "planner.bezier",
     "planner.smoothing",
+    "planner.curve",
     "planner.tiebreak",
 ]
 

@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 
 from planner.bezier import BezierCurve, _memoised_direct_basis
 from planner.curvature import curvature_profile, summarize_curvature
-from planner.curve import _median, make_curve
+from planner.curve import make_curve
+from planner.deviation import _median
 from planner.tiebreak import rank_by_curvature
 
 from .conftest import EPS, monotone_path, nodes_of

@@ -10,7 +10,8 @@ from scipy.optimize import minimize_scalar
 from scipy.spatial import cKDTree
 
 from planner.bezier import BezierCurve
-from planner.curve import CurveError, PolylineDistance, make_curve
+from planner.curve import CurveError, make_curve
+from planner.deviation import PolylineDistance
 from planner.smoothing import PiecewiseCurve
 
 from .conftest import EPS, STEPS_4, STEPS_8, monotone_moves, monotone_path, nodes_of
