@@ -39,3 +39,11 @@ def monotone_moves(edges: int, seed: int) -> list[str]:
 def monotone_path(edges: int, seed: int, cell: float = 1.0) -> np.ndarray:
     """The node positions of :func:`monotone_moves`."""
     return nodes_of(monotone_moves(edges, seed), cell, STEPS_4)
+
+
+def de_casteljau(points: np.ndarray, t: float) -> np.ndarray:
+    """The textbook recursion, independent of the basis functions under test."""
+    work = np.array(points, dtype=float)
+    while len(work) > 1:
+        work = (1.0 - t) * work[:-1] + t * work[1:]
+    return work[0]

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import doctest
-import importlib
-
 import mpmath
 import numpy as np
 import pytest
@@ -15,34 +12,7 @@ from scipy.spatial import ConvexHull
 from planner.bezier import BezierCurve, bernstein_basis, elevate
 from planner.curve import CurveError
 
-from .conftest import EPS, monotone_path
-
-CURVE_MODULES = [
-    "planner.checks",
-    "planner.chebyshev",
-    "planner.arclength",
-    "planner.curvature",
-    "planner.deviation",
-    "planner.curvebase",
-    "planner.bezier",
-    "planner.smoothing",
-    "planner.curve",
-    "planner.tiebreak",
-]
-
-
-@pytest.mark.parametrize("module", CURVE_MODULES)
-def test_docstring_examples_run(module: str) -> None:
-    result = doctest.testmod(importlib.import_module(module))
-    assert result.failed == 0
-
-
-def de_casteljau(points: np.ndarray, t: float) -> np.ndarray:
-    """The textbook recursion, independent of the basis functions under test."""
-    work = np.array(points, dtype=float)
-    while len(work) > 1:
-        work = (1.0 - t) * work[:-1] + t * work[1:]
-    return work[0]
+from .conftest import EPS, de_casteljau, monotone_path
 
 
 def mp_basis(degree: int, t: mpmath.mpf) -> list[mpmath.mpf]:

@@ -14,15 +14,7 @@ from planner.curve import make_curve
 from planner.deviation import _median
 from planner.tiebreak import rank_by_curvature
 
-from .conftest import EPS, monotone_path, nodes_of
-
-
-def de_casteljau(points: np.ndarray, t: float) -> np.ndarray:
-    """The textbook recursion, independent of the basis functions under test."""
-    work = np.array(points, dtype=float)
-    while len(work) > 1:
-        work = (1.0 - t) * work[:-1] + t * work[1:]
-    return work[0]
+from .conftest import EPS, de_casteljau, monotone_path, nodes_of
 
 
 def test_curves_of_one_degree_evaluated_at_the_same_parameters_keep_their_own_points() -> None:
