@@ -32,9 +32,9 @@ from matplotlib.figure import Figure
 from service import figures
 from service.app import create_app
 from service.pipeline import make_plan
+from service.routes.views import FigureCache
 from service.schemas import PlanRequest, paper_example
 from service.settings import Settings
-from service.views import FigureCache
 
 BUDGET_S = {"paper 4 x 4": 0.5, "random 100 x 100": 2.0}
 FORMATS = ("png", "svg")

@@ -85,25 +85,27 @@ def _validate(items: Sequence[MissionItem], mission_type: MissionType) -> list[M
     items = list(items)
     if len(items) > _MAX_ITEMS:
         raise InvalidMission(
-            f"items: at most {_MAX_ITEMS} items fit in a MISSION_COUNT, got {len(items)}",
-            field="items",
+            "items", f"at most {_MAX_ITEMS} items fit in a MISSION_COUNT, got {len(items)}"
         )
     for i, item in enumerate(items):
         if not isinstance(item, MissionItem):
             raise InvalidMission(
-                f"items[{i}] must be a MissionItem, got {type(item).__name__}", field=f"items[{i}]"
+                f"items[{i}]", f"must be a MissionItem, got {type(item).__name__}", value=item,
+                message=f"items[{i}] must be a MissionItem, got {type(item).__name__}",
             )
         if item.seq != i:
+            reason = f"is {item.seq}: items must be numbered 0..{len(items) - 1} in order"
             raise InvalidMission(
-                f"items[{i}].seq is {item.seq}: items must be numbered "
-                f"0..{len(items) - 1} in order",
-                field=f"items[{i}].seq",
+                f"items[{i}].seq", reason, value=item.seq, message=f"items[{i}].seq {reason}"
             )
         if item.mission_type != mission_type:
+            reason = (
+                f"is {item.mission_type}, but this is a {mission_type.name} upload "
+                f"({int(mission_type)})"
+            )
             raise InvalidMission(
-                f"items[{i}].mission_type is {item.mission_type}, but this is "
-                f"a {mission_type.name} upload ({int(mission_type)})",
-                field=f"items[{i}].mission_type",
+                f"items[{i}].mission_type", reason, value=item.mission_type,
+                message=f"items[{i}].mission_type {reason}",
             )
     return items
 
@@ -112,13 +114,14 @@ def _mission_type(value: int, *, allow_all: bool = False) -> MissionType:
     try:
         mission_type = MissionType(value)
     except ValueError:
+        reason = f"must be 0 (mission), 1 (fence) or 2 (rally), got {value!r}"
         raise InvalidMission(
-            f"mission_type must be 0 (mission), 1 (fence) or 2 (rally), got {value!r}",
-            field="mission_type",
+            "mission_type", reason, value=value, message=f"mission_type {reason}"
         ) from None
     if mission_type == MissionType.ALL and not allow_all:
         raise InvalidMission(
-            "mission_type 255 (all) is only valid for clear()", field="mission_type"
+            "mission_type", "255 (all) is only valid for clear()", value=value,
+            message="mission_type 255 (all) is only valid for clear()",
         )
     return mission_type
 
@@ -286,13 +289,11 @@ class MissionClient:
         falls back to the message when the vehicle answers UNSUPPORTED.
         """
         if not isinstance(seq, int) or not 0 <= seq <= _MAX_ITEMS:
-            raise InvalidMission(
-                f"seq must be an item number 0..{_MAX_ITEMS}, got {seq!r}", field="seq"
-            )
+            reason = f"must be an item number 0..{_MAX_ITEMS}, got {seq!r}"
+            raise InvalidMission("seq", reason, value=seq, message=f"seq {reason}")
         if method not in ("auto", "command", "message"):
-            raise InvalidMission(
-                f"method must be 'auto', 'command' or 'message', got {method!r}", field="method"
-            )
+            reason = f"must be 'auto', 'command' or 'message', got {method!r}"
+            raise InvalidMission("method", reason, value=method, message=f"method {reason}")
         with self._transfer(blocking) as transfer:
             return transfer.set_current(seq, method)
 

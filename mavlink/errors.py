@@ -1,28 +1,45 @@
 """The one exception tree of :mod:`mavlink`.
 
-Everything that can go wrong while talking to a vehicle is a :class:`MissionTransferError`, so a
-caller (the REST API) can catch one class and map the branches to answers::
+Everything :mod:`mavlink` raises is a :class:`MavlinkError`. Bad input (a mission, a latitude, a
+file, a link URL: the caller's to fix) and a failed transfer (the link or the vehicle: worth a
+retry, or a word to the operator) are sibling branches, so that a caller (the REST API, the CLI)
+catches what it means::
 
-    MissionTransferError
-    ├── InvalidMission        the caller's items cannot be sent as they are (also a ValueError)
-    ├── LinkError             the link cannot be opened, or was lost
-    │   └── InvalidLinkUrl    a malformed connection URL (also a ValueError)
-    ├── LinkBusy              another transfer is running on this link (blocking=False)
-    ├── TransferTimeout       the vehicle stopped answering (or gave up waiting for us)
-    ├── TransferCancelled     cancelled on this side: MISSION_ACK(OPERATION_CANCELLED) was sent
-    ├── ProtocolError         the vehicle broke the protocol (e.g. ACCEPTED before the last item)
-    ├── VerificationFailed    the mission read back differs from the one sent
-    └── MissionRejected       the vehicle answered with an error MAV_MISSION_RESULT
-        ├── TransferDenied    MAV_MISSION_DENIED
-        ├── NoSpace           MAV_MISSION_NO_SPACE
-        ├── InvalidSequence   MAV_MISSION_INVALID_SEQUENCE
-        ├── UnsupportedFrame  MAV_MISSION_UNSUPPORTED_FRAME
-        ├── Unsupported       MAV_MISSION_UNSUPPORTED
-        └── InvalidParam      MAV_MISSION_INVALID, MAV_MISSION_INVALID_PARAM1 .. 7
+    MavlinkError
+    ├── InvalidInput              bad input, the caller's to fix (also a ValueError)
+    │   ├── InvalidMission        items that cannot be sent as they are
+    │   │   ├── MissionError      mavlink.mission: a mission or one of its inputs
+    │   │   ├── MissionFileError  mavlink.files: a file that cannot be read
+    │   │   └── GeoError          mavlink.geo: an origin, rotation or point array
+    │   └── InvalidLinkUrl        a malformed connection URL
+    └── MissionTransferError      the transfer failed
+        ├── LinkError             the link cannot be opened, or was lost
+        ├── LinkBusy              another transfer is running on this link (blocking=False)
+        ├── TransferTimeout       the vehicle stopped answering (or gave up waiting for us)
+        ├── TransferCancelled     cancelled on this side: MISSION_ACK(OPERATION_CANCELLED) sent
+        ├── ProtocolError         the vehicle broke the protocol (ACCEPTED before the last item)
+        ├── VerificationFailed    the mission read back differs from the one sent
+        └── MissionRejected       the vehicle answered with an error MAV_MISSION_RESULT
+            ├── TransferDenied    MAV_MISSION_DENIED
+            ├── NoSpace           MAV_MISSION_NO_SPACE
+            ├── InvalidSequence   MAV_MISSION_INVALID_SEQUENCE
+            ├── UnsupportedFrame  MAV_MISSION_UNSUPPORTED_FRAME
+            ├── Unsupported       MAV_MISSION_UNSUPPORTED
+            └── InvalidParam      MAV_MISSION_INVALID, MAV_MISSION_INVALID_PARAM1 .. 7
 
-Every error carries ``.result``: the :class:`MissionResult` the vehicle sent, or ``None`` where
-there was none (a timeout, a malformed URL), and a message that says what happened in plain
-words. Errors from third-party code (sockets, pymavlink) are mapped with ``raise ... from exc``.
+Every input error carries ``.field`` (the input at fault, named as the request JSON does:
+``mission.items[2].x``, ``origin.lat``; ``url`` for a link URL), ``.reason`` (why, in plain words)
+and ``.value`` (the offending value, where one was given; else ``None``). Every error carries
+``.result``: the :class:`MissionResult` the vehicle sent, or ``None`` where there was none (a
+timeout, any input error), and a message that says what happened in plain words. Errors from
+third-party code (sockets, pymavlink) are mapped with ``raise ... from exc``.
+
+>>> error = InvalidMission("items[3].seq", "is 4: items must be numbered 0..9 in order",
+...                        message="items[3].seq is 4: items must be numbered 0..9 in order")
+>>> isinstance(error, ValueError), isinstance(error, MissionTransferError)
+(True, False)
+>>> error.field, error.result
+('items[3].seq', None)
 """
 
 # The names read as what happened (TransferTimeout, NoSpace), as httpx's do; an "Error" suffix
@@ -69,13 +86,15 @@ def describe_result(value: int) -> str:
         return f"unknown MAV_MISSION_RESULT ({value})"
 
 
-class MissionTransferError(Exception):
+class MavlinkError(Exception):
     """Base of every error raised by :mod:`mavlink`."""
 
-    def __init__(self, message: str, *, result: MissionResult | None = None) -> None:
+    #: The MAV_MISSION_RESULT the vehicle sent; ``None`` where there was none.
+    result: MissionResult | None = None
+
+    def __init__(self, message: str) -> None:
         super().__init__(message)
         self.message = message
-        self.result = result
 
     def __reduce__(self) -> tuple:
         # Pickled with its attributes, rebuilt without calling the constructor (whose
@@ -83,20 +102,48 @@ class MissionTransferError(Exception):
         return copyreg.__newobj__, (type(self), *self.args), self.__dict__
 
 
-class InvalidMission(MissionTransferError, ValueError):
+class InvalidInput(MavlinkError, ValueError):
+    """Bad input: ``field`` names it (as the request JSON does), ``reason`` says why and
+    ``value`` is the offending value where one was given. The message is
+    ``"<field>: <reason>"`` unless ``message`` words it otherwise."""
+
+    def __init__(
+        self, field: str, reason: str, *, value: object = None, message: str | None = None
+    ) -> None:
+        super().__init__(f"{field}: {reason}" if message is None else message)
+        self.field = field
+        self.reason = reason
+        self.value = value
+
+
+class InvalidMission(InvalidInput):
     """The items handed to an upload are inconsistent (numbering, mission type, size)."""
 
-    def __init__(self, message: str, *, field: str) -> None:
+
+class InvalidLinkUrl(InvalidInput):
+    """A connection URL that does not parse (``field`` is ``"url"``, ``value`` the URL); the
+    message names the URL and the part that is wrong."""
+
+    def __init__(self, url: object, reason: str) -> None:
+        # "link URL 'udpout:h:70000': port must be 0..65535, got 70000"; a URL that is no
+        # non-empty string reads "link URL must be a non-empty string, got ''".
+        named = isinstance(url, str) and url.strip()
+        super().__init__(
+            "url", reason, value=url,
+            message=f"link URL {url!r}: {reason}" if named else f"link URL {reason}",
+        )
+
+
+class MissionTransferError(MavlinkError):
+    """Base of the errors of a transfer: the link or the vehicle failed."""
+
+    def __init__(self, message: str, *, result: MissionResult | None = None) -> None:
         super().__init__(message)
-        self.field = field
+        self.result = result
 
 
 class LinkError(MissionTransferError):
     """The link cannot be opened, or stopped working."""
-
-
-class InvalidLinkUrl(LinkError, ValueError):
-    """A connection URL that does not parse; the message names the part that is wrong."""
 
 
 class LinkBusy(MissionTransferError):

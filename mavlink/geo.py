@@ -61,12 +61,10 @@ _WGS84 = pymap3d.Ellipsoid.from_name("wgs84")
 
 
 class GeoError(InvalidMission):
-    """A bad origin, rotation or point array (a ``ValueError`` in :mod:`mavlink.errors`' tree).
-    ``field`` names the offending request field, ``reason`` says what is wrong with it."""
+    """A bad origin, rotation or point array (an input error, a ``ValueError``, in
+    :mod:`mavlink.errors`' tree). ``field`` names the offending request field, ``reason`` says
+    what is wrong with it; the message is ``"<field>: <reason>"``."""
 
-    def __init__(self, field: str, reason: str) -> None:
-        super().__init__(f"{field}: {reason}", field=field)
-        self.reason = reason
 
 
 def finite_number(value: object, field: str) -> float:

@@ -112,7 +112,7 @@ def parse_url(url: str) -> LinkAddress:
     mavlink.errors.InvalidLinkUrl: link URL 'udpout:h:70000': port must be 0..65535, got 70000
     """
     if not isinstance(url, str) or not url.strip():
-        raise InvalidLinkUrl(f"link URL must be a non-empty string, got {url!r}")
+        raise InvalidLinkUrl(url, f"must be a non-empty string, got {url!r}")
     text = url.strip()
     for prefix in sorted(_SCHEMES, key=len, reverse=True):
         if text.startswith(prefix):
@@ -121,7 +121,7 @@ def parse_url(url: str) -> LinkAddress:
     else:
         known = ", ".join(sorted({p for p in _SCHEMES if p.endswith(":")}))
         raise InvalidLinkUrl(
-            f"link URL {url!r}: unknown scheme; use one of {known} "
+            url, f"unknown scheme; use one of {known} "
             "(or the MAVSDK forms udp://, udpin://, udpout://, tcp://)"
         )
     if kind == "serial":
@@ -130,17 +130,17 @@ def parse_url(url: str) -> LinkAddress:
     if sep and not host and kind in ("udpin", "tcpin"):
         host = "0.0.0.0"  # MAVSDK's udp://:14540 listens on every interface
     if not sep or not host:
-        raise InvalidLinkUrl(f"link URL {url!r}: expected {kind}:HOST:PORT")
+        raise InvalidLinkUrl(url, f"expected {kind}:HOST:PORT")
     if not _HOST.match(host):
-        raise InvalidLinkUrl(f"link URL {url!r}: host {host!r} is not a hostname or IPv4 address")
+        raise InvalidLinkUrl(url, f"host {host!r} is not a hostname or IPv4 address")
     if not port_text.isdigit():
-        raise InvalidLinkUrl(f"link URL {url!r}: port must be an integer, got {port_text!r}")
+        raise InvalidLinkUrl(url, f"port must be an integer, got {port_text!r}")
     port = int(port_text)
     if port > 65535:
-        raise InvalidLinkUrl(f"link URL {url!r}: port must be 0..65535, got {port}")
+        raise InvalidLinkUrl(url, f"port must be 0..65535, got {port}")
     if port == 0 and kind not in ("udpin", "tcpin"):
         raise InvalidLinkUrl(
-            f"link URL {url!r}: port 0 (any free port) only makes sense "
+            url, "port 0 (any free port) only makes sense "
             "for a listening link (udpin, tcpin)"
         )
     return LinkAddress(kind, host=host, port=port)
@@ -149,10 +149,10 @@ def parse_url(url: str) -> LinkAddress:
 def _parse_serial(url: str, rest: str) -> LinkAddress:
     device, sep, baud_text = rest.rpartition(":")
     if not sep or not device:
-        raise InvalidLinkUrl(f"link URL {url!r}: expected serial:DEVICE:BAUD")
+        raise InvalidLinkUrl(url, "expected serial:DEVICE:BAUD")
     if not baud_text.isdigit() or int(baud_text) == 0:
         raise InvalidLinkUrl(
-            f"link URL {url!r}: baud rate must be a positive integer, got {baud_text!r}"
+            url, f"baud rate must be a positive integer, got {baud_text!r}"
         )
     return LinkAddress("serial", device=device, baud=int(baud_text))
 

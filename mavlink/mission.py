@@ -112,13 +112,10 @@ _PARAMS = ("param1", "param2", "param3", "param4")
 
 
 class MissionError(InvalidMission):
-    """A mission or one of its inputs is invalid (a ``ValueError`` in :mod:`mavlink.errors`'
-    tree). ``field`` names it as the request JSON does (``mission.speed_mps``, ``waypoints[3]``,
-    ``mission.items[2].x``); ``reason`` says why."""
-
-    def __init__(self, field: str, reason: str) -> None:
-        super().__init__(f"{field}: {reason}", field=field)
-        self.reason = reason
+    """A mission or one of its inputs is invalid (an input error, a ``ValueError``, in
+    :mod:`mavlink.errors`' tree). ``field`` names it as the request JSON does
+    (``mission.speed_mps``, ``waypoints[3]``, ``mission.items[2].x``); ``reason`` says why; the
+    message is ``"<field>: <reason>"``."""
 
 
 def compact_float32(value: float) -> float | None:

@@ -6,7 +6,8 @@ Then the curve through the planned path: :func:`make_curve` builds either kind
 (:class:`BezierCurve`, :class:`PiecewiseCurve`; both a :class:`Curve`), whose curvature
 (:func:`summarize_curvature`, :func:`curvature_profile`) the tie-break ranks
 (:func:`rank_by_curvature`) and whose waypoints lie at equal arc length (:class:`Waypoints`).
-Every error is a :class:`PlannerError` (a ``ValueError``) whose message names the field.
+Every error is a :class:`PlannerError` (a ``ValueError``) carrying the ``field`` at fault and the
+``reason``; its message is ``"<field>: <reason>"``.
 """
 
 from planner.arclength import DEFAULT_MAX_WAYPOINTS, Waypoints, sample_by_arclength

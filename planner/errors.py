@@ -10,8 +10,16 @@ input was wrong can catch one type::
           ├── TooManyPathsError  the permutation method would examine more paths than allowed
           └── CurveError         bad curve or waypoint input (the curve modules)
 
-Every message starts with the field it is about, named as in the request JSON the service
-accepts (``weights.edges[3].cost.time: must be finite and >= 0, got nan``), then says why.
+Every error carries ``field``, the input it is about, named as in the request JSON the service
+accepts (``weights.edges[3].cost.time``), and ``reason``, why it is wrong (``must be finite and
+>= 0, got nan``); its message is ``"<field>: <reason>"``. Callers (the service) read the
+attributes, never the message.
+
+>>> error = GridError("grid.rows", "must be an integer >= 1, got 0")
+>>> error.field, error.reason
+('grid.rows', 'must be an integer >= 1, got 0')
+>>> str(error)
+'grid.rows: must be an integer >= 1, got 0'
 """
 
 from __future__ import annotations
@@ -20,7 +28,13 @@ import copyreg
 
 
 class PlannerError(ValueError):
-    """Base of every planner error; the message names the field and the reason."""
+    """Base of every planner error: ``field`` is the request field at fault, ``reason`` says
+    why; the message is ``"<field>: <reason>"``."""
+
+    def __init__(self, field: str, reason: str) -> None:
+        super().__init__(f"{field}: {reason}")
+        self.field = field
+        self.reason = reason
 
     def __reduce__(self) -> tuple:
         # Pickled with its attributes, rebuilt without calling the constructor (whose
@@ -42,20 +56,11 @@ class TooManyPathsError(PlannerError):
     ``count`` is the exact number of paths it would examine and ``limit`` the configured cap.
     """
 
-    def __init__(self, message: str, *, count: int, limit: int) -> None:
-        super().__init__(message)
+    def __init__(self, field: str, reason: str, *, count: int, limit: int) -> None:
+        super().__init__(field, reason)
         self.count = count
         self.limit = limit
 
 
 class CurveError(PlannerError):
-    """A curve, curvature or waypoint input is invalid.
-
-    ``field`` is the request field at fault (``"waypoints.count"``); the message is
-    ``"<field>: <reason>"``.
-    """
-
-    def __init__(self, field: str, reason: str) -> None:
-        super().__init__(f"{field}: {reason}")
-        self.field = field
-        self.reason = reason
+    """A curve, curvature or waypoint input is invalid (``field`` e.g. ``"waypoints.count"``)."""

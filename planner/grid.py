@@ -60,7 +60,7 @@ def check_moves(moves: object) -> tuple[str, ...]:
     """The directions of move set ``moves``; :class:`PlannerError` naming ``moves`` if unknown."""
     if not isinstance(moves, str) or moves not in MOVE_SETS:
         known = ", ".join(repr(name) for name in MOVE_SETS)
-        raise PlannerError(f"moves: unknown move set {moves!r}; expected one of {known}")
+        raise PlannerError("moves", f"unknown move set {moves!r}; expected one of {known}")
     return MOVE_SETS[moves]
 
 
@@ -74,22 +74,22 @@ def _is_number(value: object) -> bool:
 
 def _check_count(name: str, value: object) -> int:
     if not _is_integer(value) or value < 1:
-        raise GridError(f"{name}: must be an integer >= 1, got {value!r}")
+        raise GridError(name, f"must be an integer >= 1, got {value!r}")
     return int(value)
 
 
 def _check_cell_size(value: object) -> float:
     if not _is_number(value) or not math.isfinite(value) or value <= 0:
-        raise GridError(f"grid.cell_size_m: must be finite and > 0, got {value!r}")
+        raise GridError("grid.cell_size_m", f"must be finite and > 0, got {value!r}")
     return float(value)
 
 
 def _check_objective_name(where: str, name: object) -> str:
     if not isinstance(name, str) or not name:
-        raise GridError(f"{where}: objective names must be non-empty strings, got {name!r}")
+        raise GridError(where, f"objective names must be non-empty strings, got {name!r}")
     if name in RESERVED_OBJECTIVES:
         raise GridError(
-            f"{where}.{name}: {name!r} is reserved (objective='combined' sums every objective, "
+            f"{where}.{name}", f"{name!r} is reserved (objective='combined' sums every objective, "
             "objective='pareto' asks for the front); rename the objective"
         )
     return name
@@ -97,9 +97,9 @@ def _check_objective_name(where: str, name: object) -> str:
 
 def _check_weight(where: str, value: object) -> float:
     if not _is_number(value):
-        raise GridError(f"{where}: must be a number, got {value!r}")
+        raise GridError(where, f"must be a number, got {value!r}")
     if not math.isfinite(value) or value < 0:
-        raise GridError(f"{where}: must be finite and >= 0, got {value}")
+        raise GridError(where, f"must be finite and >= 0, got {value}")
     return float(value)
 
 
@@ -144,15 +144,15 @@ class Grid:
         cell = _check_cell_size(self.cell_size_m)
         objectives = tuple(self.objectives)
         if not objectives:
-            raise GridError("objectives: must name at least one objective")
+            raise GridError("objectives", "must name at least one objective")
         for name in objectives:
             _check_objective_name("objectives", name)
         if len(set(objectives)) != len(objectives):
-            raise GridError(f"objectives: names must be unique, got {objectives!r}")
+            raise GridError("objectives", f"names must be unique, got {objectives!r}")
         blocked = np.array(self.blocked, dtype=bool)
         if blocked.shape != (rows, cols):
             raise GridError(
-                f"blocked: shape {blocked.shape} does not match the grid {(rows, cols)}"
+                "blocked", f"shape {blocked.shape} does not match the grid {(rows, cols)}"
             )
         costs: dict[str, np.ndarray] = {}
         for direction in DIRECTION_ORDER:  # canonical order, whatever order the caller used
@@ -162,20 +162,20 @@ class Grid:
             where = f"edge_costs.{direction}"
             if array.shape != (len(objectives), rows, cols):
                 raise GridError(
-                    f"{where}: shape {array.shape} must be (n_objectives, rows, cols) = "
+                    where, f"shape {array.shape} must be (n_objectives, rows, cols) = "
                     f"{(len(objectives), rows, cols)}"
                 )
             absent = np.isnan(array)
             if np.any(absent != absent[0]):
-                raise GridError(f"{where}: an edge must be absent (NaN) in every objective or none")
+                raise GridError(where, "an edge must be absent (NaN) in every objective or none")
             if np.any(np.isinf(array) | (array < 0)):
-                raise GridError(f"{where}: weights must be finite and >= 0 (NaN = no edge)")
+                raise GridError(where, "weights must be finite and >= 0 (NaN = no edge)")
             if not np.all(absent[:, ~_inside(rows, cols, direction)]):
-                raise GridError(f"{where}: edges leaving the grid must be NaN")
+                raise GridError(where, "edges leaving the grid must be NaN")
             costs[direction] = array
         unknown = set(self.edge_costs) - set(DIRECTION_ORDER)
         if unknown:
-            raise GridError(f"edge_costs: unknown directions {sorted(unknown)}")
+            raise GridError("edge_costs", f"unknown directions {sorted(unknown)}")
         self._freeze(rows, cols, objectives, costs, blocked, cell)
 
     @classmethod
@@ -303,7 +303,7 @@ class Grid:
         cell = _check_cell_size(cell_size_m)
         if not isinstance(arrays, Mapping) or not arrays:
             raise GridError(
-                "weights.arrays: must map at least one objective name to its directions"
+                "weights.arrays", "must map at least one objective name to its directions"
             )
         objectives = tuple(_check_objective_name("weights.arrays", name) for name in arrays)
         first = objectives[0]
@@ -313,19 +313,19 @@ class Grid:
             per_direction = arrays[name]
             where = f"weights.arrays.{name}"
             if not isinstance(per_direction, Mapping) or not per_direction:
-                raise GridError(f"{where}: must map direction names to (rows, cols) arrays")
+                raise GridError(where, "must map direction names to (rows, cols) arrays")
             for direction in per_direction:
                 if direction not in DIRECTIONS:
                     known = ", ".join(DIRECTION_ORDER)
                     raise GridError(
-                        f"{where}.{direction}: unknown direction; expected one of {known}"
+                        f"{where}.{direction}", f"unknown direction; expected one of {known}"
                     )
             given = [d for d in DIRECTION_ORDER if d in per_direction]
             if expected is None:
                 expected = given
             elif given != expected:
                 raise GridError(
-                    f"{where}: gives directions {', '.join(given)} but weights.arrays.{first} "
+                    where, f"gives directions {', '.join(given)} but weights.arrays.{first} "
                     f"gives {', '.join(expected)} (every objective must give the same directions)"
                 )
             for direction in given:
@@ -360,23 +360,24 @@ class Grid:
         cols = _check_count("grid.cols", cols)
         cell = _check_cell_size(cell_size_m)
         if not _is_integer(low) or low < 0:
-            raise GridError(f"weights.random.low: must be an integer >= 0, got {low!r}")
+            raise GridError("weights.random.low", f"must be an integer >= 0, got {low!r}")
         if not _is_integer(high) or high < low:
             raise GridError(
-                "weights.random.high: must be an integer >= weights.random.low "
+                "weights.random.high", "must be an integer >= weights.random.low "
                 f"({low}), got {high!r}"
             )
         if not _is_integer(seed):
-            raise GridError(f"weights.random.seed: must be an integer, got {seed!r}")
+            raise GridError("weights.random.seed", f"must be an integer, got {seed!r}")
         if isinstance(objectives, str) or not isinstance(objectives, Sequence) or not objectives:
             raise GridError(
-                f"weights.random.objectives: must be a non-empty list of names, got {objectives!r}"
+                "weights.random.objectives",
+                f"must be a non-empty list of names, got {objectives!r}",
             )
         names: list[str] = []
         for i, name in enumerate(objectives):
             _check_objective_name(f"weights.random.objectives[{i}]", name)
             if name in names:
-                raise GridError(f"weights.random.objectives[{i}]: duplicate objective {name!r}")
+                raise GridError(f"weights.random.objectives[{i}]", f"duplicate objective {name!r}")
             names.append(name)
         directions = check_moves(moves)
         rng = np.random.default_rng(seed)
@@ -397,7 +398,7 @@ class Grid:
     def node_id(self, row: int, col: int) -> int:
         """The paper's 1-based id of node ``(row, col)``: ``row * cols + col + 1``."""
         if not (0 <= row < self.rows and 0 <= col < self.cols):
-            raise GridError(f"node: (row {row}, col {col}) is not on the {self._size} grid")
+            raise GridError("node", f"(row {row}, col {col}) is not on the {self._size} grid")
         return int(row) * self.cols + int(col) + 1
 
     def node_rc(self, node_id: int) -> tuple[int, int]:
@@ -415,7 +416,7 @@ class Grid:
         ids = np.asarray(nodes, dtype=np.int64).reshape(-1)
         if ids.size and (ids.min() < 1 or ids.max() > self.n_nodes):
             bad = ids[(ids < 1) | (ids > self.n_nodes)][0]
-            raise GridError(f"nodes: node {bad} is not on the {self._size} grid {self._ids}")
+            raise GridError("nodes", f"node {bad} is not on the {self._size} grid {self._ids}")
         row, col = np.divmod(ids - 1, self.cols)
         return np.column_stack([-col * self.cell_size_m, row * self.cell_size_m]).astype(np.float64)
 
@@ -426,7 +427,7 @@ class Grid:
         direction = _DELTA_TO_DIRECTION.get((r2 - r1, c2 - c1))
         costs = self.edge_costs.get(direction) if direction else None
         if costs is None or np.isnan(costs[0, r1, c1]):
-            raise GridError(f"edge: there is no edge {from_id} -> {to_id} on this grid")
+            raise GridError("edge", f"there is no edge {from_id} -> {to_id} on this grid")
         return {name: float(costs[k, r1, c1]) for k, name in enumerate(self.objectives)}
 
     @staticmethod
@@ -499,17 +500,17 @@ class Grid:
         if type(node_id) is int and 0 < node_id <= rows * cols:  # the common case, by exact type
             return divmod(node_id - 1, cols)
         if not _is_integer(node_id):
-            raise GridError(f"{where}: must be an integer node id, got {node_id!r}")
+            raise GridError(where, f"must be an integer node id, got {node_id!r}")
         if not 1 <= node_id <= rows * cols:
             raise GridError(
-                f"{where}: node {node_id} is not on the {rows} x {cols} grid (ids 1..{rows * cols})"
+                where, f"node {node_id} is not on the {rows} x {cols} grid (ids 1..{rows * cols})"
             )
         return divmod(int(node_id) - 1, cols)
 
     @classmethod
     def _blocked_mask(cls, rows: int, cols: int, blocked: Iterable[int]) -> np.ndarray:
         if isinstance(blocked, str | bytes) or not isinstance(blocked, Iterable):
-            raise GridError(f"blocked: must be a list of node ids, got {blocked!r}")
+            raise GridError("blocked", f"must be a list of node ids, got {blocked!r}")
         mask = np.zeros((rows, cols), dtype=bool)
         for i, node_id in enumerate(blocked):
             mask[cls._rc_of(rows, cols, f"blocked[{i}]", node_id)] = True
@@ -527,23 +528,23 @@ class Grid:
         direction = _DELTA_TO_DIRECTION.get((r2 - r1, c2 - c1))
         if direction is None:
             raise GridError(
-                f"{where}.to: node {target} is not a neighbour of node {source} "
+                f"{where}.to", f"node {target} is not a neighbour of node {source} "
                 "(an edge joins a node to one of its 8 neighbours)"
             )
         if (source, target) in seen:
             raise GridError(
-                f"{where}: duplicates weights.edges[{seen[source, target]}] "
+                where, f"duplicates weights.edges[{seen[source, target]}] "
                 f"(edge {source} -> {target})"
             )
         if not isinstance(cost, Mapping):
-            raise GridError(f"{where}.cost: must map objective names to numbers, got {cost!r}")
+            raise GridError(f"{where}.cost", f"must map objective names to numbers, got {cost!r}")
         for name in cost:
             _check_objective_name(f"{where}.cost", name)
         for name in objectives:
             if name not in cost:
                 known = ", ".join(repr(n) for n in objectives)
                 raise GridError(
-                    f"{where}.cost: missing objective {name!r} (every edge must carry every "
+                    f"{where}.cost", f"missing objective {name!r} (every edge must carry every "
                     f"objective that any edge carries: {known})"
                 )
         weights = [_check_weight(f"{where}.cost.{name}", value) for name, value in cost.items()]
@@ -555,7 +556,7 @@ class Grid:
             items = []
             for i, (key, cost) in enumerate(edges.items()):
                 if not isinstance(key, tuple) or len(key) != 2:
-                    raise GridError(f"weights.edges[{i}]: key must be (from, to), got {key!r}")
+                    raise GridError(f"weights.edges[{i}]", f"key must be (from, to), got {key!r}")
                 items.append((key[0], key[1], cost))
         elif isinstance(edges, Iterable) and not isinstance(edges, str | bytes):
             items = []
@@ -564,12 +565,14 @@ class Grid:
                     items.append(edge)
                     continue
                 if not isinstance(edge, Sequence) or isinstance(edge, str) or len(edge) != 3:
-                    raise GridError(f"weights.edges[{i}]: must be (from, to, cost), got {edge!r}")
+                    raise GridError(
+                        f"weights.edges[{i}]", f"must be (from, to, cost), got {edge!r}"
+                    )
                 items.append(tuple(edge))
         else:
-            raise GridError(f"weights.edges: must be a list or mapping of edges, got {edges!r}")
+            raise GridError("weights.edges", f"must be a list or mapping of edges, got {edges!r}")
         if not items:
-            raise GridError("weights.edges: must hold at least one edge")
+            raise GridError("weights.edges", "must hold at least one edge")
         return items
 
     @staticmethod
@@ -581,10 +584,10 @@ class Grid:
             if raw.dtype.kind not in "iuf":  # keep the caller's objects: [1, "x"] stays mixed
                 raw = np.asarray(value, dtype=object)
         except ValueError as exc:  # ragged nested lists
-            raise GridError(f"{where}: must be a (rows, cols) array of numbers") from exc
+            raise GridError(where, "must be a (rows, cols) array of numbers") from exc
         if raw.shape != (rows, cols):
             raise GridError(
-                f"{where}: shape {raw.shape} does not match the grid's (rows, cols) = "
+                where, f"shape {raw.shape} does not match the grid's (rows, cols) = "
                 f"{(rows, cols)}"
             )
         inside = _inside(rows, cols, direction)

@@ -61,7 +61,7 @@ def front(grid: Grid, start_rc: tuple[int, int], goal_rc: tuple[int, int],
 
 def _too_many(max_labels: int) -> PlannerError:
     return PlannerError(
-        f"max_labels: the Pareto search holds more than {max_labels} labels; the front is too "
+        "max_labels", f"the Pareto search holds more than {max_labels} labels; the front is too "
         "large for this grid and number of objectives; raise max_labels or plan a smaller window"
     )
 

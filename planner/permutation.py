@@ -76,7 +76,7 @@ def arrangements(n_north: int, n_west: int) -> Iterator[str]:
     """
     for name, value in (("n_north", n_north), ("n_west", n_west)):
         if not isinstance(value, numbers.Integral) or isinstance(value, bool) or value < 0:
-            raise PlannerError(f"{name}: must be an integer >= 0, got {value!r}")
+            raise PlannerError(name, f"must be an integer >= 0, got {value!r}")
     length = n_north + n_west
     for norths in itertools.combinations(range(length), n_north):
         moves = ["W"] * length
@@ -167,7 +167,7 @@ def optimum(north: np.ndarray, west: np.ndarray, tie_cap: int, max_paths: int) -
     total = path_count(n_north, n_west)
     if total > max_paths:
         raise TooManyPathsError(
-            f"method: the permutation method would examine {total} paths "
+            "method", f"the permutation method would examine {total} paths "
             f"(C({length}, {n_north}) = {length}! / ({n_north}! {n_west}!)), more than "
             f"max_permutation_paths = {max_paths}; use method=\"dp\", which finds the same optimum "
             "exactly in linear time, or raise max_permutation_paths",

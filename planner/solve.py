@@ -109,7 +109,7 @@ def solve(
                       max_permutation_paths)
         if np.isfinite(scaled.value):
             raise GridError(
-                f"weights: every path from node {grid.node_id(*start_rc)} to node "
+                "weights", f"every path from node {grid.node_id(*start_rc)} to node "
                 f"{grid.node_id(*goal_rc)} costs more than the largest float (about 1.8e308); "
                 "scale the weights down"
             )
@@ -177,7 +177,7 @@ def _run(method: str, grid: Grid, weights: np.ndarray, start_rc: tuple[int, int]
 def _unreachable(grid: Grid, start_rc: tuple[int, int], goal_rc: tuple[int, int],
                  moves: str) -> UnreachableError:
     return UnreachableError(
-        f"goal: node {grid.node_id(*goal_rc)} is unreachable from start node "
+        "goal", f"node {grid.node_id(*goal_rc)} is unreachable from start node "
         f"{grid.node_id(*start_rc)} with moves {moves!r}"
     )
 
@@ -186,12 +186,12 @@ def _unreachable(grid: Grid, start_rc: tuple[int, int], goal_rc: tuple[int, int]
 
 def _check_grid(grid: object) -> None:
     if not isinstance(grid, Grid):
-        raise PlannerError(f"grid: must be a planner.Grid, got {type(grid).__name__}")
+        raise PlannerError("grid", f"must be a planner.Grid, got {type(grid).__name__}")
 
 
 def _positive_int(name: str, value: object) -> int:
     if not isinstance(value, numbers.Integral) or isinstance(value, bool) or value < 1:
-        raise PlannerError(f"{name}: must be an integer >= 1, got {value!r}")
+        raise PlannerError(name, f"must be an integer >= 1, got {value!r}")
     return int(value)
 
 
@@ -199,12 +199,12 @@ def _endpoint(grid: Grid, name: str, node_id: object) -> tuple[int, int]:
     if (not isinstance(node_id, numbers.Integral) or isinstance(node_id, bool)
             or not 1 <= node_id <= grid.n_nodes):
         raise PlannerError(
-            f"{name}: must be a node id of the {grid.rows} x {grid.cols} grid "
+            name, f"must be a node id of the {grid.rows} x {grid.cols} grid "
             f"(1..{grid.n_nodes}), got {node_id!r}"
         )
     row, col = divmod(int(node_id) - 1, grid.cols)
     if grid.blocked[row, col]:
-        raise PlannerError(f"{name}: node {node_id} is blocked")
+        raise PlannerError(name, f"node {node_id} is blocked")
     return row, col
 
 
@@ -215,11 +215,11 @@ def _endpoints(grid: Grid, start: object, goal: object,
     start_id, goal_id = grid.node_id(*start_rc), grid.node_id(*goal_rc)
     if start_rc == goal_rc:
         raise PlannerError(
-            f"goal: equals start (node {start_id}); a path needs two different nodes"
+            "goal", f"equals start (node {start_id}); a path needs two different nodes"
         )
     if moves == "NW" and (goal_rc[0] < start_rc[0] or goal_rc[1] < start_rc[1]):
         raise PlannerError(
-            f"goal: node {goal_id} is not north-west of start node {start_id} (row and column "
+            "goal", f"node {goal_id} is not north-west of start node {start_id} (row and column "
             "at least the start's); moves 'NW' only go north and west, use moves '4' or '8'"
         )
     return start_rc, goal_rc
@@ -237,37 +237,39 @@ def _objective_weights(grid: Grid, objective: object) -> tuple[np.ndarray, str]:
             return weights, objective
         known = ", ".join(repr(n) for n in (*names, "combined", "pareto"))
         raise PlannerError(
-            f"objective: unknown objective {objective!r}; expected one of {known} "
+            "objective", f"unknown objective {objective!r}; expected one of {known} "
             "or a mapping {objective: weight}"
         )
     if not isinstance(objective, Mapping) or not objective:
         raise PlannerError(
-            f"objective: must be an objective name or a non-empty mapping {{objective: weight}}, "
+            "objective", f"must be an objective name or a non-empty mapping {{objective: weight}}, "
             f"got {objective!r}"
         )
     weights = np.zeros(len(names))
     for name, weight in objective.items():
         if name not in names:
             known = ", ".join(repr(n) for n in names)
-            raise PlannerError(f"objective.{name}: unknown objective; expected one of {known}")
+            raise PlannerError(f"objective.{name}", f"unknown objective; expected one of {known}")
         if (not isinstance(weight, numbers.Real) or isinstance(weight, bool)
                 or not math.isfinite(weight) or weight < 0):
-            raise PlannerError(f"objective.{name}: weight must be finite and >= 0, got {weight!r}")
+            raise PlannerError(
+                f"objective.{name}", f"weight must be finite and >= 0, got {weight!r}"
+            )
         weights[names.index(name)] = float(weight)
     if not weights.any():
-        raise PlannerError(f"objective: weights must not all be zero, got {dict(objective)!r}")
+        raise PlannerError("objective", f"weights must not all be zero, got {dict(objective)!r}")
     return weights, "weighted"
 
 
 def _choose_method(method: object, moves: str) -> str:
     if not isinstance(method, str) or method not in METHODS:
         known = ", ".join(repr(m) for m in METHODS)
-        raise PlannerError(f"method: unknown method {method!r}; expected one of {known}")
+        raise PlannerError("method", f"unknown method {method!r}; expected one of {known}")
     if method == "auto":
         return "dp" if moves == "NW" else "dijkstra"
     if method in ("permutation", "dp") and moves != "NW":
         raise PlannerError(
-            f"method: {method!r} works only with moves 'NW' (the paper's monotone moves), "
+            "method", f"{method!r} works only with moves 'NW' (the paper's monotone moves), "
             f"got moves {moves!r}; use method 'dijkstra' or 'auto'"
         )
     return method

@@ -19,13 +19,12 @@ from fastapi.openapi.utils import get_openapi
 
 from mavlink.autopilot import MockAutopilot
 from mavlink.vehicles import VehicleLinks
-from service import views
 from service.http_methods import HttpMethods
 from service.http_problems import BodySizeLimit, add_problem_schemas, install_problem_handlers
 from service.http_server import header_timeout_protocol
-from service.planning import Planner
+from service.plan_workers import PlanWorkers
 from service.request_guards import ApiKeyBeforeBody, BodyReadTimeout
-from service.routes import autopilot, health, missions, plans
+from service.routes import autopilot, health, missions, plans, views
 from service.settings import Settings
 from service.store import PlanStore
 from service.targets import Targets
@@ -60,8 +59,8 @@ async def _lifespan(app: FastAPI) -> AsyncIterator[None]:
     settings: Settings = app.state.settings
     with ExitStack() as stack:
         app.state.store = stack.enter_context(PlanStore(settings.database))
-        app.state.planner = stack.enter_context(
-            Planner(settings.planning_workers, settings.limits())
+        app.state.plan_workers = stack.enter_context(
+            PlanWorkers(settings.planning_workers, settings.limits())
         )
         app.state.autopilot = None
         if settings.autopilot_embedded:

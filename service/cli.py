@@ -81,6 +81,7 @@ def cmd_plan(args: argparse.Namespace) -> None:
         print(path)
 
 
+# Hand-written: 15 lines, where tqdm or rich would be a runtime dependency of every install.
 class ProgressBar:
     """``[#####.....] 12/33 items`` on stderr, redrawn in place; silent when stderr is no
     terminal unless ``always`` (then one line at the end)."""
@@ -270,8 +271,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args.run(args)
     except (UsageError, ValueError) as exc:
-        # planner/ and mavlink/ raise ValueError subclasses whose messages name the field; a
-        # malformed mission file or link URL is one too, though also a MissionTransferError.
+        # planner/ and mavlink/ raise ValueError subclasses for bad input, whose messages name
+        # the field: mavlink's InvalidInput branch (a mission file, a link URL) is one.
         print(f"curveplan {args.command}: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except MissionTransferError as exc:

@@ -47,7 +47,6 @@ from __future__ import annotations
 
 import http
 import logging
-import re
 import sqlite3
 from collections.abc import Sequence
 from typing import Any, Literal
@@ -60,19 +59,19 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from mavlink.errors import (
+    InvalidInput,
     InvalidLinkUrl,
-    InvalidMission,
     LinkBusy,
     LinkError,
+    MavlinkError,
     MissionRejected,
     MissionTransferError,
     ProtocolError,
     TransferTimeout,
     VerificationFailed,
 )
-from planner.curve import CurveError
 from planner.errors import PlannerError, TooManyPathsError
-from service.planning import PlanningUnavailableError
+from service.plan_workers import PlanningUnavailableError
 from service.problems import error_messages
 
 PROBLEM_MEDIA_TYPE = "application/problem+json"
@@ -234,19 +233,11 @@ def plan_not_found(plan_id: str) -> ProblemError:
     )
 
 
-# What the planner's messages start with: the request field, named as in the request JSON.
-_FIELD_PREFIX = re.compile(
-    r"(?P<field>[A-Za-z_]\w*(?:\[\d+\]|\.[A-Za-z_]\w*)*): (?P<reason>.+)", re.DOTALL
-)
-
-
-def field_error_from_message(message: str) -> FieldError:
-    """``"weights.edges[3].cost: missing 'time'"`` -> that field and reason (planner/ and
-    mavlink/ start every message with the field; a message without one is about the request)."""
-    match = _FIELD_PREFIX.fullmatch(message)
-    if match is None:
-        return FieldError(field="request", in_="body", reason=message)
-    return FieldError(field=match["field"], in_="body", reason=match["reason"])
+def field_error(exc: PlannerError | InvalidInput) -> FieldError:
+    """The body field an input error names, and why it is wrong: read from its ``field`` and
+    ``reason`` (planner/ and mavlink/ give every input error both); an error about no one
+    field (``field`` empty) is about the request."""
+    return FieldError(field=exc.field or "request", in_="body", reason=exc.reason)
 
 
 def _request_errors(exc: RequestValidationError) -> list[FieldError]:
@@ -318,8 +309,8 @@ async def _on_validation_error(request: Request, exc: RequestValidationError) ->
     )
 
 
-async def _on_planner_error(request: Request, exc: PlannerError | CurveError) -> JSONResponse:
-    error = field_error_from_message(str(exc))
+async def _on_planner_error(request: Request, exc: PlannerError) -> JSONResponse:
+    error = field_error(exc)
     kind, title = (
         ("too-many-paths", "Too many paths")
         if isinstance(exc, TooManyPathsError)
@@ -331,9 +322,8 @@ async def _on_planner_error(request: Request, exc: PlannerError | CurveError) ->
 
 
 # MAVLink failures by kind, most specific first: (class, status, kind, title).
-_MAVLINK_PROBLEMS: tuple[tuple[type[MissionTransferError], int, str, str], ...] = (
-    (InvalidLinkUrl, 422, "invalid-request", "Invalid request"),
-    (InvalidMission, 422, "invalid-request", "Invalid request"),
+_MAVLINK_PROBLEMS: tuple[tuple[type[MavlinkError], int, str, str], ...] = (
+    (InvalidInput, 422, "invalid-request", "Invalid request"),
     (LinkBusy, 409, "link-busy", "Link busy"),
     (TransferTimeout, 504, "autopilot-timeout", "Autopilot timeout"),
     (MissionRejected, 502, "mission-rejected", "Mission rejected by the autopilot"),
@@ -341,12 +331,14 @@ _MAVLINK_PROBLEMS: tuple[tuple[type[MissionTransferError], int, str, str], ...] 
     (ProtocolError, 502, "protocol-error", "Autopilot protocol error"),
     (LinkError, 502, "link-error", "Autopilot link error"),
     (MissionTransferError, 502, "autopilot-error", "Autopilot error"),
+    (MavlinkError, 502, "autopilot-error", "Autopilot error"),
 )
 
 
-def mavlink_problem(exc: MissionTransferError, *, target_field: str = "target") -> ProblemError:
-    """The problem answering a :mod:`mavlink` failure (``target_field`` names the request
-    field that gave the link URL, for a malformed one)."""
+def mavlink_problem(exc: MavlinkError, *, target_field: str = "target") -> ProblemError:
+    """The problem answering a :mod:`mavlink` failure, by its type: an input error is a 422
+    naming its ``field`` and ``reason``, a transfer error a 4xx/5xx by branch (``target_field``
+    names the request field that gave the link URL, for a malformed one)."""
     status, kind, title = next(
         (status, kind, title)
         for cls, status, kind, title in _MAVLINK_PROBLEMS
@@ -354,13 +346,14 @@ def mavlink_problem(exc: MissionTransferError, *, target_field: str = "target") 
     )
     errors = []
     if isinstance(exc, InvalidLinkUrl):
+        # The URL is the request's `target_field`; the whole message names it and what is wrong.
         errors = [FieldError(field=target_field, in_="body", reason=str(exc))]
-    elif isinstance(exc, InvalidMission):
-        errors = [field_error_from_message(str(exc))]
+    elif isinstance(exc, InvalidInput):
+        errors = [field_error(exc)]
     return ProblemError(status, kind, title, str(exc), errors=errors)
 
 
-async def _on_mavlink_error(request: Request, exc: MissionTransferError) -> JSONResponse:
+async def _on_mavlink_error(request: Request, exc: MavlinkError) -> JSONResponse:
     return await _on_problem(request, mavlink_problem(exc))
 
 
@@ -399,10 +392,9 @@ def install_problem_handlers(app: FastAPI) -> None:
     app.add_exception_handler(StarletteHTTPException, _on_http_error)
     app.add_exception_handler(RequestValidationError, _on_validation_error)
     app.add_exception_handler(PlannerError, _on_planner_error)
-    app.add_exception_handler(CurveError, _on_planner_error)
     app.add_exception_handler(sqlite3.Error, _on_store_error)
     app.add_exception_handler(PlanningUnavailableError, _on_planner_unavailable)
-    app.add_exception_handler(MissionTransferError, _on_mavlink_error)
+    app.add_exception_handler(MavlinkError, _on_mavlink_error)
     app.add_exception_handler(Exception, _on_bug)
 
 

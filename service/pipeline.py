@@ -72,7 +72,7 @@ def check_heights(request: PlanRequest) -> None:
     up = request.grid.up_m
     rows, cols = request.grid.rows, request.grid.cols
     if up is not None and (len(up) != rows or any(len(row) != cols for row in up)):
-        raise planner.GridError(f"grid.up_m: expected {rows} rows of {cols} heights each")
+        raise planner.GridError("grid.up_m", f"expected {rows} rows of {cols} heights each")
 
 
 def planner_objective(objective: str | WeightedObjective) -> str | Mapping[str, float]:
@@ -120,7 +120,7 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
     nodes = request.grid.rows * request.grid.cols
     if nodes > limits.max_grid_nodes:
         raise planner.GridError(
-            f"grid: {request.grid.rows} x {request.grid.cols} = {nodes} nodes exceed "
+            "grid", f"{request.grid.rows} x {request.grid.cols} = {nodes} nodes exceed "
             f"the limit of {limits.max_grid_nodes}"
         )
     samples = request.curve.profile_samples

@@ -38,9 +38,17 @@ def error_messages(errors: Iterable[Mapping[str, Any]]) -> list[tuple[str, str]]
         # pydantic names the union branch it tried ("str", "WeightedObjective", "function-after");
         # the user never wrote those, so they are dropped from the path.
         loc = [p for p in error["loc"] if not (isinstance(p, str) and _is_branch_name(p))]
-        reason = error["msg"].removeprefix("Value error, ")
-        messages.append((field_path(loc) or "request", reason))
+        messages.append((field_path(loc) or "request", _reason(error)))
     return messages
+
+
+def _reason(error: Mapping[str, Any]) -> str:
+    """Why: for a validator's ValueError (``value_error``) the error's own text, which pydantic's
+    ``msg`` prefixes with "Value error, "; else pydantic's ``msg``."""
+    cause = (error.get("ctx") or {}).get("error")
+    if error["type"] == "value_error" and isinstance(cause, BaseException):
+        return str(cause)
+    return error["msg"]
 
 
 _TYPE_NAMES = {"str", "int", "float", "bool", "list", "dict", "none", "WeightedObjective"}

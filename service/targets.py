@@ -17,7 +17,7 @@ import ipaddress
 from collections.abc import Iterable
 
 from mavlink.autopilot import ground_station_url
-from mavlink.errors import MissionTransferError
+from mavlink.errors import InvalidLinkUrl
 from mavlink.link import parse_url
 from mavlink.vehicles import Vehicle, resolve_host, vehicle_at
 from service.http_problems import ProblemError, invalid_input, mavlink_problem
@@ -75,7 +75,7 @@ class Targets:
             return self.embedded
         try:
             address = parse_url(target)
-        except MissionTransferError as exc:
+        except InvalidLinkUrl as exc:
             raise mavlink_problem(exc, target_field=field) from exc
         try:
             vehicle = vehicle_at(target, resolve=_without_lookup)

@@ -31,16 +31,18 @@ def _located(source: str | None, where: str, reason: str) -> str:
 
 
 class MissionFileError(InvalidMission):
-    """A mission file that cannot be read (a ``ValueError`` in :mod:`mavlink.errors`' tree).
+    """A mission file that cannot be read (an input error, a ``ValueError``, in
+    :mod:`mavlink.errors`' tree).
 
     ``field`` is where: ``line 4`` in a WPL file, a JSON path such as ``mission.items[2].params``
-    in a ``.plan``; ``line`` is the 1-based line number when known; the message starts with the
-    file (or ``.plan``) it came from.
+    in a ``.plan`` (``""`` for the file as a whole); ``reason`` says why; ``source`` is the file
+    (or ``.plan``) it came from and ``line`` the 1-based line number when known. The message is
+    ``"<source>: <field>: <reason>"``, leaving out the parts that are empty.
     """
 
     def __init__(self, source: str | None, where: str, reason: str, *, line: int | None = None):
-        super().__init__(_located(source, where, reason), field=where)
-        self.reason = reason
+        super().__init__(where, reason, message=_located(source, where, reason))
+        self.source = source
         self.line = line
 
 

@@ -1,6 +1,6 @@
-"""What routes receive as dependencies: the app's settings, plan store, planner, embedded
-autopilot, the vehicles it may talk to and its links to them, the transfer threads and the
-upload tracker, and the plan id path parameter they share.
+"""What routes receive as dependencies: the app's settings, plan store, planning workers,
+embedded autopilot, the vehicles it may talk to and its links to them, the transfer threads and
+the upload tracker, and the plan id path parameter they share.
 
 They live on ``app.state`` (set by :func:`service.app.create_app` and its lifespan), so a test
 that builds an app with its own :class:`~service.settings.Settings` gets exactly those. The
@@ -16,7 +16,7 @@ from fastapi import Depends, Path, Request
 
 from mavlink.autopilot import MockAutopilot
 from mavlink.vehicles import VehicleLinks
-from service.planning import Planner
+from service.plan_workers import PlanWorkers
 from service.settings import Settings
 from service.store import PlanStore
 from service.targets import Targets
@@ -31,8 +31,8 @@ async def get_store(request: Request) -> PlanStore:
     return request.app.state.store
 
 
-async def get_planner(request: Request) -> Planner:
-    return request.app.state.planner
+async def get_plan_workers(request: Request) -> PlanWorkers:
+    return request.app.state.plan_workers
 
 
 async def get_autopilot(request: Request) -> MockAutopilot | None:
@@ -58,7 +58,7 @@ async def get_transfer_pool(request: Request) -> TransferPool:
 
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 StoreDep = Annotated[PlanStore, Depends(get_store)]
-PlannerDep = Annotated[Planner, Depends(get_planner)]
+PlanWorkersDep = Annotated[PlanWorkers, Depends(get_plan_workers)]
 EmbeddedAutopilot = Annotated[MockAutopilot | None, Depends(get_autopilot)]
 Uploads = Annotated[UploadTracker, Depends(get_uploads)]
 TargetsDep = Annotated[Targets, Depends(get_targets)]

@@ -16,20 +16,21 @@ from fastapi.responses import HTMLResponse, JSONResponse
 from pydantic import Field
 
 from service.http_problems import ProblemError, invalid_input, plan_not_found, problem_responses
+from service.page import HTML_MEDIA_TYPE, plan_list_page, prefers_html
 from service.routes.deps import (
     LinksDep,
     PlanId,
-    PlannerDep,
+    PlanWorkersDep,
     StoreDep,
     TargetsDep,
     TransferPoolDep,
     Uploads,
 )
-from service.routes.missions import UploadRequest, mission_of, upload_in_pool
 from service.routes.models import PlanDocument, PlanPage
 from service.schemas import PlanRequest
 from service.security import ApiKey
-from service.views import plan_list_response
+from service.store import PlanPage as StoredPage
+from service.upload_requests import UploadRequest, mission_of, upload_in_pool
 
 router = APIRouter(tags=["plans"])
 
@@ -61,7 +62,7 @@ async def create_plan(
     body: PlanCreate,
     request: Request,
     store: StoreDep,
-    planner: PlannerDep,
+    workers: PlanWorkersDep,
     targets: TargetsDep,
     links: LinksDep,
     pool: TransferPoolDep,
@@ -76,7 +77,7 @@ async def create_plan(
         if body.origin is None:
             raise invalid_input("origin", "an upload needs a mission, and a mission an origin")
         vehicle = targets.vehicle(body.upload.target, "upload.target")
-    document = await planner.plan(body)
+    document = await workers.plan(body)
     stored = await anyio.to_thread.run_sync(store.insert, body, document)
     plan_id = stored.document["id"]
     # Spelt out: the router's url_path_for tries every route in turn, a tenth of this
@@ -92,6 +93,22 @@ async def create_plan(
         await upload_in_pool(pool, plan_id, mission, vehicle, body.upload, links, uploads)
     answer = stored.document | {"upload": uploads.latest(plan_id)}
     return JSONResponse(answer, status_code=201, headers=headers)
+
+
+def plan_list_response(request: Request, page: StoredPage, *, limit: int,
+                       cursor: str | None = None) -> HTMLResponse | None:
+    """``GET /plans`` for a browser: the page of plans as HTML, each linked to its view, when
+    the ``Accept`` header prefers HTML; ``None`` (answer JSON) otherwise.
+
+    Links are relative to ``/plans``: ``plans/{id}/view`` and ``plans?limit=..&cursor=..``.
+    """
+    if not prefers_html(request.headers.get("accept")):
+        return None
+    more = f"plans?limit={limit}&cursor={page.next_cursor}" if page.next_cursor else None
+    html = plan_list_page(page.items, total=page.total, next_href=more,
+                          first_href=f"plans?limit={limit}" if cursor is not None else None)
+    # Vary: the same URL answers JSON to other clients, so caches must key on Accept.
+    return HTMLResponse(html, media_type=HTML_MEDIA_TYPE, headers={"Vary": "Accept"})
 
 
 @router.get(

@@ -11,7 +11,7 @@ import pytest
 
 from mavlink.autopilot import MockAutopilot
 from mavlink.client import MissionClient
-from mavlink.errors import InvalidLinkUrl, LinkError, MissionTransferError
+from mavlink.errors import InvalidLinkUrl, LinkError, MavlinkError, MissionTransferError
 from mavlink.items import MissionType
 from mavlink.link import mavlink, open_link, parse_url, signing_key
 from mavlink.timing import Timing
@@ -63,7 +63,8 @@ def test_a_malformed_url_is_refused_saying_what_is_wrong(url, reason):
     with pytest.raises(InvalidLinkUrl, match=re.escape(reason)) as caught:
         parse_url(url)
     assert isinstance(caught.value, ValueError)  # the API answers 422
-    assert isinstance(caught.value, MissionTransferError)
+    assert isinstance(caught.value, MavlinkError)
+    assert not isinstance(caught.value, MissionTransferError)  # bad input, not a transfer
 
 
 def test_a_refused_tcp_connection_is_a_link_error():

@@ -25,7 +25,7 @@ def _no_operator_settings(monkeypatch: pytest.MonkeyPatch) -> None:
 @pytest.fixture
 def settings(tmp_path) -> Settings:
     # Plans in a thread: an app per test starts in milliseconds. The worker processes have
-    # tests of their own (test_planning.py).
+    # tests of their own (test_plan_workers.py).
     return Settings(
         database=tmp_path / "plans.sqlite3", autopilot_embedded=False, planning_workers=0
     )

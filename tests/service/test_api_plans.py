@@ -8,7 +8,7 @@ import pytest
 
 from service.cli import main as cli_main
 from service.pipeline import Limits, make_plan
-from service.planning import Planner
+from service.plan_workers import PlanWorkers
 from service.schemas import PlanRequest, paper_example
 
 # Plan documents compare exactly (==) in this file, floats and all, because each comparison is
@@ -343,7 +343,7 @@ def test_a_bug_is_a_500_problem_that_tells_nothing_of_the_internals(make_client,
         raise RuntimeError("internal secret: /srv/curveplan/private.py line 42")
 
     client = make_client()
-    client.app.state.planner = Planner(0, Limits(), plan=broken)
+    client.app.state.plan_workers = PlanWorkers(0, Limits(), plan=broken)
     client_without_raise = type(client)(client.app, raise_server_exceptions=False)
     response = client_without_raise.post("/plan", json=paper_example())
     problem = assert_problem(response, 500)

@@ -44,8 +44,8 @@ from service.figures import (
     write_figures,
 )
 from service.pipeline import make_plan
+from service.routes.views import FigureCache
 from service.schemas import PlanRequest, paper_example
-from service.views import FigureCache
 
 # --------------------------------------------------------------------------- plans and oracles
 

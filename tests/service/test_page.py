@@ -15,9 +15,9 @@ from hypothesis import strategies as st
 
 from service.page import plan_list_page, plan_page, prefers_html
 from service.pipeline import make_plan
+from service.routes.plans import plan_list_response
 from service.schemas import PlanRequest, paper_example
 from service.store import PlanStore
-from service.views import plan_list_response
 
 
 class Page(HTMLParser):

@@ -1,4 +1,4 @@
-"""Plan functions for the planning workers' tests (:mod:`tests.service.test_planning`).
+"""Plan functions for the planning workers' tests (:mod:`tests.service.test_plan_workers`).
 
 A worker imports the module of the function it runs, so these live apart from the tests, which
 import the whole web app: a worker importing this module imports no more than planning needs.

@@ -16,7 +16,7 @@ spawned Python process does: a script that starts the service must do so under
 The workers start with the service, and each plans the paper's example once before it takes a
 request, so no request waits for a process to start or for its imports. If a worker dies
 (killed, out of memory), the pool is replaced and its plans are planned again (see
-:meth:`Planner.plan`).
+:meth:`PlanWorkers.plan`).
 """
 
 from __future__ import annotations
@@ -89,7 +89,7 @@ def _only_the_plan_request(request: PlanRequest) -> PlanRequest:
     return PlanRequest.model_construct(request.model_fields_set & fields.keys(), **fields)
 
 
-class Planner:
+class PlanWorkers:
     """Plans requests under ``limits`` in ``workers`` processes (0: in a thread).
 
     ``plan`` is the function that plans (:func:`service.pipeline.make_plan`); a worker process
@@ -111,7 +111,7 @@ class Planner:
         self._slots = anyio.CapacityLimiter(max(1, workers * QUEUED_PER_WORKER))
         self._executor: ProcessPoolExecutor | None = None
 
-    def __enter__(self) -> Planner:
+    def __enter__(self) -> PlanWorkers:
         self.start()
         return self
 

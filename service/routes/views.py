@@ -2,9 +2,9 @@
 
 ``GET /plans/{id}/figures/{name}.{fmt}`` draws figure ``name`` (``grid``, ``curve``,
 ``curvature``, ``pareto``) as ``png`` or ``svg``; ``GET /plans/{id}/view`` is the plan's HTML
-page, whose ``<img>`` elements point at those figures. ``GET /plans`` stays one route (the plans
-router's): it answers :func:`plan_list_response` to a client that prefers HTML, as a browser
-does, and JSON to everyone else.
+page, whose ``<img>`` elements point at those figures. The plan list as HTML is not here:
+``GET /plans`` stays one route, the plans router's, which answers HTML to a client that prefers
+it (a browser) and JSON to everyone else.
 
 Figures are drawn on request and kept in a per-app cache: a stored plan never changes, so a
 figure drawn once is right for as long as the plan exists. The cache is keyed by the plan's id
@@ -29,13 +29,10 @@ from service.page import (
     CSS_MEDIA_TYPE,
     HTML_MEDIA_TYPE,
     STYLESHEET,
-    plan_list_page,
     plan_page,
-    prefers_html,
     stylesheet,
 )
 from service.routes.deps import StoreDep
-from service.store import PlanPage
 
 router = APIRouter(tags=["views"])
 
@@ -180,22 +177,6 @@ def view_plan(plan_id: PlanId, store: StoreDep) -> HTMLResponse:
     if document is None or request is None:
         raise plan_not_found(plan_id)
     return HTMLResponse(plan_page(document, request), media_type=HTML_MEDIA_TYPE)
-
-
-def plan_list_response(request: Request, page: PlanPage, *, limit: int,
-                       cursor: str | None = None) -> HTMLResponse | None:
-    """``GET /plans`` for a browser: the page of plans as HTML, each linked to its view, when
-    the ``Accept`` header prefers HTML; ``None`` (answer JSON) otherwise.
-
-    Links are relative to ``/plans``: ``plans/{id}/view`` and ``plans?limit=..&cursor=..``.
-    """
-    if not prefers_html(request.headers.get("accept")):
-        return None
-    more = f"plans?limit={limit}&cursor={page.next_cursor}" if page.next_cursor else None
-    html = plan_list_page(page.items, total=page.total, next_href=more,
-                          first_href=f"plans?limit={limit}" if cursor is not None else None)
-    # Vary: the same URL answers JSON to other clients, so caches must key on Accept.
-    return HTMLResponse(html, media_type=HTML_MEDIA_TYPE, headers={"Vary": "Accept"})
 
 
 @router.get(f"/static/{STYLESHEET}", response_class=Response, include_in_schema=False)

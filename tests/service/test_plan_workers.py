@@ -12,11 +12,11 @@ from collections.abc import Callable, Iterator
 import pytest
 from fastapi.testclient import TestClient
 
-from mavlink.errors import MissionTransferError
+from mavlink.errors import MavlinkError
 from planner.errors import PlannerError
 from service.app import create_app
 from service.pipeline import Limits, make_plan
-from service.planning import Planner
+from service.plan_workers import PlanWorkers
 from service.routes.plans import PlanCreate
 from service.schemas import PlanRequest, paper_example
 from service.settings import Settings
@@ -27,7 +27,7 @@ from tests.service.worker_probes import STUCK_FLAG, die, stuck_once, what_the_wo
 # same request as the test's own process, and must give the same document (determinism).
 
 
-def plan(planner: Planner, request: PlanRequest) -> dict:
+def plan(planner: PlanWorkers, request: PlanRequest) -> dict:
     return asyncio.run(planner.plan(request))
 
 
@@ -35,7 +35,7 @@ def raised(call: Callable[[], object]) -> Exception:
     """The planner's or the mission's error that ``call`` raises."""
     try:
         call()
-    except (PlannerError, MissionTransferError) as error:
+    except (PlannerError, MavlinkError) as error:
         return error
     raise AssertionError("no error was raised")
 
@@ -55,7 +55,7 @@ def pooled(tmp_path_factory) -> Iterator[TestClient]:
 def test_a_worker_plans_what_the_pipeline_plans_and_stops_with_the_planner():
     before = set(multiprocessing.active_children())
     request = PlanRequest.model_validate(paper_example() | {"objective": "combined"})
-    with Planner(2, Limits()) as planner:
+    with PlanWorkers(2, Limits()) as planner:
         workers = set(multiprocessing.active_children()) - before
         assert len(workers) == 2
         assert without_timings(plan(planner, request)) == without_timings(make_plan(request))
@@ -75,7 +75,7 @@ def test_a_worker_plans_what_the_pipeline_plans_and_stops_with_the_planner():
 def test_an_error_crosses_from_the_worker_as_the_pipeline_raised_it(body, limits):
     request = PlanRequest.model_validate(body)
     in_process = raised(lambda: make_plan(request, limits))
-    with Planner(1, limits) as planner:
+    with PlanWorkers(1, limits) as planner:
         from_worker = raised(lambda: plan(planner, request))
     assert type(from_worker) is type(in_process)
     assert str(from_worker) == str(in_process)
@@ -88,7 +88,7 @@ def test_a_plan_whose_worker_is_killed_is_planned_again_in_a_new_worker(tmp_path
     request = PlanRequest.model_validate(paper_example())
 
     async def kill_the_stuck_worker_while_it_plans() -> dict:
-        with Planner(1, Limits(), plan=stuck_once) as planner:
+        with PlanWorkers(1, Limits(), plan=stuck_once) as planner:
             planning = asyncio.ensure_future(planner.plan(request))
             while not flag.exists() or not flag.read_text():
                 await asyncio.sleep(0.01)
@@ -103,20 +103,20 @@ def test_an_api_request_reaches_the_worker_as_a_plain_plan_request():
     # Unpickling the API's PlanCreate would import the whole web app (and matplotlib) into
     # every worker: some 60 MB each.
     body = PlanCreate.model_validate(paper_example() | {"upload": {"target": "embedded"}})
-    with Planner(1, Limits(), plan=what_the_worker_imported) as planner:
+    with PlanWorkers(1, Limits(), plan=what_the_worker_imported) as planner:
         assert plan(planner, body) == {"request": "PlanRequest", "web app": False}
 
 
 def test_a_request_that_kills_its_workers_twice_is_a_503_and_the_service_lives_on(
     pooled, assert_problem
 ):
-    working = pooled.app.state.planner
-    with Planner(1, Limits(), plan=die) as dying:
-        pooled.app.state.planner = dying
+    working = pooled.app.state.plan_workers
+    with PlanWorkers(1, Limits(), plan=die) as dying:
+        pooled.app.state.plan_workers = dying
         try:
             problem = assert_problem(pooled.post("/plan", json=paper_example()), 503)
         finally:
-            pooled.app.state.planner = working
+            pooled.app.state.plan_workers = working
     assert problem["type"] == "urn:curveplan:problem:planner-unavailable"
     assert pooled.post("/plan", json=paper_example()).status_code == 201
 

@@ -1,0 +1,135 @@
+"""What an API upload of a stored plan's mission asks for, and how it runs as an HTTP request.
+
+:class:`UploadRequest` is the body of ``POST /plans/{id}/upload`` (and the ``upload`` of
+``POST /plan``); :func:`upload_in_pool` runs one in a transfer thread, tracked by the
+:class:`~service.uploads.UploadTracker`, and raises its failure as the problem that answers it.
+Both the missions and the plans routers use these, so they live below the routers; the upload
+itself, with no HTTP in it, is :mod:`service.uploads`.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from mavlink.errors import MavlinkError
+from mavlink.mission import Mission, mission_from_dict
+from mavlink.vehicles import Vehicle, VehicleLinks
+from service.http_problems import ProblemError, mavlink_problem, plan_not_found, transfers_busy
+from service.targets import EMBEDDED
+from service.uploads import (
+    MAX_TIMEOUT_S,
+    MIN_TIMEOUT_S,
+    TransferPool,
+    TransfersBusyError,
+    UploadInProgressError,
+    UploadTracker,
+    report_document,
+    upload_mission,
+)
+
+
+class UploadRequest(BaseModel):
+    """Where to upload a plan's mission, and how carefully."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        strict=True,
+        json_schema_extra={"examples": [{"target": "embedded", "verify": True, "timeout_s": 30}]},
+    )
+
+    target: str = Field(
+        default=EMBEDDED,
+        min_length=1,
+        max_length=256,
+        description="`embedded` (this service's mock autopilot) or the MAVLink connection URL "
+        "of a vehicle the operator allows (`CURVEPLAN_AUTOPILOT_TARGETS`): `udpout:HOST:PORT`, "
+        "`udpin:HOST:PORT`, `tcp:HOST:PORT`, `serial:DEVICE:BAUD`.",
+    )
+    verify: bool = Field(
+        default=True, description="Read the mission back and compare it item by item."
+    )
+    timeout_s: float = Field(
+        default=30.0,
+        ge=MIN_TIMEOUT_S,
+        le=MAX_TIMEOUT_S,
+        description="Give up (and cancel) after this many seconds; at least one mission item's "
+        "wait for an answer, so that one lost message can be asked for again.",
+    )
+
+
+def stored_mission(document: dict[str, Any]) -> Mission | None:
+    """The mission of a stored plan document, or ``None`` when it has none (no origin)."""
+    mission = document.get("mission")
+    return None if mission is None else mission_from_dict(mission)
+
+
+def no_mission(plan_id: str, status: int) -> ProblemError:
+    return ProblemError(
+        status,
+        "no-mission",
+        "Plan without a mission",
+        f"plan {plan_id!r} has no mission: its request gave no origin to place node 1 on the map",
+    )
+
+
+def mission_of(document: dict[str, Any] | None, plan_id: str, status: int) -> Mission:
+    """The plan's mission; 404 for an unknown plan, ``status`` for a plan without one."""
+    if document is None:
+        raise plan_not_found(plan_id)
+    mission = stored_mission(document)
+    if mission is None:
+        raise no_mission(plan_id, status)
+    return mission
+
+
+def perform_upload(
+    plan_id: str,
+    mission: Mission,
+    vehicle: Vehicle,
+    spec: UploadRequest,
+    links: VehicleLinks,
+    uploads: UploadTracker,
+    started: float,
+) -> dict[str, Any]:
+    """Upload ``mission`` to ``vehicle`` within ``spec.timeout_s`` of ``started``, tracked under
+    ``plan_id``; the report as JSON data, or the mavlink failure raised as the problem that
+    answers it (and recorded as the upload's end)."""
+    try:
+        status = uploads.begin(plan_id, vehicle.url, len(mission.items))
+    except UploadInProgressError as exc:
+        raise ProblemError(409, "upload-in-progress", "Upload in progress", str(exc)) from exc
+    try:
+        report = upload_mission(
+            mission,
+            vehicle,
+            links,
+            verify=spec.verify,
+            timeout_s=spec.timeout_s,
+            started=started,
+            progress=status.advance,
+        )
+    except MavlinkError as exc:
+        problem = mavlink_problem(exc)
+        status.fail(problem.document(f"/plans/{plan_id}/upload"))
+        raise problem from exc
+    document = report_document(report)
+    status.succeed(document)
+    return document
+
+
+async def upload_in_pool(
+    pool: TransferPool, plan_id: str, mission: Mission, vehicle: Vehicle, spec: UploadRequest,
+    links: VehicleLinks, uploads: UploadTracker,
+) -> dict[str, Any]:
+    """:func:`perform_upload` in a transfer thread; its time limit runs from now."""
+    started = time.monotonic()
+    try:
+        return await pool.run(
+            started + spec.timeout_s,
+            perform_upload, plan_id, mission, vehicle, spec, links, uploads, started,
+        )
+    except TransfersBusyError as exc:
+        raise transfers_busy(exc) from exc
