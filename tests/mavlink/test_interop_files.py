@@ -12,9 +12,6 @@ from __future__ import annotations
 
 import asyncio
 import json
-import os
-import signal
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -25,7 +22,7 @@ from mavlink.files import loads_plan, read_mission_file
 from mavlink.items import MissionItem
 
 from .conftest import item_from
-from .test_interop_mavproxy import MAVPROXY, Console
+from .test_interop_mavproxy import MAVPROXY, mavproxy
 
 pytestmark = pytest.mark.interop
 
@@ -62,25 +59,10 @@ def uploaded_by_curveplan(path: Path) -> list[MissionItem]:
 def test_curveplan_sends_what_mavproxy_sends_for_an_ardupilot_txt(tmp_path: Path) -> None:
     path = tmp_path / "mission.txt"
     path.write_text(AUTOTEST_STYLE)
-    with MockAutopilot("udpin:127.0.0.1:0") as mock:
-        process = subprocess.Popen(
-            [MAVPROXY, f"--master={mock.gcs_url}", "--default-modules=link,wp", "--nowait"],
-            cwd=tmp_path,
-            stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            text=True,
-            start_new_session=True,
-        )
-        console = Console(process)
-        try:
-            console.expect("Detected vehicle")
-            console.type("wp load mission.txt")
-            console.expect("Got MISSION_ACK: TYPE_MISSION: ACCEPTED")
-            by_mavproxy = mock.mission()
-        finally:
-            os.killpg(process.pid, signal.SIGKILL)  # it ignores "exit" and SIGTERM for seconds
-            process.wait()
+    with MockAutopilot("udpin:127.0.0.1:0") as mock, mavproxy(mock, tmp_path) as console:
+        console.type("wp load mission.txt")
+        console.expect("Got MISSION_ACK: TYPE_MISSION: ACCEPTED")
+        by_mavproxy = mock.mission()
     ours = uploaded_by_curveplan(path)
     assert ours == by_mavproxy
     assert [(item.x, item.y) for item in ours[2:5]] == [(1, 0), (13, 17), (150, -400)]

@@ -14,6 +14,9 @@ import signal
 import subprocess
 import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
 
 import pytest
 
@@ -86,6 +89,29 @@ class Console:
         pytest.fail(f"MAVProxy never printed {text!r}; it printed:\n{''.join(self.transcript)}")
 
 
+@contextmanager
+def mavproxy(mock: MockAutopilot, cwd: Path) -> Iterator[Console]:
+    """MAVProxy in ``cwd`` as the ground station of ``mock``, once it has detected it."""
+    process = subprocess.Popen(
+        [MAVPROXY, f"--master={mock.gcs_url}", "--default-modules=link,wp", "--nowait"],
+        cwd=cwd,
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        console = Console(process)
+        console.expect("Detected vehicle")
+        yield console
+    finally:
+        # Neither its "exit" command nor SIGTERM ends MAVProxy within seconds (and it
+        # exits 1 anyway): end its process group, which this test started.
+        os.killpg(process.pid, signal.SIGKILL)
+        process.wait()
+
+
 @pytest.mark.skipif(
     MAVPROXY is None,
     reason="MAVProxy is not installed "
@@ -93,33 +119,16 @@ class Console:
 )
 def test_mavproxy_loads_lists_and_saves_a_mission_through_the_mock(tmp_path):
     (tmp_path / "mission.txt").write_text(wpl_text(WAYPOINTS))
-    with MockAutopilot("udpin:127.0.0.1:0") as mock:
-        process = subprocess.Popen(
-            [MAVPROXY, f"--master={mock.gcs_url}", "--default-modules=link,wp", "--nowait"],
-            cwd=tmp_path,
-            stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            text=True,
-            start_new_session=True,
-        )
-        console = Console(process)
-        try:
-            console.expect("Detected vehicle")
-            console.type("wp load mission.txt")
-            console.expect("Got MISSION_ACK: TYPE_MISSION: ACCEPTED")
-            # Exact: what MAVProxy read from the file goes as the wire's int32 lat/lon and
-            # float32 params and z, which the mock stores unchanged.
-            assert mock.mission() == [as_item(row) for row in WAYPOINTS]
-            console.type("wp list")
-            console.expect(f"Saved {len(WAYPOINTS)} waypoints to way.txt")
-            console.type("wp save saved.txt")
-            console.expect(f"Saved {len(WAYPOINTS)} waypoints to saved.txt")
-        finally:
-            # Neither its "exit" command nor SIGTERM ends MAVProxy within seconds (and it
-            # exits 1 anyway): end its process group, which this test started.
-            os.killpg(process.pid, signal.SIGKILL)
-            process.wait()
+    with MockAutopilot("udpin:127.0.0.1:0") as mock, mavproxy(mock, tmp_path) as console:
+        console.type("wp load mission.txt")
+        console.expect("Got MISSION_ACK: TYPE_MISSION: ACCEPTED")
+        # Exact: what MAVProxy read from the file goes as the wire's int32 lat/lon and
+        # float32 params and z, which the mock stores unchanged.
+        assert mock.mission() == [as_item(row) for row in WAYPOINTS]
+        console.type("wp list")
+        console.expect(f"Saved {len(WAYPOINTS)} waypoints to way.txt")
+        console.type("wp save saved.txt")
+        console.expect(f"Saved {len(WAYPOINTS)} waypoints to saved.txt")
     saved = (tmp_path / "saved.txt").read_text().splitlines()
     assert saved[0] == "QGC WPL 110"
     for line, row in zip(saved[1:], WAYPOINTS, strict=True):

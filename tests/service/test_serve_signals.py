@@ -5,11 +5,9 @@ from __future__ import annotations
 
 import contextlib
 import os
-import re
 import signal
 import socket
 import subprocess
-import sys
 import threading
 import time
 from collections.abc import Iterator
@@ -21,6 +19,8 @@ import pytest
 
 from service.app import SHUTDOWN_GRACE_S
 from service.schemas import paper_example
+
+from .serving import serve_command
 
 pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
 
@@ -62,37 +62,22 @@ def served(
     """A ``curveplan serve`` that has planned once, in its own process group (as a terminal
     starts a command), the processes it started, and its base URL; ``settings`` are more
     ``CURVEPLAN_*`` variables, by their lower-case names."""
-    env = os.environ | {
-        "CURVEPLAN_DATABASE": str(tmp_path / "plans.sqlite3"),
-        "CURVEPLAN_AUTOPILOT_ADDRESS": "udpin:127.0.0.1:0",
-        "CURVEPLAN_PLANNING_WORKERS": str(workers),
-        **{f"CURVEPLAN_{name.upper()}": value for name, value in settings.items()},
+    settings = {
+        "database": str(tmp_path / "plans.sqlite3"),
+        "autopilot_address": "udpin:127.0.0.1:0",
+        "planning_workers": str(workers),
+        **settings,
     }
-    server = subprocess.Popen(
-        [sys.executable, "-m", "service.cli", "serve", "--port", "0"],
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,
-    )
     children: set[int] = set()
     try:
-        for line in server.stdout:
-            if found := re.search(r"http://127\.0\.0\.1:(\d+)", line):
-                break
-        else:
-            raise AssertionError("the server did not start")
-        base_url = f"http://127.0.0.1:{found[1]}"
-        with httpx.Client(base_url=base_url, timeout=30) as http:
-            assert http.post("/plan", json=paper_example()).status_code == 201
-        children = _children_of(server.pid)
-        assert len(children) >= workers, children
-        yield server, children, base_url
+        with serve_command(settings, own_session=True) as (server, port):
+            base_url = f"http://127.0.0.1:{port}"
+            with httpx.Client(base_url=base_url, timeout=30) as http:
+                assert http.post("/plan", json=paper_example()).status_code == 201
+            children = _children_of(server.pid)
+            assert len(children) >= workers, children
+            yield server, children, base_url
     finally:
-        if server.poll() is None:
-            server.kill()
-            server.wait()
         for pid in _running(children):  # only if a test failed: leave no process behind
             os.kill(pid, signal.SIGKILL)
 

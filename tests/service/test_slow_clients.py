@@ -11,11 +11,7 @@ default ten or twenty seconds.
 from __future__ import annotations
 
 import json
-import os
-import re
 import socket
-import subprocess
-import sys
 import threading
 import time
 from collections.abc import Iterator
@@ -23,6 +19,8 @@ from collections.abc import Iterator
 import pytest
 
 from service.settings import Settings
+
+from .serving import serve_command
 
 API_KEY = "slow-client-key-41d2"
 HEADER_TIMEOUT_S = 0.5
@@ -35,34 +33,19 @@ SLACK_S = 4.0
 @pytest.fixture(scope="module")
 def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, int]]:
     """``(host, port)`` of a ``curveplan serve`` with short timeouts and an API key."""
-    env = {k: v for k, v in os.environ.items() if not k.startswith("CURVEPLAN_")} | {
-        "CURVEPLAN_DATABASE": str(tmp_path_factory.mktemp("slow") / "plans.sqlite3"),
-        "CURVEPLAN_AUTOPILOT_EMBEDDED": "false",
-        "CURVEPLAN_PLANNING_WORKERS": "0",
-        "CURVEPLAN_API_KEYS": API_KEY,
-        "CURVEPLAN_HEADER_TIMEOUT_S": str(HEADER_TIMEOUT_S),
-        "CURVEPLAN_BODY_IDLE_TIMEOUT_S": str(BODY_IDLE_TIMEOUT_S),
-        "CURVEPLAN_BODY_TIMEOUT_S": str(BODY_TIMEOUT_S),
+    settings = {
+        "database": str(tmp_path_factory.mktemp("slow") / "plans.sqlite3"),
+        "autopilot_embedded": "false",
+        "planning_workers": "0",
+        "api_keys": API_KEY,
+        "header_timeout_s": str(HEADER_TIMEOUT_S),
+        "body_idle_timeout_s": str(BODY_IDLE_TIMEOUT_S),
+        "body_timeout_s": str(BODY_TIMEOUT_S),
     }
-    process = subprocess.Popen(
-        [sys.executable, "-m", "service.cli", "serve", "--port", "0"],
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    try:
-        for line in process.stdout:
-            if found := re.search(r"http://127\.0\.0\.1:(\d+)", line):
-                break
-        else:
-            raise AssertionError("the server did not start")
+    with serve_command(settings) as (process, port):
         # Keep reading its log, so that a full pipe never stalls the server.
         threading.Thread(target=process.stdout.read, daemon=True).start()
-        yield "127.0.0.1", int(found[1])
-    finally:
-        process.kill()
-        process.wait()
+        yield "127.0.0.1", port
 
 
 def connect(server: tuple[str, int]) -> socket.socket:
