@@ -32,13 +32,10 @@ from service.page import (
     plan_page,
     stylesheet,
 )
-from service.routes.deps import StoreDep
+from service.routes.deps import PlanId, StoreDep
 
 router = APIRouter(tags=["views"])
 
-PlanId = Annotated[
-    str, Path(max_length=64, description="The plan's id, as `POST /plan` returned it.")
-]
 FigureName = Annotated[
     Literal[FIGURE_NAMES],
     Path(description="Which figure: the grid and path, the curve, the curvature profile, or the "
