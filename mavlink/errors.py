@@ -14,7 +14,8 @@ catches what it means::
     │   └── InvalidLinkUrl        a malformed connection URL
     └── MissionTransferError      the transfer failed
         ├── LinkError             the link cannot be opened, or was lost
-        ├── LinkBusy              another transfer is running on this link (blocking=False)
+        ├── LinkBusy              the link is taken: blocking=False, or the vehicle's line
+        │                         is full or stayed busy for the operation's time limit
         ├── TransferTimeout       the vehicle stopped answering (or gave up waiting for us)
         ├── TransferCancelled     cancelled on this side: MISSION_ACK(OPERATION_CANCELLED) sent
         ├── ProtocolError         the vehicle broke the protocol (ACCEPTED before the last item)
@@ -147,7 +148,9 @@ class LinkError(MissionTransferError):
 
 
 class LinkBusy(MissionTransferError):
-    """Another transfer is in flight on this link and the caller asked not to wait."""
+    """The link is taken by other transfers: the caller asked not to wait
+    (``blocking=False``), or the vehicle's line (:mod:`mavlink.vehicles`) is full or stayed busy
+    for all of the operation's time limit."""
 
 
 class TransferTimeout(MissionTransferError):

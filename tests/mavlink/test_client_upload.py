@@ -308,6 +308,14 @@ def test_when_no_ack_arrives_and_the_vehicle_kept_its_mission_the_upload_times_o
     assert sim.autopilot.mission() == previous
 
 
+def serve_download(msg, vehicle, stored: list) -> None:
+    """A scripted vehicle's answer to a download: the ``stored`` items."""
+    if msg.get_type() == "MISSION_REQUEST_LIST":
+        vehicle.send(vehicle.mav.mission_count_encode(255, 190, len(stored), 0))
+    elif msg.get_type() == "MISSION_REQUEST_INT":
+        vehicle.send(vehicle.mav.mission_item_int_encode(255, 190, **item_fields(stored[msg.seq])))
+
+
 def test_an_error_answering_a_repeated_last_item_is_settled_by_a_download(scripted):
     mission = make_items(2)
     stored = []
@@ -322,12 +330,8 @@ def test_an_error_answering_a_repeated_last_item_is_settled_by_a_download(script
             stored.extend(mission)  # takes the mission, but its ACK is lost...
         elif kind == "MISSION_ITEM_INT":
             vehicle.ack(MissionResult.ERROR)  # ...and calls the repeat a stray
-        elif kind == "MISSION_REQUEST_LIST":
-            vehicle.send(vehicle.mav.mission_count_encode(255, 190, len(stored), 0))
-        elif kind == "MISSION_REQUEST_INT":
-            vehicle.send(
-                vehicle.mav.mission_item_int_encode(255, 190, **item_fields(stored[msg.seq]))
-            )
+        else:
+            serve_download(msg, vehicle, stored)
 
     client, _, _ = scripted(script)
     report = client.upload(mission)
@@ -347,12 +351,8 @@ def test_a_cancelled_ack_after_the_last_item_is_settled_by_a_download(scripted):
         elif kind == "MISSION_ITEM_INT":
             stored.extend(mission)  # takes the mission; its ACCEPTED is lost, and then it
             vehicle.ack(MissionResult.OPERATION_CANCELLED)  # answers a late duplicate of item 0
-        elif kind == "MISSION_REQUEST_LIST":
-            vehicle.send(vehicle.mav.mission_count_encode(255, 190, len(stored), 0))
-        elif kind == "MISSION_REQUEST_INT":
-            vehicle.send(
-                vehicle.mav.mission_item_int_encode(255, 190, **item_fields(stored[msg.seq]))
-            )
+        else:
+            serve_download(msg, vehicle, stored)
 
     client, _, _ = scripted(script)
     report = client.upload(mission)
