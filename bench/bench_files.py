@@ -5,7 +5,7 @@
 Each line prints curveplan's time beside its baseline measured in the same run, and the ratio
 (baseline / curveplan: above 1 means curveplan is faster):
 
-- geo-referencing n waypoints: ``mavlink.geo.enu_to_geodetic`` (one vectorised pymap3d call)
+- geo-referencing n waypoints: ``mavlink.mission.geo.enu_to_geodetic`` (one vectorised pymap3d call)
   against the same pymap3d transform called once per point;
 - ``build_mission`` of a Pixhawk-sized mission (724 items) against that per-point baseline plus
   nothing else: the floor any builder pays for geo-referencing point by point;
@@ -31,9 +31,15 @@ import numpy as np
 import pymap3d
 from pymavlink import mavwp
 
-from mavlink.files import dumps_plan, dumps_waypoints, loads_plan, loads_waypoints, plan_document
-from mavlink.geo import Origin, enu_to_geodetic
 from mavlink.mission import build_mission
+from mavlink.mission.files import (
+    dumps_plan,
+    dumps_waypoints,
+    loads_plan,
+    loads_waypoints,
+    plan_document,
+)
+from mavlink.mission.geo import Origin, enu_to_geodetic
 
 ORIGIN = Origin(47.3977507, 8.5456074, 488.0)
 PIXHAWK_ITEMS = 724  # home + takeoff + 721 waypoints + RTL

@@ -35,11 +35,11 @@ sys.path.insert(0, str(ROOT))
 
 from bench_upload import mock_process, survey_mission  # noqa: E402
 
-from mavlink.autopilot_store import MissionStore  # noqa: E402
-from mavlink.client import MissionClient  # noqa: E402
 from mavlink.errors import MissionTransferError  # noqa: E402
-from mavlink.items import MissionItem, MissionType  # noqa: E402
-from mavlink.transfer import plan_differences  # noqa: E402
+from mavlink.gcs.client import MissionClient  # noqa: E402
+from mavlink.gcs.transfer import plan_differences  # noqa: E402
+from mavlink.mission.items import MissionItem, MissionType  # noqa: E402
+from mavlink.mock.store import MissionStore  # noqa: E402
 
 #: Loss each way, and the time within which every run should be verified.
 TARGETS_S = {0.3: 10.0, 0.5: 60.0}

@@ -11,8 +11,8 @@ interpreter with it. Figures (median of the repeats):
    1.5x of MAVSDK).
 2. 1000 items at 20 % loss each way (the mock drops received and sent frames, seeded): the
    upload (target <= 5 s), then the read-back that verifies it. Timeouts: the devguide's
-   (1.5 s, 0.25 s per item) on both sides, adaptive (mavlink.timing), min_timeout 1 ms; each
-   side gives up after 5 s of silence. Heavier loss: bench/bench_lossy.py.
+   (1.5 s, 0.25 s per item) on both sides, adaptive (mavlink.protocol.timing), min_timeout 1 ms;
+   each side gives up after 5 s of silence. Heavier loss: bench/bench_lossy.py.
 
 Prints; asserts nothing.
 """
@@ -33,10 +33,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from mavlink.client import MissionClient  # noqa: E402
-from mavlink.items import Command, Frame, MissionItem  # noqa: E402
-from mavlink.timing import Timing  # noqa: E402
-from mavlink.transfer import plan_differences  # noqa: E402
+from mavlink.gcs.client import MissionClient  # noqa: E402
+from mavlink.gcs.transfer import plan_differences  # noqa: E402
+from mavlink.mission.items import Command, Frame, MissionItem  # noqa: E402
+from mavlink.protocol.timing import Timing  # noqa: E402
 
 
 def survey_mission(n: int) -> list[MissionItem]:
@@ -76,7 +76,7 @@ def mock_process(
     """Start ``serve_forever`` in a child process (keeping its missions in ``store_path``, if
     given); yield the URL a ground station uses."""
     code = (
-        "from mavlink.autopilot import serve_forever; "
+        "from mavlink.mock.autopilot import serve_forever; "
         f"serve_forever('udpin:127.0.0.1:0', loss={loss}, seed={seed}, capacity={capacity}, "
         f"store_path={None if store_path is None else str(store_path)!r})"
     )

@@ -9,8 +9,8 @@ catches what it means::
     ├── InvalidInput              bad input, the caller's to fix (also a ValueError)
     │   ├── InvalidMission        items that cannot be sent as they are
     │   │   ├── MissionError      mavlink.mission: a mission or one of its inputs
-    │   │   ├── MissionFileError  mavlink.files: a file that cannot be read
-    │   │   └── GeoError          mavlink.geo: an origin, rotation or point array
+    │   │   ├── MissionFileError  mavlink.mission.files: a file that cannot be read
+    │   │   └── GeoError          mavlink.mission.geo: an origin, rotation or point array
     │   └── InvalidLinkUrl        a malformed connection URL
     └── MissionTransferError      the transfer failed
         ├── LinkError             the link cannot be opened, or was lost
@@ -149,7 +149,7 @@ class LinkError(MissionTransferError):
 
 class LinkBusy(MissionTransferError):
     """The link is taken by other transfers: the caller asked not to wait
-    (``blocking=False``), or the vehicle's line (:mod:`mavlink.vehicles`) is full or stayed busy
+    (``blocking=False``), or the vehicle's line (:mod:`mavlink.gcs.vehicles`) is full or stayed busy
     for all of the operation's time limit."""
 
 

@@ -17,8 +17,8 @@ import uvicorn
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 
-from mavlink.autopilot import MockAutopilot
-from mavlink.vehicles import VehicleLinks
+from mavlink.gcs.vehicles import VehicleLinks
+from mavlink.mock.autopilot import MockAutopilot
 from service.http_methods import HttpMethods
 from service.http_problems import BodySizeLimit, add_problem_schemas, install_problem_handlers
 from service.http_server import header_timeout_protocol

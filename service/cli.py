@@ -17,8 +17,8 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from mavlink.errors import MissionTransferError
-from mavlink.files import read_mission_file, write_atomically
 from mavlink.mission import diff_items, mission_from_dict
+from mavlink.mission.files import read_mission_file, write_atomically
 from service.pipeline import MISSION_FILES, make_plan, mission_file
 from service.problems import validation_messages
 from service.schemas import PAPER_EXAMPLE, PlanRequest
@@ -118,8 +118,8 @@ def timeout_seconds(text: str) -> float:
 
 
 def cmd_upload(args: argparse.Namespace) -> None:
-    from mavlink.files import MissionFileWarning
-    from mavlink.vehicles import VehicleLinks, vehicle_at
+    from mavlink.gcs.vehicles import VehicleLinks, vehicle_at
+    from mavlink.mission.files import MissionFileWarning
     from service.uploads import report_document, upload_mission
 
     def say(warning: MissionFileWarning) -> None:
@@ -140,7 +140,7 @@ def cmd_upload(args: argparse.Namespace) -> None:
 
 
 def cmd_mock_autopilot(args: argparse.Namespace) -> None:
-    from mavlink.autopilot import serve_forever
+    from mavlink.mock.autopilot import serve_forever
 
     serve_forever(
         args.listen,
@@ -166,8 +166,8 @@ def cmd_openapi(args: argparse.Namespace) -> None:
 
 def cmd_demo(args: argparse.Namespace) -> None:
     """The paper's 4x4 example end to end: plan, files, upload to a mock autopilot, read back."""
-    from mavlink.autopilot import MockAutopilot
-    from mavlink.vehicles import VehicleLinks, vehicle_at
+    from mavlink.gcs.vehicles import VehicleLinks, vehicle_at
+    from mavlink.mock.autopilot import MockAutopilot
     from service.uploads import upload_mission
 
     request = PlanRequest.model_validate(json.loads(PAPER_EXAMPLE.read_text()))

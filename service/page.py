@@ -33,7 +33,7 @@ from typing import Any, ClassVar, Literal
 from jinja2 import Environment, PackageLoader, StrictUndefined
 from markupsafe import Markup
 
-from mavlink.items import Command, Frame
+from mavlink.mission.items import Command, Frame
 from service.figures import applicable_figures, objective_text
 
 HTML_MEDIA_TYPE = "text/html; charset=utf-8"

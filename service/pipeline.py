@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 
 import planner
-from mavlink.files import dumps_geojson, dumps_plan, dumps_waypoints
-from mavlink.geo import Origin
 from mavlink.mission import Mission, build_mission, mission_from_dict, mission_to_dict
+from mavlink.mission.files import dumps_geojson, dumps_plan, dumps_waypoints
+from mavlink.mission.geo import Origin
 from planner.arclength import Waypoints
 from planner.curve import CurveError
 from planner.tiebreak import rank_by_curvature

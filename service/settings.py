@@ -34,7 +34,7 @@ from typing import Annotated
 from pydantic import Field, SecretStr, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
-from mavlink.link import parse_url
+from mavlink.protocol.link import parse_url
 from service.pipeline import Limits
 
 _DEFAULT_LIMITS = Limits()

@@ -16,10 +16,10 @@ from __future__ import annotations
 import ipaddress
 from collections.abc import Iterable
 
-from mavlink.autopilot import ground_station_url
 from mavlink.errors import InvalidLinkUrl
-from mavlink.link import parse_url
-from mavlink.vehicles import Vehicle, resolve_host, vehicle_at
+from mavlink.gcs.vehicles import Vehicle, resolve_host, vehicle_at
+from mavlink.mock.autopilot import ground_station_url
+from mavlink.protocol.link import parse_url
 from service.http_problems import ProblemError, invalid_input, mavlink_problem
 
 EMBEDDED = "embedded"

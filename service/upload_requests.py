@@ -15,8 +15,8 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field
 
 from mavlink.errors import MavlinkError
+from mavlink.gcs.vehicles import Vehicle, VehicleLinks
 from mavlink.mission import Mission, mission_from_dict
-from mavlink.vehicles import Vehicle, VehicleLinks
 from service.http_problems import ProblemError, mavlink_problem, plan_not_found, transfers_busy
 from service.targets import EMBEDDED
 from service.uploads import (

@@ -1,7 +1,7 @@
 """Uploading a stored plan's mission to an autopilot, and what an upload in flight has done.
 
 :func:`upload_mission` runs one upload on the vehicle's one link (from
-:class:`mavlink.vehicles.VehicleLinks`), bounded by a deadline; :class:`UploadTracker` keeps the
+:class:`mavlink.gcs.vehicles.VehicleLinks`), bounded by a deadline; :class:`UploadTracker` keeps the
 latest upload of each plan (progress while it runs, then its report or its problem) so that
 ``GET /plans/{id}/upload`` can show it. The tracker lives in memory: an upload is an exchange
 with a vehicle now, not a record to keep.
@@ -19,10 +19,10 @@ from typing import Any, Literal, TypeVar
 
 import anyio
 
-from mavlink.client import UploadReport
+from mavlink.gcs.client import UploadReport
+from mavlink.gcs.vehicles import Vehicle, VehicleLinks
 from mavlink.mission import Mission
-from mavlink.timing import Timing
-from mavlink.vehicles import Vehicle, VehicleLinks
+from mavlink.protocol.timing import Timing
 from service.store import iso_utc, utc_now
 
 UploadState = Literal["running", "succeeded", "failed"]

@@ -13,8 +13,8 @@ from typing import Any
 
 from fastapi import APIRouter
 
+from mavlink.gcs.vehicles import Vehicle, VehicleLinks
 from mavlink.mission import item_to_dict
-from mavlink.vehicles import Vehicle, VehicleLinks
 from service.http_problems import ProblemError, problem_responses, transfers_busy
 from service.routes.deps import EmbeddedAutopilot, LinksDep, TargetsDep, TransferPoolDep
 from service.routes.models import AutopilotMission

@@ -14,8 +14,8 @@ from typing import Annotated
 
 from fastapi import Depends, Path, Request
 
-from mavlink.autopilot import MockAutopilot
-from mavlink.vehicles import VehicleLinks
+from mavlink.gcs.vehicles import VehicleLinks
+from mavlink.mock.autopilot import MockAutopilot
 from service.plan_workers import PlanWorkers
 from service.settings import Settings
 from service.store import PlanStore

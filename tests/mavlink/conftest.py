@@ -16,16 +16,16 @@ import numpy as np
 import pytest
 from hypothesis import strategies as st
 
-from mavlink.autopilot import MockAutopilot
-from mavlink.client import MissionClient
-from mavlink.clock import FakeClock
-from mavlink.faults import Faults
-from mavlink.geo import Origin
-from mavlink.items import Command, Frame, MissionItem, MissionType
-from mavlink.link import mavlink
-from mavlink.memory_link import MemoryLink, memory_link_pair
+from mavlink.gcs.client import MissionClient
 from mavlink.mission import Mission, build_mission
-from mavlink.timing import Timing
+from mavlink.mission.geo import Origin
+from mavlink.mission.items import Command, Frame, MissionItem, MissionType
+from mavlink.mock.autopilot import MockAutopilot
+from mavlink.protocol.clock import FakeClock
+from mavlink.protocol.faults import Faults
+from mavlink.protocol.link import mavlink
+from mavlink.protocol.memory_link import MemoryLink, memory_link_pair
+from mavlink.protocol.timing import Timing
 
 ZURICH = Origin(47.3977507, 8.5456074, 488.0)
 SQUARE = np.array([[0.0, 0.0], [-40.0, 0.0], [-40.0, 40.0], [0.0, 40.0]])
@@ -37,7 +37,7 @@ CLOCK_TOLERANCE_S = 1e-9
 
 #: The fields of ``MISSION_ITEM_INT`` after its two target ids, as pymavlink's message
 #: definition names them: the tests build and read items of the other implementations (pymavlink,
-#: MAVSDK) by these names, independently of the argument order in :mod:`mavlink.wire`.
+#: MAVSDK) by these names, independently of the argument order in :mod:`mavlink.mission.wire`.
 ITEM_FIELDS = tuple(
     name
     for name in mavlink.MAVLink_mission_item_int_message.fieldnames

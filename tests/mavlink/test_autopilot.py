@@ -9,12 +9,12 @@ import time
 
 import pytest
 
-from mavlink.autopilot import MockAutopilot
 from mavlink.errors import MissionResult, TransferDenied, TransferTimeout
-from mavlink.faults import Faults
-from mavlink.items import MissionType
-from mavlink.link import configure_signing, mavlink
-from mavlink.timing import Timing
+from mavlink.mission.items import MissionType
+from mavlink.mock.autopilot import MockAutopilot
+from mavlink.protocol.faults import Faults
+from mavlink.protocol.link import configure_signing, mavlink
+from mavlink.protocol.timing import Timing
 
 from .conftest import CLOCK_TOLERANCE_S, item_fields, make_items
 
@@ -300,7 +300,7 @@ def test_with_a_signing_key_a_wrong_key_is_refused(make_sim):
 def test_a_second_ground_station_is_denied_while_an_upload_is_open():
     with MockAutopilot("udpin:127.0.0.1:0") as autopilot:
         port = autopilot.url.rsplit(":", 1)[1]
-        from mavlink.client import MissionClient
+        from mavlink.gcs.client import MissionClient
 
         first = MissionClient.connect(f"udpout:127.0.0.1:{port}")
         # another GCS (system 200) on its own socket; "localhost" is another lock key
@@ -320,7 +320,7 @@ def test_a_second_ground_station_is_denied_while_an_upload_is_open():
 
 
 def test_a_listening_mock_speaks_only_after_a_ground_station_has(make_sim):
-    from mavlink.link import open_link
+    from mavlink.protocol.link import open_link
 
     with MockAutopilot("udpin:127.0.0.1:0") as autopilot:
         link = open_link(autopilot.gcs_url)
@@ -351,8 +351,8 @@ def test_faults_are_validated_naming_the_field():
 
 
 def test_a_listening_mock_stops_answering_a_ground_station_gone_silent(monkeypatch):
-    from mavlink import link as link_module
-    from mavlink.link import open_link
+    from mavlink.protocol import link as link_module
+    from mavlink.protocol.link import open_link
 
     def count_answer(link) -> bool:
         link.send(link.mav.mission_request_list_encode(1, 1, 0))

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from mavlink.autopilot import serve_forever
-from mavlink.client import MissionClient
+from mavlink.gcs.client import MissionClient
+from mavlink.mock.autopilot import serve_forever
 
 from .conftest import make_items
 
@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_serve_forever_serves_uploads_over_a_lossy_link_until_stopped(tmp_path):
     store = tmp_path / "missions.json"
     code = (
-        "from mavlink.autopilot import serve_forever; serve_forever("
+        "from mavlink.mock.autopilot import serve_forever; serve_forever("
         f"'udpin:127.0.0.1:0', loss=0.1, seed=3, capacity=50, flavour='px4', "
         f"store_path={str(store)!r})"
     )

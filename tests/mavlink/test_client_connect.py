@@ -9,12 +9,12 @@ import threading
 
 import pytest
 
-from mavlink.autopilot import MockAutopilot
-from mavlink.client import MissionClient
 from mavlink.errors import InvalidLinkUrl, LinkError, MavlinkError, MissionTransferError
-from mavlink.items import MissionType
-from mavlink.link import mavlink, open_link, parse_url, signing_key
-from mavlink.timing import Timing
+from mavlink.gcs.client import MissionClient
+from mavlink.mission.items import MissionType
+from mavlink.mock.autopilot import MockAutopilot
+from mavlink.protocol.link import mavlink, open_link, parse_url, signing_key
+from mavlink.protocol.timing import Timing
 
 from .conftest import make_items
 

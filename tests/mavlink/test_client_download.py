@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from mavlink.autopilot import DEFAULT_HOME
 from mavlink.errors import (
     InvalidMission,
     InvalidSequence,
@@ -17,9 +16,10 @@ from mavlink.errors import (
     TransferTimeout,
     Unsupported,
 )
-from mavlink.faults import Faults
-from mavlink.items import Command, Frame, MissionType
-from mavlink.timing import Timing
+from mavlink.mission.items import Command, Frame, MissionType
+from mavlink.mock.autopilot import DEFAULT_HOME
+from mavlink.protocol.faults import Faults
+from mavlink.protocol.timing import Timing
 
 from .conftest import CLOCK_TOLERANCE_S, make_items
 

@@ -7,8 +7,8 @@ import itertools
 
 import pytest
 
-from mavlink.clock import FakeClock
-from mavlink.timing import Retransmission, RttEstimator, Timing
+from mavlink.protocol.clock import FakeClock
+from mavlink.protocol.timing import Retransmission, RttEstimator, Timing
 
 from .conftest import CLOCK_TOLERANCE_S
 

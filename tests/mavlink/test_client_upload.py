@@ -24,9 +24,9 @@ from mavlink.errors import (
     UnsupportedFrame,
     VerificationFailed,
 )
-from mavlink.faults import Faults
-from mavlink.items import MissionItem, MissionType
-from mavlink.timing import Timing
+from mavlink.mission.items import MissionItem, MissionType
+from mavlink.protocol.faults import Faults
+from mavlink.protocol.timing import Timing
 
 from .conftest import CLOCK_TOLERANCE_S, item_fields, make_items
 

@@ -17,11 +17,11 @@ from mavlink.errors import (
     MavlinkError,
     MissionTransferError,
 )
-from mavlink.files import loads_mission_file
-from mavlink.files.common import MissionFileError
-from mavlink.geo import GeoError, Origin
-from mavlink.link import parse_url
 from mavlink.mission import MissionError, build_mission
+from mavlink.mission.files import loads_mission_file
+from mavlink.mission.files.common import MissionFileError
+from mavlink.mission.geo import GeoError, Origin
+from mavlink.protocol.link import parse_url
 
 # (class, its parent in the drawing): every class of the tree, and the mission model's errors.
 TREE = [

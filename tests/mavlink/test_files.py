@@ -19,9 +19,9 @@ from hypothesis import strategies as st
 from pymavlink import mavwp
 from pymavlink.dialects.v20 import common as mavlink2
 
-from mavlink import files
 from mavlink.errors import InvalidMission
-from mavlink.files import (
+from mavlink.mission import Mission, MissionError, build_mission, files
+from mavlink.mission.files import (
     MissionFileError,
     dumps_geojson,
     dumps_plan,
@@ -38,10 +38,9 @@ from mavlink.files import (
     write_plan,
     write_waypoints,
 )
-from mavlink.geo import Origin, enu_to_geodetic
-from mavlink.items import Command, Frame, MissionItem
-from mavlink.mission import Mission, MissionError, build_mission
-from mavlink.wire import has_global_position
+from mavlink.mission.geo import Origin, enu_to_geodetic
+from mavlink.mission.items import Command, Frame, MissionItem
+from mavlink.mission.wire import has_global_position
 
 from .conftest import SQUARE, ZURICH, item_fields, item_from, sendable_items, square_mission
 
@@ -233,7 +232,8 @@ def pymavlink_wire(item: MissionItem) -> MissionItem:
     """The item packed as MISSION_ITEM_INT bytes by pymavlink and decoded again.
 
     An independent oracle on purpose: pymavlink's own message class, packer and decoder, fed
-    and read by field name, and not :mod:`mavlink.wire` (whose encoder this would only repeat).
+    and read by field name, and not :mod:`mavlink.mission.wire` (whose encoder this would only
+    repeat).
     """
     mav = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
     message = mavlink2.MAVLink_mission_item_int_message(1, 1, **item_fields(item))

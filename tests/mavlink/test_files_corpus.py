@@ -17,9 +17,8 @@ from pathlib import Path
 import pytest
 from pymavlink import mavwp
 
-from mavlink.autopilot import MockAutopilot
-from mavlink.client import MissionClient
-from mavlink.files import (
+from mavlink.gcs.client import MissionClient
+from mavlink.mission.files import (
     MissionFileError,
     dumps_plan,
     dumps_waypoints,
@@ -27,8 +26,9 @@ from mavlink.files import (
     loads_waypoints,
     read_mission_file,
 )
-from mavlink.items import MissionItem
-from mavlink.wire import xy_scale
+from mavlink.mission.items import MissionItem
+from mavlink.mission.wire import xy_scale
+from mavlink.mock.autopilot import MockAutopilot
 
 from .conftest import ITEM_FIELDS, item_from
 
@@ -165,7 +165,8 @@ def test_every_readable_file_comes_back_equal_from_every_writer(path: Path) -> N
 @pytest.mark.interop
 def test_every_readable_file_reaches_mavsdks_autopilot_side_as_the_file_says() -> None:
     """curveplan's client uploads each mission into MAVSDK's MissionRawServer: the
-    MISSION_ITEM_INTs MAVSDK received are the file's items (x/y by the rule of mavlink.wire)."""
+    MISSION_ITEM_INTs MAVSDK received are the file's items (x/y by the rule of
+    mavlink.mission.wire)."""
     pytest.importorskip("mavsdk.asyncio", reason="needs MAVSDK 4")
     from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
     from mavsdk.asyncio.plugins.mission_raw_server import MissionRawServerAsync

@@ -12,7 +12,8 @@ from typing import Any
 
 import pytest
 
-from mavlink.files import (
+from mavlink.mission import Mission
+from mavlink.mission.files import (
     MissionFileError,
     MissionFileWarning,
     dumps_plan,
@@ -23,10 +24,9 @@ from mavlink.files import (
     loads_waypoints,
     read_mission_file,
 )
-from mavlink.items import MissionItem
-from mavlink.link import mavlink
-from mavlink.mission import Mission
-from mavlink.wire import item_from_message
+from mavlink.mission.items import MissionItem
+from mavlink.mission.wire import item_from_message
+from mavlink.protocol.link import mavlink
 
 # Items compare exactly (==) here: x and y are the wire's int32, params and z its float32, and
 # every value below is a short decimal that a file gives back bit for bit.

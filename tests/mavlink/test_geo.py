@@ -14,7 +14,7 @@ from hypothesis.extra.numpy import arrays
 from pymap3d.vincenty import vdist
 
 from mavlink.errors import InvalidMission
-from mavlink.geo import GeoError, Origin, enu_to_geodetic, geodetic_to_enu, rotate_en
+from mavlink.mission.geo import GeoError, Origin, enu_to_geodetic, geodetic_to_enu, rotate_en
 
 ROUND_TRIP_TOLERANCE_M = 0.01  # the spec: a mission of 50 km comes back within 1 cm
 WGS84_A, WGS84_F = 6_378_137.0, 1 / 298.257223563

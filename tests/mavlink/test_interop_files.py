@@ -3,8 +3,8 @@ on the wire: MAVProxy's ``wp load`` (pymavlink's MAVWPLoader reading QGC WPL 110
 ``import_qgroundcontrol_mission`` (.plan), for items whose params 5/6 are no position as much as
 for those whose are.
 
-Where the tools disagree with each other the files here avoid it, and mavlink/wire.py says why:
-MAVProxy scales params 5/6 of a command with a position by 1e7 in any frame (MISSION and local
+Where the tools disagree with each other the files here avoid it, and mavlink/mission/wire.py says
+why: MAVProxy scales params 5/6 of a command with a position by 1e7 in any frame (MISSION and local
 ones too), MAVSDK scales every frame but MISSION, whatever the command.
 """
 
@@ -16,10 +16,10 @@ from pathlib import Path
 
 import pytest
 
-from mavlink.autopilot import MockAutopilot
-from mavlink.client import MissionClient
-from mavlink.files import loads_plan, read_mission_file
-from mavlink.items import MissionItem
+from mavlink.gcs.client import MissionClient
+from mavlink.mission.files import loads_plan, read_mission_file
+from mavlink.mission.items import MissionItem
+from mavlink.mock.autopilot import MockAutopilot
 
 from .conftest import item_from
 from .test_interop_mavproxy import MAVPROXY, mavproxy

@@ -20,8 +20,8 @@ from pathlib import Path
 
 import pytest
 
-from mavlink.autopilot import MockAutopilot
-from mavlink.items import MissionItem
+from mavlink.mission.items import MissionItem
+from mavlink.mock.autopilot import MockAutopilot
 
 pytestmark = pytest.mark.interop
 

@@ -15,9 +15,9 @@ from contextlib import asynccontextmanager
 
 import pytest
 
-from mavlink.autopilot import MockAutopilot
-from mavlink.client import MissionClient
-from mavlink.items import MissionItem, MissionType
+from mavlink.gcs.client import MissionClient
+from mavlink.mission.items import MissionItem, MissionType
+from mavlink.mock.autopilot import MockAutopilot
 
 from .conftest import item_fields, item_from, make_items
 

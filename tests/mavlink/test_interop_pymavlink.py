@@ -13,10 +13,10 @@ import time
 
 import pytest
 
-from mavlink.autopilot import MockAutopilot
-from mavlink.client import MissionClient
-from mavlink.items import MissionItem
-from mavlink.link import mavutil
+from mavlink.gcs.client import MissionClient
+from mavlink.mission.items import MissionItem
+from mavlink.mock.autopilot import MockAutopilot
+from mavlink.protocol.link import mavutil
 
 from .conftest import item_fields, item_from, make_items
 

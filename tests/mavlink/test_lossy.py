@@ -8,8 +8,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mavlink.errors import TransferTimeout
-from mavlink.faults import Faults
-from mavlink.items import MissionType
+from mavlink.mission.items import MissionType
+from mavlink.protocol.faults import Faults
 
 from .conftest import make_items
 

@@ -16,8 +16,6 @@ from hypothesis.extra.numpy import arrays
 from pymap3d.vincenty import vdist
 
 from mavlink.errors import InvalidMission
-from mavlink.geo import Origin, geodetic_to_enu
-from mavlink.items import Command, Frame, MissionItem, MissionType
 from mavlink.mission import (
     Mission,
     MissionError,
@@ -28,6 +26,8 @@ from mavlink.mission import (
     mission_from_dict,
     mission_to_dict,
 )
+from mavlink.mission.geo import Origin, geodetic_to_enu
+from mavlink.mission.items import Command, Frame, MissionItem, MissionType
 
 from .conftest import SQUARE, ZURICH, sendable_items, square_mission
 

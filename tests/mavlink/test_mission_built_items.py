@@ -16,15 +16,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from mavlink.geo import Origin
-from mavlink.items import MissionItem
 from mavlink.mission import (
     FLAVOURS,
     Mission,
     build_mission,
-    compact_float32,
     item_to_dict,
 )
+from mavlink.mission.geo import Origin
+from mavlink.mission.items import MissionItem
+from mavlink.mission.model import compact_float32
 
 from .conftest import square_mission
 

@@ -10,8 +10,8 @@ import pytest
 from pymavlink.dialects.v20 import ardupilotmega, common
 
 from mavlink.errors import MissionResult, Unsupported
-from mavlink.items import Frame, MissionItem, MissionType
-from mavlink.mission_server import mission_commands
+from mavlink.mission.items import Frame, MissionItem, MissionType
+from mavlink.mock.mission_server import mission_commands
 
 from .conftest import make_items
 

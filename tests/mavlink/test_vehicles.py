@@ -11,10 +11,10 @@ from collections.abc import Iterator
 
 import pytest
 
-from mavlink.autopilot import MockAutopilot
 from mavlink.errors import LinkBusy, LinkError, TransferCancelled, TransferTimeout
-from mavlink.faults import Faults
-from mavlink.vehicles import Vehicle, VehicleLinks, resolve_host, vehicle_at
+from mavlink.gcs.vehicles import Vehicle, VehicleLinks, resolve_host, vehicle_at
+from mavlink.mock.autopilot import MockAutopilot
+from mavlink.protocol.faults import Faults
 
 from .conftest import make_items
 

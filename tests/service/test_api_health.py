@@ -6,7 +6,7 @@ from importlib.metadata import version
 
 import pytest
 
-from mavlink.client import MissionClient
+from mavlink.gcs.client import MissionClient
 from service.schemas import paper_example
 from service.settings import Settings
 

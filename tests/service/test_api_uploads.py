@@ -9,10 +9,10 @@ import time
 
 import pytest
 
-from mavlink.autopilot import MockAutopilot
-from mavlink.faults import Faults
-from mavlink.files import loads_plan, loads_waypoints
 from mavlink.mission import Mission, diff_items, item_from_dict, mission_from_dict
+from mavlink.mission.files import loads_plan, loads_waypoints
+from mavlink.mock.autopilot import MockAutopilot
+from mavlink.protocol.faults import Faults
 from service.schemas import paper_example
 
 # Missions compare exactly here (==, diff_items): a MissionItem holds lat/lon as the wire's int32

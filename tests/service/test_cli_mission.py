@@ -11,8 +11,8 @@ import sys
 
 import pytest
 
-from mavlink.autopilot import MockAutopilot
-from mavlink.files import read_waypoints
+from mavlink.mission.files import read_waypoints
+from mavlink.mock.autopilot import MockAutopilot
 from service.cli import main
 
 

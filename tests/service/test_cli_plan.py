@@ -150,8 +150,8 @@ FIGURES = ("curvature", "curve", "grid")  # pareto applies only to objective "pa
 
 
 def test_plan_out_writes_the_plan_and_mission_files_that_read_back_equal(tmp_path, capsys):
-    from mavlink.files import read_plan, read_waypoints
     from mavlink.mission import mission_from_dict
+    from mavlink.mission.files import read_plan, read_waypoints
 
     request = tmp_path / "request.json"
     request.write_text(json.dumps(paper_example()))

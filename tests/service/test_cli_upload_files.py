@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 
-from mavlink.autopilot import MockAutopilot
+from mavlink.mock.autopilot import MockAutopilot
 from service.cli import main
 
 # An ArduPilot autotest-style mission (QGC WPL 110 in a .txt) whose INDEX skips 3.

@@ -18,9 +18,9 @@ from mavlink.errors import (
     MissionResult,
     rejection,
 )
-from mavlink.files.common import MissionFileError
-from mavlink.geo import GeoError
 from mavlink.mission import MissionError
+from mavlink.mission.files.common import MissionFileError
+from mavlink.mission.geo import GeoError
 from planner.errors import (
     CurveError,
     GridError,

@@ -16,8 +16,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
-from mavlink.autopilot import MockAutopilot
 from mavlink.mission import mission_from_dict
+from mavlink.mock.autopilot import MockAutopilot
 from service.schemas import paper_example
 from tests.mavlink.conftest import item_from
 

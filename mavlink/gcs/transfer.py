@@ -1,7 +1,7 @@
 """The ground-station side of the mission protocol: one :class:`Transfer` per operation.
 
 A transfer owns the link for its duration (the client's lock sees to that) and polls it: each
-wait lasts until the deadline of the message that awaits an answer (:mod:`mavlink.timing`),
+wait lasts until the deadline of the message that awaits an answer (:mod:`mavlink.protocol.timing`),
 sending the GCS heartbeat when due and noticing a cancel request between polls. A transfer
 gives up only when the vehicle has said nothing of it for ``Timing.patience`` seconds, however
 many messages it had to send again before: each answer that moves the transfer on (or asks
@@ -36,7 +36,7 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import replace
 from typing import Any
 
-from .errors import (
+from mavlink.errors import (
     InvalidSequence,
     LinkError,
     MissionResult,
@@ -48,10 +48,10 @@ from .errors import (
     describe_result,
     rejection,
 )
-from .items import MissionItem, MissionType
-from .link import Link, mavlink
-from .timing import Retransmission, RttEstimator, Timing
-from .wire import item_from_message, item_message
+from mavlink.mission.items import MissionItem, MissionType
+from mavlink.mission.wire import item_from_message, item_message
+from mavlink.protocol.link import Link, mavlink
+from mavlink.protocol.timing import Retransmission, RttEstimator, Timing
 
 Message = Any  # a pymavlink MAVLink_message
 Progress = Callable[[int, int], None]

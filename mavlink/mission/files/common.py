@@ -2,8 +2,8 @@
 text, and params 5/6 as the wire's integers.
 
 The WPL and ``.plan`` readers and writers both turn a command's params 5 and 6 into the wire's
-int32 ``x`` and ``y`` by the rule of :mod:`mavlink.wire` (degrees x 1e7 for a position in a global
-frame, metres x 1e4 in a local one, else the plain value) and name an item's seven numbers in
+int32 ``x`` and ``y`` by the rule of :mod:`mavlink.mission.wire` (degrees x 1e7 for a position in a
+global frame, metres x 1e4 in a local one, else the plain value) and name an item's seven numbers in
 the same order, so those live here once.
 """
 
@@ -17,10 +17,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from mavlink.errors import InvalidMission
-from mavlink.geo import Origin
-from mavlink.items import MissionType
-from mavlink.mission import FLAVOURS, Mission, MissionError
-from mavlink.wire import POSITION_COMMANDS, xy_scale, xy_to_wire
+from mavlink.mission.geo import Origin
+from mavlink.mission.items import MissionType
+from mavlink.mission.model import FLAVOURS, Mission, MissionError
+from mavlink.mission.wire import POSITION_COMMANDS, xy_scale, xy_to_wire
 
 # The MissionItem fields a WPL line holds in its columns P1 .. P7 and a .plan item in params[0..6].
 NUMBER_FIELDS = ("param1", "param2", "param3", "param4", "x", "y", "z")
@@ -88,7 +88,7 @@ def check_flavour(flavour: str) -> None:
 
 def wire_xy(value: float, frame: int, command: int, name: str) -> tuple[int, str | None]:
     """A finite param 5 or 6 read from a file as MISSION_ITEM_INT's ``name`` (``x`` or ``y``) by
-    the rule of :func:`mavlink.wire.xy_scale`; and, if the wire cannot carry it as it is (a
+    the rule of :func:`mavlink.mission.wire.xy_scale`; and, if the wire cannot carry it as it is (a
     fraction where the wire has a plain integer), the reason for a warning, saying why."""
     scale = xy_scale(frame, command)
     wire = xy_to_wire(value, scale)

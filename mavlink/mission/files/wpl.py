@@ -7,8 +7,8 @@ file as the planned home): for ``ardupilot`` it is the mission's item 0; for ``p
 no home item, a home line is written from ``mission.home`` and the items follow from index 1
 (they get their seq back, from 0, on reading).
 
-P5 and P6 are written as the wire's integers read (:mod:`mavlink.wire`), exactly, so that they
-read back to the same integer: a latitude/longitude with 8 decimals of degrees (like Mission
+P5 and P6 are written as the wire's integers read (:mod:`mavlink.mission.wire`), exactly, so that
+they read back to the same integer: a latitude/longitude with 8 decimals of degrees (like Mission
 Planner), metres of a local frame with 4, any other value as the integer it is. The other params
 and P7 as the shortest decimal of their float32 value. NaN is written ``NaN``: pymavlink and
 MAVProxy read it with ``float()``, Mission Planner with ``double.Parse``, and QGroundControl with
@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 from pymavlink.dialects.v20.ardupilotmega import MAV_CMD_DO_JUMP
 
-from mavlink.files.common import (
+from mavlink.mission.files.common import (
     NUMBER_FIELDS,
     MissionFileError,
     MissionFileWarning,
@@ -46,10 +46,10 @@ from mavlink.files.common import (
     wire_xy,
     write_atomically,
 )
-from mavlink.geo import Origin
-from mavlink.items import Command, Frame, MissionItem
-from mavlink.mission import Mission, MissionError, check_float32, check_item, home_item
-from mavlink.wire import DEG_E7, METRE_E4, has_global_position, xy_scale
+from mavlink.mission.geo import Origin
+from mavlink.mission.items import Command, Frame, MissionItem
+from mavlink.mission.model import Mission, MissionError, check_float32, check_item, home_item
+from mavlink.mission.wire import DEG_E7, METRE_E4, has_global_position, xy_scale
 
 __all__ = ["dumps_waypoints", "loads_waypoints", "read_waypoints", "write_waypoints"]
 

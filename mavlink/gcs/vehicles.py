@@ -7,7 +7,7 @@ vehicle. Two links to one vehicle are two ground stations that both speak as 255
 vehicle cannot tell their messages apart, and two uploads at once splice into a mission that
 neither sent.
 
-So :class:`VehicleLinks` keeps one :class:`~mavlink.client.MissionClient` per vehicle, opened on
+So :class:`VehicleLinks` keeps one :class:`~mavlink.gcs.client.MissionClient` per vehicle, opened on
 first use and kept (with the round trip it measured) for the next operations, and lends it to one
 operation at a time, in the order the operations asked (FIFO)::
 
@@ -34,10 +34,10 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
 
-from .client import MissionClient
-from .errors import LinkBusy, LinkError, TransferCancelled, TransferTimeout
-from .link import LinkAddress, parse_url
-from .timing import Timing
+from mavlink.errors import LinkBusy, LinkError, TransferCancelled, TransferTimeout
+from mavlink.gcs.client import MissionClient
+from mavlink.protocol.link import LinkAddress, parse_url
+from mavlink.protocol.timing import Timing
 
 #: Operations that may wait in line for one vehicle behind the one running.
 DEFAULT_MAX_WAITING = 4
@@ -83,8 +83,8 @@ def vehicle_at(
     component: int = 1,
     resolve: Callable[[str], str] = resolve_host,
 ) -> Vehicle:
-    """The vehicle ``url`` names (see :mod:`mavlink.link` for the forms); ``resolve`` turns a
-    host into an IPv4 address (:func:`resolve_host` by default)."""
+    """The vehicle ``url`` names (see :mod:`mavlink.protocol.link` for the forms); ``resolve`` turns
+    a host into an IPv4 address (:func:`resolve_host` by default)."""
     address = parse_url(url)
     if address.kind == "serial":
         address = replace(address, device=os.path.realpath(address.device))

@@ -1,8 +1,8 @@
 """The mission client: what a ground station (curveplan's service) calls.
 
->>> from mavlink.autopilot import MockAutopilot
->>> from mavlink.client import MissionClient
->>> from mavlink.items import Command, Frame, MissionItem
+>>> from mavlink.mock.autopilot import MockAutopilot
+>>> from mavlink.gcs.client import MissionClient
+>>> from mavlink.mission.items import Command, Frame, MissionItem
 >>> takeoff = MissionItem(seq=0, frame=Frame.GLOBAL_RELATIVE_ALT, command=Command.NAV_TAKEOFF,
 ...                       x=473977420, y=85455940, z=10.0)
 >>> with MockAutopilot() as vehicle, MissionClient.connect(vehicle.gcs_url) as client:
@@ -15,9 +15,9 @@ Each operation holds the client's link for its whole exchange: operations on one
 interleave, from however many threads. A second caller waits for the first to end, or with
 ``blocking=False`` gets :class:`~mavlink.errors.LinkBusy` at once. Two clients are two links,
 and a vehicle answers both: a process that talks to a vehicle from several places takes its
-client from :class:`mavlink.vehicles.VehicleLinks`, which keeps one per vehicle.
+client from :class:`mavlink.gcs.vehicles.VehicleLinks`, which keeps one per vehicle.
 The protocol details (resends, what is ignored, what is an error) are in
-:mod:`mavlink.transfer`; timeouts in :mod:`mavlink.timing`.
+:mod:`mavlink.gcs.transfer`; timeouts in :mod:`mavlink.protocol.timing`.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Literal
 
-from .errors import (
+from mavlink.errors import (
     InvalidMission,
     LinkBusy,
     LinkError,
@@ -37,10 +37,10 @@ from .errors import (
     TransferTimeout,
     VerificationFailed,
 )
-from .items import MissionItem, MissionType
-from .link import GCS_COMPONENT, GCS_SYSTEM, Link, frame_is_signed, open_link
-from .timing import RttEstimator, Timing
-from .transfer import Transfer, plan_differences
+from mavlink.gcs.transfer import Transfer, plan_differences
+from mavlink.mission.items import MissionItem, MissionType
+from mavlink.protocol.link import GCS_COMPONENT, GCS_SYSTEM, Link, frame_is_signed, open_link
+from mavlink.protocol.timing import RttEstimator, Timing
 
 Progress = Callable[[int, int], None]
 SetCurrentMethod = Literal["auto", "command", "message"]
@@ -164,7 +164,7 @@ class MissionClient:
         timing: Timing | None = None,
         connect_timeout: float | None = None,
     ) -> MissionClient:
-        """Open ``url`` (see :mod:`mavlink.link`) as a ground station (255/190 by default);
+        """Open ``url`` (see :mod:`mavlink.protocol.link`) as a ground station (255/190 by default);
         ``connect_timeout`` bounds a TCP connect."""
         link = open_link(
             url,

@@ -16,11 +16,11 @@ from typing import Any
 
 from numpy.typing import ArrayLike
 
-from mavlink.files.common import write_atomically
-from mavlink.geo import GeoError, Origin, as_points, enu_to_geodetic
-from mavlink.items import Command, Frame, MissionItem
-from mavlink.mission import Mission, MissionError
-from mavlink.wire import has_global_position
+from mavlink.mission.files.common import write_atomically
+from mavlink.mission.geo import GeoError, Origin, as_points, enu_to_geodetic
+from mavlink.mission.items import Command, Frame, MissionItem
+from mavlink.mission.model import Mission, MissionError
+from mavlink.mission.wire import has_global_position
 
 __all__ = ["dumps_geojson", "geojson_document", "write_geojson"]
 
@@ -43,9 +43,9 @@ def geojson_document(
     (default: ``mission.home``) turned by ``rotation_deg``, or as ``curve_latlon`` ``(m, 2)``
     ``[lat, lon]`` degrees; it becomes a LineString feature (``"name": "curve"``). Every item
     with a position (a global frame and a command whose params 5/6 are one, see
-    :mod:`mavlink.wire`) becomes a Point with properties ``seq``, ``command`` (number), ``name``
-    (e.g. ``NAV_WAYPOINT``), ``frame``, ``altitude_rel_m`` (above home) and ``altitude_amsl_m``;
-    ArduPilot's takeoff at 0, 0 ("here") is left out, it has no position.
+    :mod:`mavlink.mission.wire`) becomes a Point with properties ``seq``, ``command`` (number),
+    ``name`` (e.g. ``NAV_WAYPOINT``), ``frame``, ``altitude_rel_m`` (above home) and
+    ``altitude_amsl_m``; ArduPilot's takeoff at 0, 0 ("here") is left out, it has no position.
     """
     if curve_enu is not None and curve_latlon is not None:
         raise MissionError("curve", "give curve_enu or curve_latlon, not both")

@@ -49,7 +49,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as _dialect
 
-from .items import Frame, MissionItem
+from mavlink.mission.items import Frame, MissionItem
 
 Message = Any  # a pymavlink MAVLink_message
 

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from .link import Link
+from mavlink.protocol.link import Link
 
 Message = Any  # a pymavlink MAVLink_message
 

@@ -10,7 +10,7 @@ own thread): no receive thread, so an answer is handled the moment it is read, a
 else touches the socket while a transfer holds the link. Two implementations:
 :class:`SocketLink` (UDP and outgoing TCP sockets of its own, a listening TCP end and serial
 ports through pymavlink's connections; pymavlink encodes, decodes and signs every frame) and
-the in-memory pair of :mod:`mavlink.memory_link` (for deterministic tests).
+the in-memory pair of :mod:`mavlink.protocol.memory_link` (for deterministic tests).
 
 URLs, pymavlink style or MAVSDK style::
 
@@ -43,8 +43,8 @@ from typing import Any, Literal, Protocol
 from pymavlink import mavutil
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from .clock import Clock, SystemClock
-from .errors import InvalidLinkUrl, LinkError
+from mavlink.errors import InvalidLinkUrl, LinkError
+from mavlink.protocol.clock import Clock, SystemClock
 
 # ``mavlink`` above is the MAVLink 2 codec (message classes, ``MAVLink``, every enum), named
 # explicitly rather than taken from mavutil: mavutil picks its dialect once, at its first import,

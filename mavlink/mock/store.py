@@ -15,7 +15,7 @@ import threading
 from dataclasses import asdict, fields, replace
 from pathlib import Path
 
-from .items import MissionItem, MissionType
+from mavlink.mission.items import MissionItem, MissionType
 
 _FORMAT = "curveplan-mock-autopilot"
 _VERSION = 1

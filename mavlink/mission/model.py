@@ -1,7 +1,7 @@
 """Missions: the items of one mission type, and the builder that makes them from waypoints.
 
 A :class:`Mission` is what is uploaded, written to a file, downloaded back and compared: a tuple
-of :class:`~mavlink.items.MissionItem` with contiguous ``seq`` from 0, the autopilot
+of :class:`~mavlink.mission.items.MissionItem` with contiguous ``seq`` from 0, the autopilot
 ``flavour`` it was built for, and its ``home`` position. It is validated on construction, so a
 ``Mission`` that exists is one that can leave (every wire field in range, every position on the
 globe, every altitude sane); :func:`build_mission` and the file readers only make valid ones.
@@ -33,8 +33,8 @@ Altitudes
     when waypoints are ``(n, 3)``. Every relative or absolute altitude must lie within
     [-500, 10000] m (:data:`ALTITUDE_RANGE_M`: below the Dead Sea shore to above Everest; anything
     outside is a unit or sign mistake), and a takeoff needs ``altitude_m > 0``. A waypoint's
-    map position is that of its east/north alone (see :mod:`mavlink.geo`), so an ``up`` offset
-    changes only its altitude. Waypoints farther than :data:`MAX_RANGE_M` (100 km) from the
+    map position is that of its east/north alone (see :mod:`mavlink.mission.geo`), so an ``up``
+    offset changes only its altitude. Waypoints farther than :data:`MAX_RANGE_M` (100 km) from the
     origin are refused: the planar grid drifts from the ground by metres beyond (about 1 m
     at 50 km, 8 m at 100 km).
 
@@ -57,7 +57,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mavlink.errors import InvalidMission
-from mavlink.geo import (
+from mavlink.mission.geo import (
     ALTITUDE_RANGE_M,
     GeoError,
     Origin,
@@ -65,8 +65,15 @@ from mavlink.geo import (
     as_points,
     finite_number,
 )
-from mavlink.items import Command, Frame, MissionItem, MissionType, as_float32, as_float32_list
-from mavlink.wire import GLOBAL_FRAMES, has_global_position
+from mavlink.mission.items import (
+    Command,
+    Frame,
+    MissionItem,
+    MissionType,
+    as_float32,
+    as_float32_list,
+)
+from mavlink.mission.wire import GLOBAL_FRAMES, has_global_position
 
 __all__ = [
     "ALTITUDE_RANGE_M",
@@ -93,7 +100,7 @@ FLAVOURS = ("ardupilot", "px4")
 END_ACTIONS = ("rtl", "land", "none")
 DEFAULT_ACCEPTANCE_RADIUS_M = 2.0  # ArduPilot's WPNAV_RADIUS default; PX4 multicopters use 2 m
 MAX_ITEMS = 65_535  # MISSION_COUNT.count is a uint16
-# Farther than this from the origin the tangent-plane grid (see mavlink.geo) distorts by metres.
+# Farther than this from the origin the tangent-plane grid (mavlink.mission.geo) distorts by metres.
 MAX_RANGE_M = 100_000.0
 
 _DEG_E7 = 1e7  # MISSION_ITEM_INT carries latitude and longitude in degrees x 1e7
@@ -159,9 +166,9 @@ def check_item(item: MissionItem, field: str) -> None:
     """Raise :class:`MissionError` (``field.<name>``) unless ``item`` can be sent as it is.
 
     Latitude, longitude and altitude are checked only where x, y and z are a position (a global
-    frame and a command with one, see :mod:`mavlink.wire`): elsewhere params 5 to 7 are plain
-    numbers, such as NAV_SCRIPT_TIME's arguments, and need only fit the wire. The position comes
-    first so that a latitude of 300 is refused as a latitude, not as an int32."""
+    frame and a command with one, see :mod:`mavlink.mission.wire`): elsewhere params 5 to 7 are
+    plain numbers, such as NAV_SCRIPT_TIME's arguments, and need only fit the wire. The position
+    comes first so that a latitude of 300 is refused as a latitude, not as an int32."""
     if has_global_position(item.frame, item.command):
         if not -90.0 <= item.lat_deg <= 90.0:
             raise MissionError(f"{field}.x", f"latitude {item.lat_deg} is outside [-90, 90]")

@@ -2,8 +2,8 @@
 
 Every timeout in :mod:`mavlink` reads time from a :class:`Clock`, and every wait for a message
 goes through a link's ``recv(timeout)``. On a real socket that wait is a ``select``; on the
-in-memory link (:mod:`mavlink.memory_link`) it runs a :class:`FakeClock`: time jumps straight
-to the next scheduled event (a frame arriving, the mock autopilot's re-request timer), so a
+in-memory link (:mod:`mavlink.protocol.memory_link`) it runs a :class:`FakeClock`: time jumps
+straight to the next scheduled event (a frame arriving, the mock autopilot's re-request timer), so a
 test of a 5 s patience with resends every 250 ms runs in microseconds and the same way every time.
 """
 

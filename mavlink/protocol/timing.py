@@ -33,7 +33,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .clock import Clock
+from mavlink.protocol.clock import Clock
 
 #: RFC 6298's smoothing gains for the mean and the deviation of the round-trip time.
 _ALPHA = 1 / 8

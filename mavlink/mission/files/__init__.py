@@ -13,10 +13,10 @@ fraction the wire cannot carry) it reports as a :class:`MissionFileWarning`, to 
 ``on_warning`` callable it is given (``on_warning=found.append`` collects them); by default
 they go to Python's :mod:`warnings`, so none is lost unasked.
 
-One module per format (:mod:`~mavlink.files.wpl`, :mod:`~mavlink.files.qgc_plan`,
-:mod:`~mavlink.files.geojson`) over :mod:`~mavlink.files.common` (the error and warning, the
-atomic writer, reading text); this package holds their public API, the choice of format by
-content for reading (:func:`read_mission_file`) and by extension for writing.
+One module per format (:mod:`~mavlink.mission.files.wpl`, :mod:`~mavlink.mission.files.qgc_plan`,
+:mod:`~mavlink.mission.files.geojson`) over :mod:`~mavlink.mission.files.common` (the error and
+warning, the atomic writer, reading text); this package holds their public API, the choice of format
+by content for reading (:func:`read_mission_file`) and by extension for writing.
 """
 
 from __future__ import annotations
@@ -24,24 +24,30 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from mavlink.files.common import (
+from mavlink.mission.files.common import (
     MissionFileError,
     MissionFileWarning,
     OnWarning,
     python_warning,
     read_text,
 )
-from mavlink.files.common import write_atomically as write_atomically
-from mavlink.files.geojson import dumps_geojson, geojson_document, write_geojson
-from mavlink.files.qgc_plan import dumps_plan, loads_plan, plan_document, read_plan, write_plan
-from mavlink.files.wpl import (
+from mavlink.mission.files.common import write_atomically as write_atomically
+from mavlink.mission.files.geojson import dumps_geojson, geojson_document, write_geojson
+from mavlink.mission.files.qgc_plan import (
+    dumps_plan,
+    loads_plan,
+    plan_document,
+    read_plan,
+    write_plan,
+)
+from mavlink.mission.files.wpl import (
     WPL_HEADER,
     dumps_waypoints,
     loads_waypoints,
     read_waypoints,
     write_waypoints,
 )
-from mavlink.mission import Mission
+from mavlink.mission.model import Mission
 
 __all__ = [
     "MissionFileError",

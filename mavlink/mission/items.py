@@ -73,7 +73,7 @@ class MissionItem:
 
     ``x`` and ``y`` are the integers the wire carries: latitude and longitude in degrees x 1e7
     where the item has a global position, metres x 1e4 where it has a local one, and params 5
-    and 6 as plain integers where it has none (the rule and its table: :mod:`mavlink.wire`).
+    and 6 as plain integers where it has none (the rule and its table: :mod:`mavlink.mission.wire`).
     ``z`` is param 7: for a position, the altitude in metres in ``frame``.
 
     A parameter may be NaN ("unset": PX4 reads a NaN yaw as "keep the current heading", where 0

@@ -2,9 +2,9 @@
 
 Like httpx's mock transport, it lets the mission client and the mock autopilot talk inside one
 process exactly as they would over a radio: each message is encoded by pymavlink into bytes
-(signed, when a key is set), crosses a :class:`~mavlink.faults.FaultModel` that may lose,
+(signed, when a key is set), crosses a :class:`~mavlink.protocol.faults.FaultModel` that may lose,
 duplicate, delay or reorder it, and is parsed again by the other end. Arrivals are events on a
-shared :class:`~mavlink.clock.FakeClock`; a ``recv(timeout)`` runs the simulation until a
+shared :class:`~mavlink.protocol.clock.FakeClock`; a ``recv(timeout)`` runs the simulation until a
 message arrives or the timeout's virtual deadline passes.
 
 One end receives by polling (``recv``, the client); the other may instead set ``on_message`` and
@@ -18,9 +18,9 @@ from collections import deque
 from collections.abc import Callable
 from typing import Any
 
-from .clock import FakeClock
-from .faults import FaultModel, Faults
-from .link import GCS_COMPONENT, GCS_SYSTEM, mavlink
+from mavlink.protocol.clock import FakeClock
+from mavlink.protocol.faults import FaultModel, Faults
+from mavlink.protocol.link import GCS_COMPONENT, GCS_SYSTEM, mavlink
 
 Message = Any  # a pymavlink MAVLink_message
 

@@ -1,8 +1,8 @@
 """The vehicle side of the mission protocol, as the mock autopilot plays it.
 
 Upload (the GCS sends): ``MISSION_COUNT`` -> we request each item with ``MISSION_REQUEST_INT``,
-re-requesting on our own timer (adaptive, see :mod:`mavlink.timing`) -> ``MISSION_ACK``. The
-new mission replaces the stored one only when its last item has arrived: an upload that is
+re-requesting on our own timer (adaptive, see :mod:`mavlink.protocol.timing`) -> ``MISSION_ACK``.
+The new mission replaces the stored one only when its last item has arrived: an upload that is
 rejected, cancelled by the GCS or abandoned for silence leaves the previous mission as it was
 (unlike ArduPilot, whose uploads are not atomic). Specifically:
 
@@ -38,13 +38,13 @@ from dataclasses import dataclass, field, replace
 from types import ModuleType
 from typing import Any
 
-from .autopilot_store import MissionStore
-from .clock import Clock
-from .errors import MissionResult
-from .items import Frame, MissionItem, MissionType
-from .link import mavlink
-from .timing import Retransmission, RttEstimator, Timing
-from .wire import item_from_message, item_message
+from mavlink.errors import MissionResult
+from mavlink.mission.items import Frame, MissionItem, MissionType
+from mavlink.mission.wire import item_from_message, item_message
+from mavlink.mock.store import MissionStore
+from mavlink.protocol.clock import Clock
+from mavlink.protocol.link import mavlink
+from mavlink.protocol.timing import Retransmission, RttEstimator, Timing
 
 Message = Any  # a pymavlink MAVLink_message
 Partner = tuple[int, int]  # (system id, component id) of the GCS on the other end

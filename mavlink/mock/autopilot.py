@@ -18,10 +18,10 @@ What it does, as system 1 / component 1:
   the item does not exist; with ``set_current_command=False`` it answers UNSUPPORTED, as older
   firmware does, leaving ``MISSION_SET_CURRENT``. Every other command: UNSUPPORTED.
 * The whole mission protocol for missions, fences and rally points
-  (:mod:`mavlink.mission_server`): atomic uploads, capacity, frame and command checks (every
-  mission command of the flavour's dialect, see :func:`~mavlink.mission_server.mission_commands`),
-  as patient with a lossy link as PX4 (an upload is given up after 5 s of silence, not after a
-  count of re-requests).
+  (:mod:`mavlink.mock.mission_server`): atomic uploads, capacity, frame and command checks (every
+  mission command of the flavour's dialect, see
+  :func:`~mavlink.mock.mission_server.mission_commands`), as patient with a lossy link as PX4 (an
+  upload is given up after 5 s of silence, not after a count of re-requests).
 
 Flavour ``ardupilot`` keeps home at seq 0 of the flight plan, as ArduPilot does: with no mission
 stored (at start, after a clear, after an empty upload) a download returns one item, home (a
@@ -45,14 +45,14 @@ from typing import Any, Literal
 
 from pymavlink.dialects.v20 import common
 
-from .autopilot_store import MissionStore
-from .clock import FakeClock, ScheduledCall
-from .errors import LinkError
-from .faults import FaultModel, Faults, FaultyPort
-from .items import Command, Frame, MissionItem, MissionType
-from .link import Link, configure_signing, mavlink, open_link, parse_url
-from .mission_server import MissionServer, VehicleRules, mission_commands
-from .timing import Timing
+from mavlink.errors import LinkError
+from mavlink.mission.items import Command, Frame, MissionItem, MissionType
+from mavlink.mock.mission_server import MissionServer, VehicleRules, mission_commands
+from mavlink.mock.store import MissionStore
+from mavlink.protocol.clock import FakeClock, ScheduledCall
+from mavlink.protocol.faults import FaultModel, Faults, FaultyPort
+from mavlink.protocol.link import Link, configure_signing, mavlink, open_link, parse_url
+from mavlink.protocol.timing import Timing
 
 Message = Any  # a pymavlink MAVLink_message
 Flavour = Literal["ardupilot", "px4"]
@@ -82,7 +82,7 @@ class MockAutopilot:
     """A mock vehicle on a socket (``listen`` is a URL) or on an in-memory link (a Link).
 
     Use as a context manager, or ``start()`` / ``stop()``. On a socket it runs its own thread;
-    on a :class:`~mavlink.memory_link.MemoryLink` it runs inside the link's fake clock.
+    on a :class:`~mavlink.protocol.memory_link.MemoryLink` it runs inside the link's fake clock.
 
     ``capacity``: items per mission type (NO_SPACE beyond). ``store_path``: a JSON file the
     missions are kept in and loaded from. ``timing``: its re-request timeouts and its patience

@@ -6,7 +6,7 @@ p5, p6, p7] (``null`` for NaN), ``doJumpId`` numbered from 1, and, for items wit
 in a global frame, ``Altitude`` / ``AltitudeMode`` / ``AMSLAltAboveTerrain`` as QGroundControl
 writes them; other items (speed, RTL, camera) carry none, as in QGC's own files. Params 5 and 6
 are degrees for a position in a global frame, metres in a local frame, and otherwise the plain
-value the wire carries as an integer (see :mod:`mavlink.wire`).
+value the wire carries as an integer (see :mod:`mavlink.mission.wire`).
 
 QGroundControl keeps no ``current`` flag and rebuilds ArduPilot's seq 0 from
 ``plannedHomePosition``, so a reader sets ``current`` on seq 0 and makes seq 0 a plain
@@ -32,7 +32,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from mavlink.files.common import (
+from mavlink.mission.files.common import (
     NUMBER_FIELDS,
     MissionFileError,
     MissionFileWarning,
@@ -45,10 +45,10 @@ from mavlink.files.common import (
     wire_xy,
     write_atomically,
 )
-from mavlink.geo import GeoError, Origin
-from mavlink.items import Frame, MissionItem
-from mavlink.mission import Mission, MissionError, check_float32, compact_float32, home_item
-from mavlink.wire import DEG_E7, has_global_position, xy_scale
+from mavlink.mission.geo import GeoError, Origin
+from mavlink.mission.items import Frame, MissionItem
+from mavlink.mission.model import Mission, MissionError, check_float32, compact_float32, home_item
+from mavlink.mission.wire import DEG_E7, has_global_position, xy_scale
 
 __all__ = ["dumps_plan", "loads_plan", "plan_document", "read_plan", "write_plan"]
 
