@@ -37,7 +37,7 @@ from bench_upload import mock_process, survey_mission  # noqa: E402
 
 from mavlink.errors import MissionTransferError  # noqa: E402
 from mavlink.gcs.client import MissionClient  # noqa: E402
-from mavlink.gcs.transfer import plan_differences  # noqa: E402
+from mavlink.gcs.transfer.upload import plan_differences  # noqa: E402
 from mavlink.mission.items import MissionItem, MissionType  # noqa: E402
 from mavlink.mock.store import MissionStore  # noqa: E402
 

@@ -34,7 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from mavlink.gcs.client import MissionClient  # noqa: E402
-from mavlink.gcs.transfer import plan_differences  # noqa: E402
+from mavlink.gcs.transfer.upload import plan_differences  # noqa: E402
 from mavlink.mission.items import Command, Frame, MissionItem  # noqa: E402
 from mavlink.protocol.timing import Timing  # noqa: E402
 

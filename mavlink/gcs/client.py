@@ -17,14 +17,14 @@ interleave, from however many threads. A second caller waits for the first to en
 and a vehicle answers both: a process that talks to a vehicle from several places takes its
 client from :class:`mavlink.gcs.vehicles.VehicleLinks`, which keeps one per vehicle.
 The protocol details (resends, what is ignored, what is an error) are in
-:mod:`mavlink.gcs.transfer`; timeouts in :mod:`mavlink.protocol.timing`.
+:mod:`mavlink.gcs.transfer`, one module per operation; timeouts in :mod:`mavlink.protocol.timing`.
 """
 
 from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Literal
@@ -37,15 +37,16 @@ from mavlink.errors import (
     TransferTimeout,
     VerificationFailed,
 )
-from mavlink.gcs.transfer import Transfer, plan_differences
-from mavlink.mission.items import MissionItem, MissionType
+from mavlink.gcs.transfer import commands
+from mavlink.gcs.transfer.download import download
+from mavlink.gcs.transfer.exchange import Progress, Transfer
+from mavlink.gcs.transfer.upload import plan_differences, upload
+from mavlink.mission.items import MAX_ITEMS, MissionItem, MissionType
 from mavlink.protocol.link import GCS_COMPONENT, GCS_SYSTEM, Link, frame_is_signed, open_link
 from mavlink.protocol.timing import RttEstimator, Timing
 
-Progress = Callable[[int, int], None]
 SetCurrentMethod = Literal["auto", "command", "message"]
 
-_MAX_ITEMS = 65535  # MISSION_COUNT.count is a uint16
 #: How often a wait for a listening link's first peer looks whether it was cancelled.
 _CANCEL_POLL_S = 0.05
 
@@ -83,9 +84,9 @@ class VehicleInfo:
 
 def _validate(items: Sequence[MissionItem], mission_type: MissionType) -> list[MissionItem]:
     items = list(items)
-    if len(items) > _MAX_ITEMS:
+    if len(items) > MAX_ITEMS:
         raise InvalidMission(
-            "items", f"at most {_MAX_ITEMS} items fit in a MISSION_COUNT, got {len(items)}"
+            "items", f"at most {MAX_ITEMS} items fit in a MISSION_COUNT, got {len(items)}"
         )
     for i, item in enumerate(items):
         if not isinstance(item, MissionItem):
@@ -207,7 +208,7 @@ class MissionClient:
         items = _validate(items, mission_type)
         with self._transfer(blocking) as transfer:
             start = self.link.clock.monotonic()
-            acknowledged = transfer.upload(items, mission_type, progress)
+            acknowledged = upload(transfer, items, mission_type, progress)
             differences: list[tuple] = []
             unreadable: TransferTimeout | None = None
             if not acknowledged:
@@ -252,7 +253,7 @@ class MissionClient:
         error: TransferTimeout | None = None
         for _ in range(2):
             try:
-                held = transfer.download(mission_type, None, cancellable=False)
+                held = download(transfer, mission_type, None, cancellable=False)
             except TransferTimeout as exc:
                 error = exc
                 continue
@@ -269,7 +270,7 @@ class MissionClient:
         """The items the vehicle holds for ``mission_type``."""
         mission_type = _mission_type(mission_type)
         with self._transfer(blocking) as transfer:
-            return transfer.download(mission_type, progress)
+            return download(transfer, mission_type, progress)
 
     def clear(
         self, mission_type: MissionType = MissionType.MISSION, *, blocking: bool = True
@@ -277,7 +278,7 @@ class MissionClient:
         """Delete the vehicle's items of ``mission_type`` (``MissionType.ALL``: all three)."""
         mission_type = _mission_type(mission_type, allow_all=True)
         with self._transfer(blocking) as transfer:
-            transfer.clear(mission_type)
+            commands.clear(transfer, mission_type)
 
     def set_current(
         self, seq: int, *, method: SetCurrentMethod = "auto", blocking: bool = True
@@ -288,14 +289,14 @@ class MissionClient:
         prefers; ``"message"`` the older MISSION_SET_CURRENT; ``"auto"`` tries the command and
         falls back to the message when the vehicle answers UNSUPPORTED.
         """
-        if not isinstance(seq, int) or not 0 <= seq <= _MAX_ITEMS:
-            reason = f"must be an item number 0..{_MAX_ITEMS}, got {seq!r}"
+        if not isinstance(seq, int) or not 0 <= seq <= MAX_ITEMS:
+            reason = f"must be an item number 0..{MAX_ITEMS}, got {seq!r}"
             raise InvalidMission("seq", reason, value=seq, message=f"seq {reason}")
         if method not in ("auto", "command", "message"):
             reason = f"must be 'auto', 'command' or 'message', got {method!r}"
             raise InvalidMission("method", reason, value=method, message=f"method {reason}")
         with self._transfer(blocking) as transfer:
-            return transfer.set_current(seq, method)
+            return commands.set_current(transfer, seq, method)
 
     def wait_vehicle(self, timeout: float = 5.0, *, blocking: bool = True) -> VehicleInfo:
         """Wait for the target's HEARTBEAT and ask for its AUTOPILOT_VERSION.
@@ -303,8 +304,8 @@ class MissionClient:
         This also measures the link's round trip, so the first transfer's timeouts adapt.
         """
         with self._transfer(blocking, wait_for_peer=timeout) as transfer:
-            heartbeat = transfer.wait_for_heartbeat(timeout)
-            version = transfer.autopilot_version()
+            heartbeat = commands.wait_for_heartbeat(transfer, timeout)
+            version = commands.autopilot_version(transfer)
         return VehicleInfo(
             system=heartbeat.get_srcSystem(),
             component=heartbeat.get_srcComponent(),

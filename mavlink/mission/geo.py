@@ -44,13 +44,20 @@ import pymap3d
 from numpy.typing import ArrayLike, NDArray
 
 from mavlink.errors import InvalidMission
+from mavlink.mission.checks import (
+    ALTITUDE_RANGE_M,
+    LATITUDE_RANGE,
+    LONGITUDE_RANGE,
+    finite_number,
+    within,
+)
 
 __all__ = [
     "GeoError",
     "Origin",
     "as_points",
     "enu_to_geodetic",
-    "finite_number",
+    "geodetic_columns",
     "geodetic_to_enu",
     "rotate_en",
 ]
@@ -66,22 +73,6 @@ class GeoError(InvalidMission):
     what is wrong with it; the message is ``"<field>: <reason>"``."""
 
 
-
-def finite_number(value: object, field: str) -> float:
-    """``value`` as a float if it is a finite real number (not a bool); else a GeoError."""
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise GeoError(field, f"expected a number, got {value!r}")
-    number = float(value)
-    if not math.isfinite(number):
-        raise GeoError(field, f"must be a finite number, got {number!r}")
-    return number
-
-
-#: Altitudes a mission may use, metres (AMSL, or relative to home): below the Dead Sea shore to
-#: above Everest; anything outside is a unit or sign mistake.
-ALTITUDE_RANGE_M = (-500.0, 10_000.0)
-
-
 @dataclass(frozen=True, slots=True)
 class Origin:
     """The geo-reference of node 1: WGS84 latitude and longitude in degrees, altitude in metres
@@ -94,16 +85,12 @@ class Origin:
     alt_m: float
 
     def __post_init__(self) -> None:
-        lat = finite_number(self.lat, "origin.lat")
-        lon = finite_number(self.lon, "origin.lon")
-        alt_m = finite_number(self.alt_m, "origin.alt_m")
-        if not -90.0 <= lat <= 90.0:
-            raise GeoError("origin.lat", f"must be within [-90, 90] degrees, got {lat!r}")
-        if not -180.0 <= lon <= 180.0:
-            raise GeoError("origin.lon", f"must be within [-180, 180] degrees, got {lon!r}")
-        low, high = ALTITUDE_RANGE_M
-        if not low <= alt_m <= high:
-            raise GeoError("origin.alt_m", f"must be within [{low:g}, {high:g}] m, got {alt_m!r}")
+        lat = finite_number(self.lat, "origin.lat", GeoError)
+        lon = finite_number(self.lon, "origin.lon", GeoError)
+        alt_m = finite_number(self.alt_m, "origin.alt_m", GeoError)
+        within(lat, "origin.lat", "latitude", LATITUDE_RANGE, error=GeoError)
+        within(lon, "origin.lon", "longitude", LONGITUDE_RANGE, error=GeoError)
+        within(alt_m, "origin.alt_m", "altitude", ALTITUDE_RANGE_M, unit=" m", error=GeoError)
         object.__setattr__(self, "lat", lat)
         object.__setattr__(self, "lon", lon)
         object.__setattr__(self, "alt_m", alt_m)
@@ -142,7 +129,7 @@ def _rotated(
     east: NDArray[np.float64], north: NDArray[np.float64], rotation_deg: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """:func:`rotate_en` as separate ``(n,)`` east and north columns."""
-    theta = math.radians(finite_number(rotation_deg, "rotation_deg"))
+    theta = math.radians(finite_number(rotation_deg, "rotation_deg", GeoError))
     cos, sin = math.cos(theta), math.sin(theta)
     return cos * east - sin * north, sin * east + cos * north
 
@@ -163,12 +150,12 @@ def enu_to_geodetic(
     (100.0, 0.0)
     """
     array = as_points(points_enu, "points_enu")
-    lat, lon, alt = _geodetic_columns(array, origin, rotation_deg)
+    lat, lon, alt = geodetic_columns(array, origin, rotation_deg)
     columns = (lat, lon, alt) if array.shape[1] == 3 else (lat, lon)
     return np.column_stack(columns).astype(np.float64, copy=False)
 
 
-def _geodetic_columns(
+def geodetic_columns(
     array: NDArray[np.float64], origin: Origin, rotation_deg: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """:func:`enu_to_geodetic` of an array :func:`as_points` has checked, as separate ``(n,)``
@@ -195,14 +182,13 @@ def geodetic_to_enu(
     :math:`p(h) = p(h_0) + (h - h_0)\,\hat{n}`, so with ``u(h_0)`` and the normal's up component
     :math:`\hat{n}_u` the plane is met at :math:`h - h_0 = -u(h_0) / \hat{n}_u`.
     """
-    rotation = finite_number(rotation_deg, "rotation_deg")
+    rotation = finite_number(rotation_deg, "rotation_deg", GeoError)
     array = as_points(points_geodetic, "points_geodetic")
     lat, lon = array[:, 0], array[:, 1]
     if np.any(np.abs(lat) > 90.0):
         first = int(np.flatnonzero(np.abs(lat) > 90.0)[0])
-        raise GeoError(
-            f"points_geodetic[{first}]", f"latitude {float(lat[first])!r} is outside [-90, 90]"
-        )
+        within(float(lat[first]), f"points_geodetic[{first}]", "latitude", LATITUDE_RANGE,
+               error=GeoError)
     if array.shape[1] == 3:
         east, north, up = pymap3d.geodetic2enu(
             lat, lon, array[:, 2], origin.lat, origin.lon, origin.alt_m

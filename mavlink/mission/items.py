@@ -8,14 +8,12 @@ stored is the same value and can be compared with ``==``.
 from __future__ import annotations
 
 import math
-import struct
 from collections.abc import Sequence
 from dataclasses import astuple, dataclass, fields, replace
 from enum import IntEnum
 from typing import Any
 
-import numpy as np
-from numpy.typing import ArrayLike
+from mavlink.mission.float32 import as_float32
 
 
 class MissionType(IntEnum):
@@ -49,24 +47,6 @@ class Command(IntEnum):
     DO_CHANGE_SPEED = 178
 
 
-_FLOAT32_FIELDS = ("param1", "param2", "param3", "param4", "z")
-_INT_FIELDS = ("seq", "frame", "command", "current", "autocontinue", "x", "y", "mission_type")
-
-
-def as_float32(value: float) -> float:
-    """``value`` rounded to the nearest float32 (as the wire carries it), as a Python float.
-    Raises ``OverflowError`` if it is finite but beyond the float32 range."""
-    return struct.unpack("<f", struct.pack("<f", float(value)))[0]
-
-
-def as_float32_list(values: ArrayLike) -> list[float]:
-    """:func:`as_float32` of each of ``values`` (shape ``(n,)``), in one array cast.
-
-    The values must fit a float32 (no overflow check here): the cast rounds to nearest even,
-    exactly as :func:`as_float32` does, so both give the same floats bit for bit."""
-    return np.asarray(values, dtype=np.float64).astype(np.float32).astype(np.float64).tolist()
-
-
 @dataclass(frozen=True, slots=True, eq=False)
 class MissionItem:
     """One ``MISSION_ITEM_INT``.
@@ -98,19 +78,23 @@ class MissionItem:
     def __post_init__(self) -> None:
         # The wire carries params and z as float32: store them rounded the same way, so an item
         # compares equal to itself after a trip through a vehicle or a file.
-        for name in _FLOAT32_FIELDS:
+        for name in FLOAT_FIELDS:
             object.__setattr__(self, name, as_float32(getattr(self, name)))
-        for name in _INT_FIELDS:
+        for name in INT_FIELDS:
             object.__setattr__(self, name, int(getattr(self, name)))
 
     @classmethod
     def _from_checked(cls, values: Sequence[Any]) -> MissionItem:
-        """The item with ``values`` in field order, taken as they are: for builders that made
-        them what ``__post_init__`` would (plain ``int`` for the integer fields, float32-exact
-        ``float`` for params and ``z``) and checked them in bulk. Several times faster than the
-        validating constructor."""
+        """The item whose fields, in :data:`FIELDS` order, are ``values``, taken as they are,
+        without ``__post_init__``.
+
+        Only for the mission builder, which makes every value what ``__post_init__`` would
+        (plain ``int`` for the integer fields, float32-exact ``float`` for params and ``z``) and
+        checks them a whole column at a time: making each item through the constructor would
+        make building a mission of hundreds of waypoints take twice as long.
+        ``tests/mavlink/test_builder_items.py`` holds both ways to the same bits."""
         item = object.__new__(cls)
-        for name, value in zip(_FIELD_NAMES, values, strict=True):
+        for name, value in zip(FIELDS, values, strict=True):
             object.__setattr__(item, name, value)
         return item
 
@@ -138,4 +122,14 @@ class MissionItem:
         return hash(self._key())
 
 
-_FIELD_NAMES = tuple(field.name for field in fields(MissionItem))
+#: The fields of :class:`MissionItem` in wire order; the integer ones, and the float32 ones
+#: (params 1-4 and z), as the dataclass declares them.
+FIELDS = tuple(field.name for field in fields(MissionItem))
+INT_FIELDS = tuple(field.name for field in fields(MissionItem) if field.type == "int")
+FLOAT_FIELDS = tuple(field.name for field in fields(MissionItem) if field.type == "float")
+
+#: The most items one mission type can hold: ``MISSION_COUNT.count`` is a uint16.
+MAX_ITEMS = 65_535
+
+#: The three lists a vehicle keeps (every ``MissionType`` but ``ALL``).
+STORED_TYPES = (MissionType.MISSION, MissionType.FENCE, MissionType.RALLY)

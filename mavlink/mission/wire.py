@@ -49,7 +49,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as _dialect
 
-from mavlink.mission.items import Frame, MissionItem
+from mavlink.mission.items import FIELDS, Frame, MissionItem
 
 Message = Any  # a pymavlink MAVLink_message
 
@@ -79,6 +79,10 @@ POSITION_COMMANDS = frozenset(
     for command, entry in _dialect.enums["MAV_CMD"].items()
     if getattr(entry, "has_location", False)
 )
+
+#: The MissionItem fields that carry a command's params 1 to 7, in order (a WPL line's P1-P7, a
+#: ``.plan`` item's ``params``).
+PARAM_FIELDS = ("param1", "param2", "param3", "param4", "x", "y", "z")
 
 DEG_E7 = 10**7  # wire units per degree of latitude or longitude
 METRE_E4 = 10**4  # wire units per metre in a local frame
@@ -111,47 +115,40 @@ def xy_to_wire(value: float, scale: int) -> int:
     return round(value * scale) if scale != 1 else math.trunc(value)
 
 
+def wire_xy(value: float, frame: int, command: int, name: str) -> tuple[int, str | None]:
+    """A finite param 5 or 6 (read from a file) as MISSION_ITEM_INT's ``name`` (``x`` or ``y``)
+    by the rule of :func:`xy_scale`; and, if the wire cannot carry it as it is (a fraction where
+    the wire has a plain integer), the reason for a warning, saying why."""
+    scale = xy_scale(frame, command)
+    wire = xy_to_wire(value, scale)
+    if scale != 1 or wire == value:
+        return wire, None
+    why = (
+        f"params 5/6 are no position in frame {frame}"
+        if command in POSITION_COMMANDS
+        else f"command {command} has no position in params 5/6"
+    )
+    return (
+        wire,
+        f"{value!r} goes on the wire as the integer {wire} (MISSION_ITEM_INT.{name}): {why}",
+    )
+
+
 def item_message(mav: Any, item: MissionItem, target_system: int, target_component: int) -> Message:
-    """The ``MISSION_ITEM_INT`` that carries ``item``."""
+    """The ``MISSION_ITEM_INT`` that carries ``item`` (its fields are the message's, in order)."""
     return mav.mission_item_int_encode(
-        target_system,
-        target_component,
-        item.seq,
-        item.frame,
-        item.command,
-        item.current,
-        item.autocontinue,
-        item.param1,
-        item.param2,
-        item.param3,
-        item.param4,
-        item.x,
-        item.y,
-        item.z,
-        item.mission_type,
+        target_system, target_component, *(getattr(item, name) for name in FIELDS)
     )
 
 
 def item_from_message(msg: Message) -> MissionItem:
     """The item in a ``MISSION_ITEM_INT`` or a (deprecated) float ``MISSION_ITEM``, whose x/y
     carry params 5/6 unscaled (degrees, metres or the plain value)."""
-    x, y = msg.x, msg.y
+    fields = {name: getattr(msg, name) for name in FIELDS}
     if msg.get_type() == "MISSION_ITEM":
         scale = xy_scale(msg.frame, msg.command)
         # A NaN or infinite plain value has no integer: 0, as MAVSDK reads an unset one.
-        x, y = (xy_to_wire(v, scale) if math.isfinite(v) else 0 for v in (x, y))
-    return MissionItem(
-        seq=msg.seq,
-        frame=msg.frame,
-        command=msg.command,
-        current=msg.current,
-        autocontinue=msg.autocontinue,
-        param1=msg.param1,
-        param2=msg.param2,
-        param3=msg.param3,
-        param4=msg.param4,
-        x=x,
-        y=y,
-        z=msg.z,
-        mission_type=msg.mission_type,
-    )
+        for name in ("x", "y"):
+            value = fields[name]
+            fields[name] = xy_to_wire(value, scale) if math.isfinite(value) else 0
+    return MissionItem(**fields)

@@ -46,7 +46,9 @@ from typing import Any, Literal
 from pymavlink.dialects.v20 import common
 
 from mavlink.errors import LinkError
-from mavlink.mission.items import Command, Frame, MissionItem, MissionType
+from mavlink.mission.geo import Origin
+from mavlink.mission.items import MissionItem, MissionType
+from mavlink.mission.model import home_item
 from mavlink.mock.mission_server import MissionServer, VehicleRules, mission_commands
 from mavlink.mock.store import MissionStore
 from mavlink.protocol.clock import FakeClock, ScheduledCall
@@ -128,16 +130,8 @@ class MockAutopilot:
         self._set_current_command = set_current_command
         self._heartbeat_interval = heartbeat_interval
         self._tamper = tamper
-        lat, lon, alt = home
-        home_item = MissionItem(
-            seq=0,
-            frame=Frame.GLOBAL,
-            command=Command.NAV_WAYPOINT,
-            x=round(lat * 1e7),
-            y=round(lon * 1e7),
-            z=alt,
-        )
-        self.store = MissionStore(store_path, home=home_item if flavour == "ardupilot" else None)
+        stored_home = home_item(Origin(*home), current=0) if flavour == "ardupilot" else None
+        self.store = MissionStore(store_path, home=stored_home)
         self._server: MissionServer | None = None
         self._port: FaultyPort | None = None
         self._next_heartbeat = 0.0

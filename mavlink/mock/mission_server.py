@@ -39,7 +39,7 @@ from types import ModuleType
 from typing import Any
 
 from mavlink.errors import MissionResult
-from mavlink.mission.items import Frame, MissionItem, MissionType
+from mavlink.mission.items import MAX_ITEMS, STORED_TYPES, Frame, MissionItem, MissionType
 from mavlink.mission.wire import item_from_message, item_message
 from mavlink.mock.store import MissionStore
 from mavlink.protocol.clock import Clock
@@ -48,8 +48,6 @@ from mavlink.protocol.timing import Retransmission, RttEstimator, Timing
 
 Message = Any  # a pymavlink MAVLink_message
 Partner = tuple[int, int]  # (system id, component id) of the GCS on the other end
-
-_STORED_TYPES = frozenset({MissionType.MISSION, MissionType.FENCE, MissionType.RALLY})
 
 #: Mission items outside the NAV_/DO_/CONDITION_ families: the camera and video commands, which
 #: ArduPilot's AP_Mission and PX4's mission manager both store in a flight plan, and the tag a
@@ -135,8 +133,10 @@ class VehicleRules:
     )
 
     def __post_init__(self) -> None:
-        if not isinstance(self.capacity, int) or not 1 <= self.capacity <= 65535:
-            raise ValueError(f"capacity must be an integer in 1..65535, got {self.capacity!r}")
+        if not isinstance(self.capacity, int) or not 1 <= self.capacity <= MAX_ITEMS:
+            raise ValueError(
+                f"capacity must be an integer in 1..{MAX_ITEMS}, got {self.capacity!r}"
+            )
 
 
 @dataclass(slots=True)
@@ -246,7 +246,7 @@ class MissionServer:
 
     def _on_count(self, msg: Message, partner: Partner) -> None:
         mission_type = msg.mission_type
-        if mission_type not in _STORED_TYPES:
+        if mission_type not in STORED_TYPES:
             self._ack(partner, mission_type, MissionResult.UNSUPPORTED)
             return
         mission_type = MissionType(mission_type)
@@ -349,14 +349,14 @@ class MissionServer:
     # -- download, clear, current -------------------------------------------------------------
 
     def _on_request_list(self, msg: Message, partner: Partner) -> None:
-        if msg.mission_type not in _STORED_TYPES:
+        if msg.mission_type not in STORED_TYPES:
             self._ack(partner, msg.mission_type, MissionResult.UNSUPPORTED)
             return
         count = self._store.count(msg.mission_type)
         self._send(self._mav.mission_count_encode(partner[0], partner[1], count, msg.mission_type))
 
     def _on_request(self, msg: Message, partner: Partner) -> None:
-        if msg.mission_type not in _STORED_TYPES:
+        if msg.mission_type not in STORED_TYPES:
             self._ack(partner, msg.mission_type, MissionResult.UNSUPPORTED)
             return
         item = self._store.item(msg.mission_type, msg.seq)
@@ -369,7 +369,7 @@ class MissionServer:
 
     def _on_clear(self, msg: Message, partner: Partner) -> None:
         mission_type = msg.mission_type
-        if mission_type not in _STORED_TYPES and mission_type != MissionType.ALL:
+        if mission_type not in STORED_TYPES and mission_type != MissionType.ALL:
             self._ack(partner, mission_type, MissionResult.UNSUPPORTED)
             return
         up = self._upload

@@ -12,15 +12,13 @@ import math
 import os
 import tempfile
 import threading
-from dataclasses import asdict, fields, replace
+from dataclasses import asdict, replace
 from pathlib import Path
 
-from mavlink.mission.items import MissionItem, MissionType
+from mavlink.mission.items import FIELDS, STORED_TYPES, MissionItem, MissionType
 
 _FORMAT = "curveplan-mock-autopilot"
 _VERSION = 1
-_STORED_TYPES = (MissionType.MISSION, MissionType.FENCE, MissionType.RALLY)
-_ITEM_FIELDS = tuple(f.name for f in fields(MissionItem))
 
 
 class MissionStore:
@@ -36,7 +34,7 @@ class MissionStore:
         self._path = Path(path) if path is not None else None
         self._home = home
         self._lock = threading.Lock()
-        self._missions: dict[MissionType, list[MissionItem]] = {t: [] for t in _STORED_TYPES}
+        self._missions: dict[MissionType, list[MissionItem]] = {t: [] for t in STORED_TYPES}
         self._current = 0
         if self._path is not None and self._path.exists():
             self._load(self._path)
@@ -76,7 +74,7 @@ class MissionStore:
 
     def clear(self, mission_type: MissionType) -> None:
         """Clear one type, or all three for ``MissionType.ALL``."""
-        types = _STORED_TYPES if mission_type == MissionType.ALL else (MissionType(mission_type),)
+        types = STORED_TYPES if mission_type == MissionType.ALL else (MissionType(mission_type),)
         for t in types:
             self.replace(t, [])
 
@@ -96,7 +94,7 @@ class MissionStore:
             "version": _VERSION,
             "current": self._current,
             "missions": {
-                t.name.lower(): [_item_to_json(i) for i in self._missions[t]] for t in _STORED_TYPES
+                t.name.lower(): [_item_to_json(i) for i in self._missions[t]] for t in STORED_TYPES
             },
         }
         self._path.parent.mkdir(parents=True, exist_ok=True)
@@ -124,7 +122,7 @@ class MissionStore:
                 f"got {document.get('version')!r}"
             )
         missions = document.get("missions", {})
-        for t in _STORED_TYPES:
+        for t in STORED_TYPES:
             raw = missions.get(t.name.lower(), [])
             self._missions[t] = [
                 _item_from_json(entry, f"{path}: missions.{t.name.lower()}[{i}]", t)
@@ -141,10 +139,10 @@ def _item_to_json(item: MissionItem) -> dict:
 
 
 def _item_from_json(entry: object, where: str, mission_type: MissionType) -> MissionItem:
-    if not isinstance(entry, dict) or set(entry) != set(_ITEM_FIELDS):
+    if not isinstance(entry, dict) or set(entry) != set(FIELDS):
         raise ValueError(
             f"mock autopilot store {where}: expected an object with the fields "
-            f"{', '.join(_ITEM_FIELDS)}"
+            f"{', '.join(FIELDS)}"
         )
     values = {k: (math.nan if v is None else v) for k, v in entry.items()}
     try:

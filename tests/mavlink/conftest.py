@@ -8,8 +8,11 @@ so a test of five 1.5 s timeouts takes microseconds and always runs the same way
 
 from __future__ import annotations
 
+import math
+import struct
+import threading
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import astuple, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -17,6 +20,7 @@ import pytest
 from hypothesis import strategies as st
 
 from mavlink.gcs.client import MissionClient
+from mavlink.gcs.transfer.exchange import Transfer
 from mavlink.mission import Mission, build_mission
 from mavlink.mission.geo import Origin
 from mavlink.mission.items import Command, Frame, MissionItem, MissionType
@@ -25,7 +29,7 @@ from mavlink.protocol.clock import FakeClock
 from mavlink.protocol.faults import Faults
 from mavlink.protocol.link import mavlink
 from mavlink.protocol.memory_link import MemoryLink, memory_link_pair
-from mavlink.protocol.timing import Timing
+from mavlink.protocol.timing import RttEstimator, Timing
 
 ZURICH = Origin(47.3977507, 8.5456074, 488.0)
 SQUARE = np.array([[0.0, 0.0], [-40.0, 0.0], [-40.0, 40.0], [0.0, 40.0]])
@@ -43,6 +47,76 @@ ITEM_FIELDS = tuple(
     for name in mavlink.MAVLink_mission_item_int_message.fieldnames
     if name not in ("target_system", "target_component")
 )
+
+
+#: The range of each integer C type of pymavlink's MISSION_ITEM_INT fields: the oracle of what
+#: an integer field can carry, independent of :mod:`mavlink.mission.checks`.
+C_TYPE_RANGES = {
+    "uint8_t": (0, 2**8 - 1),
+    "uint16_t": (0, 2**16 - 1),
+    "int32_t": (-(2**31), 2**31 - 1),
+}
+#: ``{field: C type}`` of MISSION_ITEM_INT after its target ids, from pymavlink's definition.
+WIRE_TYPES = dict(
+    zip(
+        mavlink.MAVLink_mission_item_int_message.fieldnames,
+        mavlink.MAVLink_mission_item_int_message.fieldtypes,
+        strict=True,
+    )
+)
+
+
+def exact(value: object) -> tuple[type, object]:
+    """``value`` with its type, floats by their bits (so that -0.0 differs from 0.0 and NaN
+    equals NaN): what "the same value" means where bit for bit is meant."""
+    return type(value), struct.pack("<d", value) if isinstance(value, float) else value
+
+
+def exact_fields(item: MissionItem) -> list[tuple[type, object]]:
+    return [exact(value) for value in astuple(item)]
+
+
+def shortest_float32_decimal(value: float) -> float | None:
+    """The oracle of :func:`mavlink.mission.float32.compact_float32`: numpy's positional
+    formatting of the float32, with as few digits as read back as the same float32."""
+    if math.isnan(value):
+        return None
+    return float(np.format_float_positional(np.float32(value), unique=True, trim="0"))
+
+
+def waypoint(seq: int, **fields: object) -> MissionItem:
+    """A NAV_WAYPOINT 10 m up in frame GLOBAL_RELATIVE_ALT at ``x = y = 1``, ``fields`` changed."""
+    values: dict[str, Any] = {
+        "seq": seq,
+        "frame": Frame.GLOBAL_RELATIVE_ALT,
+        "command": Command.NAV_WAYPOINT,
+        "x": 1,
+        "y": 1,
+        "z": 10.0,
+    }
+    return MissionItem(**(values | fields))
+
+
+def qgc_plan(items: list[dict[str, Any]], home: list[float]) -> dict[str, Any]:
+    """A PX4 ``.plan`` as QGroundControl 4 saves one (keys and types after its file-format page)
+    holding ``items`` and ``home``: no fence, no rally points, QGroundControl's default speeds."""
+    return {
+        "fileType": "Plan",
+        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "groundStation": "QGroundControl",
+        "mission": {
+            "cruiseSpeed": 15,
+            "firmwareType": 12,
+            "globalPlanAltitudeMode": 1,
+            "hoverSpeed": 5,
+            "items": items,
+            "plannedHomePosition": home,
+            "vehicleType": 2,
+            "version": 2,
+        },
+        "rallyPoints": {"points": [], "version": 2},
+        "version": 1,
+    }
 
 
 def square_mission(**options: object) -> Mission:
@@ -118,6 +192,26 @@ def make_items(
     ]
 
 
+#: The mission a vehicle holds before a test's upload: what a failed upload must leave.
+PREVIOUS = make_items(2, variant=1)
+
+
+def refused_upload(
+    sim: Sim,
+    items: list[MissionItem],
+    error: type[BaseException],
+    match: str | None = None,
+    **upload_options: Any,
+) -> Any:
+    """The ``error`` (its message matching ``match``) of uploading ``items`` to a vehicle that
+    holds :data:`PREVIOUS`, and still holds it afterwards."""
+    sim.autopilot.set_mission(MissionType.MISSION, PREVIOUS)
+    with pytest.raises(error, match=match) as caught:
+        sim.client.upload(items, **upload_options)
+    assert sim.autopilot.mission() == PREVIOUS
+    return caught.value
+
+
 @dataclass
 class Sim:
     """A client and a mock autopilot on one simulated link."""
@@ -185,6 +279,25 @@ class ScriptedVehicle:
         return [m for m in self.received if m.get_type() == name]
 
 
+def scripted_link(
+    script: Callable[[Any, ScriptedVehicle], None], *, uplink: Faults | None = None
+) -> tuple[MemoryLink, ScriptedVehicle, FakeClock]:
+    """``gcs_link, vehicle, clock``: the ground station's end of a link whose vehicle end runs
+    ``script`` (heartbeats aside)."""
+    clock = FakeClock()
+    gcs, vehicle_link = memory_link_pair(clock, uplink=uplink)
+    vehicle = ScriptedVehicle(vehicle_link, script)
+
+    def on_message(msg: Any) -> None:
+        if msg.get_type() == "HEARTBEAT":
+            return
+        vehicle.received.append(msg)
+        script(msg, vehicle)
+
+    vehicle_link.on_message = on_message
+    return gcs, vehicle, clock
+
+
 @pytest.fixture
 def scripted() -> Callable[..., tuple[MissionClient, ScriptedVehicle, FakeClock]]:
     """``client, vehicle, clock = scripted(script, timing=...)``: a client facing a script."""
@@ -195,17 +308,13 @@ def scripted() -> Callable[..., tuple[MissionClient, ScriptedVehicle, FakeClock]
         timing: Timing | None = None,
         uplink: Faults | None = None,
     ) -> tuple[MissionClient, ScriptedVehicle, FakeClock]:
-        clock = FakeClock()
-        gcs, vehicle_link = memory_link_pair(clock, uplink=uplink)
-        vehicle = ScriptedVehicle(vehicle_link, script)
-
-        def on_message(msg: Any) -> None:
-            if msg.get_type() == "HEARTBEAT":
-                return
-            vehicle.received.append(msg)
-            script(msg, vehicle)
-
-        vehicle_link.on_message = on_message
+        gcs, vehicle, clock = scripted_link(script, uplink=uplink)
         return MissionClient(gcs, timing=timing), vehicle, clock
 
     return build
+
+
+def transfer_on(link: MemoryLink, timing: Timing | None = None) -> tuple[Transfer, threading.Event]:
+    """A transfer of ``link`` with the vehicle at 1/1, and the flag that cancels it."""
+    cancel = threading.Event()
+    return Transfer(link, (1, 1), timing or Timing(), RttEstimator(), cancel), cancel

@@ -139,10 +139,17 @@ def test_download_re_requests_a_missing_item_at_the_item_timeout(scripted):
     assert clock.monotonic() == pytest.approx(FIXED.patience, abs=CLOCK_TOLERANCE_S)
 
 
-def test_download_refused_by_the_vehicle_raises_the_typed_error(scripted):
+@pytest.mark.parametrize(
+    ("operation", "refusal"),
+    [
+        (lambda client: client.download(), "refused the download of the mission"),
+        (lambda client: client.clear(), "refused to clear the mission"),
+    ],
+)
+def test_a_refusal_by_the_vehicle_raises_the_typed_error(scripted, operation, refusal):
     client, _, _ = scripted(lambda msg, vehicle: vehicle.ack(MissionResult.DENIED))
-    with pytest.raises(TransferDenied, match="refused the download of the mission"):
-        client.download()
+    with pytest.raises(TransferDenied, match=refusal):
+        operation(client)
 
 
 def test_download_can_be_cancelled(make_sim):
@@ -187,12 +194,6 @@ def test_clear_resends_then_times_out(scripted):
     with pytest.raises(TransferTimeout, match="clearing the fence failed"):
         client.clear(MissionType.FENCE)
     assert len(vehicle.of_type("MISSION_CLEAR_ALL")) == SENDS_IN_PATIENCE
-
-
-def test_clear_refused_raises_the_typed_error(scripted):
-    client, _, _ = scripted(lambda msg, vehicle: vehicle.ack(MissionResult.DENIED))
-    with pytest.raises(TransferDenied, match="refused to clear the mission"):
-        client.clear()
 
 
 def test_set_current_uses_mav_cmd_do_set_mission_current(make_sim):

@@ -28,7 +28,7 @@ from mavlink.mission.items import MissionItem, MissionType
 from mavlink.protocol.faults import Faults
 from mavlink.protocol.timing import Timing
 
-from .conftest import CLOCK_TOLERANCE_S, item_fields, make_items
+from .conftest import CLOCK_TOLERANCE_S, PREVIOUS, item_fields, make_items, refused_upload
 
 # Missions compare exactly (==) here: a MissionItem holds lat/lon as the wire's int32 and params
 # and z as the float32 it carries, so a transfer must give them back bit for bit.
@@ -224,13 +224,9 @@ def test_upload_beyond_capacity_raises_no_space_with_the_vehicles_reason(make_si
 
 def test_upload_with_an_unsupported_frame_is_refused_and_changes_nothing(make_sim):
     sim = make_sim()
-    previous = make_items(2, variant=1)
-    sim.autopilot.set_mission(MissionType.MISSION, previous)
     mission = make_items(3)
     mission[2] = dataclasses.replace(mission[2], frame=1)  # MAV_FRAME_LOCAL_NED
-    with pytest.raises(UnsupportedFrame, match="item 2: frame 1"):
-        sim.client.upload(mission)
-    assert sim.autopilot.mission() == previous
+    refused_upload(sim, mission, UnsupportedFrame, "item 2: frame 1")
 
 
 def test_upload_with_an_unsupported_command_is_refused(make_sim):
@@ -300,12 +296,8 @@ def test_when_no_ack_arrives_and_the_vehicle_kept_its_mission_the_upload_times_o
         return msg.get_type() == "MISSION_ITEM_INT" and msg.seq == 4
 
     sim = make_sim(uplink=Faults(drop_when=last_item), downlink=Faults(drop_when=drop_acks(None)))
-    previous = make_items(2, variant=1)
-    sim.autopilot.set_mission(MissionType.MISSION, previous)
-    with pytest.raises(TransferTimeout, match="holds a different mission of 2 items") as caught:
-        sim.client.upload(make_items(5))
-    assert caught.value.vehicle_mission == previous
-    assert sim.autopilot.mission() == previous
+    error = refused_upload(sim, make_items(5), TransferTimeout, "holds a different mission of 2")
+    assert error.vehicle_mission == PREVIOUS
 
 
 def serve_download(msg, vehicle, stored: list) -> None:
@@ -316,29 +308,16 @@ def serve_download(msg, vehicle, stored: list) -> None:
         vehicle.send(vehicle.mav.mission_item_int_encode(255, 190, **item_fields(stored[msg.seq])))
 
 
-def test_an_error_answering_a_repeated_last_item_is_settled_by_a_download(scripted):
-    mission = make_items(2)
-    stored = []
-
-    def script(msg, vehicle):
-        kind = msg.get_type()
-        if kind == "MISSION_COUNT":
-            vehicle.request(0)
-        elif kind == "MISSION_ITEM_INT" and msg.seq == 0:
-            vehicle.request(1)
-        elif kind == "MISSION_ITEM_INT" and not stored:
-            stored.extend(mission)  # takes the mission, but its ACK is lost...
-        elif kind == "MISSION_ITEM_INT":
-            vehicle.ack(MissionResult.ERROR)  # ...and calls the repeat a stray
-        else:
-            serve_download(msg, vehicle, stored)
-
-    client, _, _ = scripted(script)
-    report = client.upload(mission)
-    assert (report.acknowledged, report.verified) == (False, True)
-
-
-def test_a_cancelled_ack_after_the_last_item_is_settled_by_a_download(scripted):
+@pytest.mark.parametrize(
+    ("answer", "at_once"),
+    [
+        # its ACCEPTED is lost, and it calls the repeated last item a stray
+        (MissionResult.ERROR, False),
+        # its ACCEPTED is lost, and then it answers a late duplicate of item 0
+        (MissionResult.OPERATION_CANCELLED, True),
+    ],
+)
+def test_an_error_answering_the_last_item_is_settled_by_a_download(scripted, answer, at_once):
     mission = make_items(2)
     stored = []
 
@@ -349,8 +328,9 @@ def test_a_cancelled_ack_after_the_last_item_is_settled_by_a_download(scripted):
         elif kind == "MISSION_ITEM_INT" and msg.seq == 0:
             vehicle.request(1)
         elif kind == "MISSION_ITEM_INT":
-            stored.extend(mission)  # takes the mission; its ACCEPTED is lost, and then it
-            vehicle.ack(MissionResult.OPERATION_CANCELLED)  # answers a late duplicate of item 0
+            taken_before, stored[:] = bool(stored), mission  # the vehicle takes the mission
+            if at_once or taken_before:
+                vehicle.ack(answer)
         else:
             serve_download(msg, vehicle, stored)
 
@@ -364,30 +344,25 @@ def test_the_vehicle_giving_up_mid_upload_is_a_timeout_and_changes_nothing(make_
         return msg.get_type() == "MISSION_ITEM_INT" and msg.seq == 2
 
     sim = make_sim(uplink=Faults(drop_when=third_item))
-    previous = make_items(2, variant=1)
-    sim.autopilot.set_mission(MissionType.MISSION, previous)
-    with pytest.raises(TransferTimeout, match="gave up the upload") as caught:
-        sim.client.upload(make_items(6))
-    assert caught.value.result == MissionResult.OPERATION_CANCELLED
-    assert sim.autopilot.mission() == previous
+    error = refused_upload(sim, make_items(6), TransferTimeout, "gave up the upload")
+    assert error.result == MissionResult.OPERATION_CANCELLED
     assert sim.autopilot.events[-1][0] == "upload-abandoned"
 
 
 def test_cancel_before_the_last_item_leaves_the_previous_mission(make_sim):
     sim = make_sim()
-    previous = make_items(2, variant=1)
-    sim.autopilot.set_mission(MissionType.MISSION, previous)
 
     def progress(done, total):
         if done == 2:
             sim.client.cancel()
 
-    with pytest.raises(TransferCancelled, match="after 2 were sent") as caught:
-        sim.client.upload(make_items(5), progress=progress)
-    assert caught.value.result == MissionResult.OPERATION_CANCELLED
+    error = refused_upload(
+        sim, make_items(5), TransferCancelled, "after 2 were sent", progress=progress
+    )
+    assert error.result == MissionResult.OPERATION_CANCELLED
     sim.clock.advance(0.1)  # let the cancel reach the vehicle
     assert sim.autopilot.events[-1][0] == "upload-cancelled"
-    assert sim.autopilot.mission() == previous
+    assert sim.autopilot.mission() == PREVIOUS
 
 
 def test_cancel_after_the_last_item_was_sent_lets_the_upload_finish(make_sim):
@@ -488,15 +463,12 @@ def test_a_mission_that_cannot_be_read_back_is_reported_unverified(make_sim):
 
 def test_a_progress_callback_that_raises_cancels_the_upload(make_sim):
     sim = make_sim()
-    previous = make_items(2, variant=1)
-    sim.autopilot.set_mission(MissionType.MISSION, previous)
 
     def progress(done, total):
         if done == 1:
             raise KeyboardInterrupt
 
-    with pytest.raises(KeyboardInterrupt):
-        sim.client.upload(make_items(4), progress=progress)
+    refused_upload(sim, make_items(4), KeyboardInterrupt, progress=progress)
     sim.clock.advance(0.1)
     assert sim.autopilot.events[-1][0] == "upload-cancelled"
-    assert sim.autopilot.mission() == previous
+    assert sim.autopilot.mission() == PREVIOUS

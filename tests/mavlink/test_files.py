@@ -42,7 +42,15 @@ from mavlink.mission.geo import Origin, enu_to_geodetic
 from mavlink.mission.items import Command, Frame, MissionItem
 from mavlink.mission.wire import has_global_position
 
-from .conftest import SQUARE, ZURICH, item_fields, item_from, sendable_items, square_mission
+from .conftest import (
+    SQUARE,
+    ZURICH,
+    item_fields,
+    item_from,
+    qgc_plan,
+    sendable_items,
+    square_mission,
+)
 
 MAVWP_DECIMALS = 6  # MAVWPLoader.save() writes "%f"
 #: GeoJSON coordinates are written rounded to 8 decimals (1.1 mm of latitude): a written value is
@@ -317,54 +325,41 @@ class TestPymavlinkInterop:
 
 # The shape of a .plan as QGroundControl 4 saves it (keys and types, after its file-format page;
 # values are curveplan's own). A takeoff with an unset yaw, a waypoint and a speed change.
-QGC_SHAPED_PLAN = {
-    "fileType": "Plan",
-    "geoFence": {"circles": [], "polygons": [], "version": 2},
-    "groundStation": "QGroundControl",
-    "mission": {
-        "cruiseSpeed": 15,
-        "firmwareType": 12,
-        "globalPlanAltitudeMode": 1,
-        "hoverSpeed": 5,
-        "items": [
-            {
-                "AMSLAltAboveTerrain": None,
-                "Altitude": 25,
-                "AltitudeMode": 1,
-                "autoContinue": True,
-                "command": 22,
-                "doJumpId": 1,
-                "frame": 3,
-                "params": [0, 0, 0, None, 46.5197, 6.6323, 25],
-                "type": "SimpleItem",
-            },
-            {
-                "autoContinue": True,
-                "command": 178,
-                "doJumpId": 2,
-                "frame": 2,
-                "params": [1, 6.5, -1, 0, 0, 0, 0],
-                "type": "SimpleItem",
-            },
-            {
-                "AMSLAltAboveTerrain": None,
-                "Altitude": 40.5,
-                "AltitudeMode": 1,
-                "autoContinue": True,
-                "command": 16,
-                "doJumpId": 3,
-                "frame": 3,
-                "params": [0, 2, 0, None, 46.5203123, 6.6331, 40.5],
-                "type": "SimpleItem",
-            },
-        ],
-        "plannedHomePosition": [46.5197, 6.6323, 372.25],
-        "vehicleType": 2,
-        "version": 2,
-    },
-    "rallyPoints": {"points": [], "version": 2},
-    "version": 1,
-}
+QGC_SHAPED_PLAN = qgc_plan(
+    [
+        {
+            "AMSLAltAboveTerrain": None,
+            "Altitude": 25,
+            "AltitudeMode": 1,
+            "autoContinue": True,
+            "command": 22,
+            "doJumpId": 1,
+            "frame": 3,
+            "params": [0, 0, 0, None, 46.5197, 6.6323, 25],
+            "type": "SimpleItem",
+        },
+        {
+            "autoContinue": True,
+            "command": 178,
+            "doJumpId": 2,
+            "frame": 2,
+            "params": [1, 6.5, -1, 0, 0, 0, 0],
+            "type": "SimpleItem",
+        },
+        {
+            "AMSLAltAboveTerrain": None,
+            "Altitude": 40.5,
+            "AltitudeMode": 1,
+            "autoContinue": True,
+            "command": 16,
+            "doJumpId": 3,
+            "frame": 3,
+            "params": [0, 2, 0, None, 46.5203123, 6.6331, 40.5],
+            "type": "SimpleItem",
+        },
+    ],
+    home=[46.5197, 6.6323, 372.25],
+)
 
 
 def key_shape(value: object) -> object:
@@ -628,7 +623,7 @@ class TestMalformedWpl:
             ),
             (
                 with_line(GOOD_WPL, 5, "3\t0\t3\t16\t0\t2\t0\tNaN\tinf\t8.5\t30\t1"),
-                "line 5: LAT: expected a finite number, got 'inf'",
+                "line 5: LAT: must be a finite number, got inf",
             ),
             (
                 with_line(GOOD_WPL, 5, "3\t0\t3\t16\t0\t1e39\t0\tNaN\t47\t8.5\t30\t1"),
@@ -636,7 +631,7 @@ class TestMalformedWpl:
             ),
             (
                 with_line(GOOD_WPL, 5, "3\t0\t3\t16\t0\t2\t0\tNaN\t47\t8.5\t12000\t1"),
-                "line 5: ALT: altitude 12000.0 m is outside [-500, 10000]",
+                "line 5: ALT: altitude 12000.0 m is outside [-500, 10000] m",
             ),
             (
                 with_line(GOOD_WPL, 5, "3\t2\t3\t16\t0\t2\t0\tNaN\t47\t8.5\t30\t1"),
@@ -729,7 +724,7 @@ class TestMalformedPlan:
             ),
             (
                 changed(lambda d: d["mission"].update(plannedHomePosition=[91, 8, 0])),
-                ".plan: mission.plannedHomePosition[0]: must be within [-90, 90] degrees, got 91.0",
+                ".plan: mission.plannedHomePosition[0]: latitude 91.0 is outside [-90, 90]",
             ),
             (
                 changed(lambda d: items_of(d)[2]["params"].pop()),

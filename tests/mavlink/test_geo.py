@@ -70,18 +70,18 @@ class TestOrigin:
     @pytest.mark.parametrize(
         ("lat", "lon", "alt_m", "message"),
         [
-            (90.5, 0.0, 0.0, "origin.lat: must be within [-90, 90] degrees, got 90.5"),
-            (-91.0, 0.0, 0.0, "origin.lat: must be within [-90, 90] degrees, got -91.0"),
+            (90.5, 0.0, 0.0, "origin.lat: latitude 90.5 is outside [-90, 90]"),
+            (-91.0, 0.0, 0.0, "origin.lat: latitude -91.0 is outside [-90, 90]"),
             (math.nan, 0.0, 0.0, "origin.lat: must be a finite number, got nan"),
             ("47", 0.0, 0.0, "origin.lat: expected a number, got '47'"),
             (True, 0.0, 0.0, "origin.lat: expected a number, got True"),
-            (0.0, 180.25, 0.0, "origin.lon: must be within [-180, 180] degrees, got 180.25"),
+            (0.0, 180.25, 0.0, "origin.lon: longitude 180.25 is outside [-180, 180]"),
             (0.0, -math.inf, 0.0, "origin.lon: must be a finite number, got -inf"),
             (0.0, 0.0, math.nan, "origin.alt_m: must be a finite number, got nan"),
             (0.0, 0.0, math.inf, "origin.alt_m: must be a finite number, got inf"),
             (0.0, 0.0, None, "origin.alt_m: expected a number, got None"),
-            (0.0, 0.0, 1e39, "origin.alt_m: must be within [-500, 10000] m, got 1e+39"),
-            (0.0, 0.0, -501.0, "origin.alt_m: must be within [-500, 10000] m, got -501.0"),
+            (0.0, 0.0, 1e39, "origin.alt_m: altitude 1e+39 m is outside [-500, 10000] m"),
+            (0.0, 0.0, -501.0, "origin.alt_m: altitude -501.0 m is outside [-500, 10000] m"),
         ],
     )
     def test_rejects_bad_fields_by_name(
@@ -177,23 +177,18 @@ class TestAgainstTheGeodesicOracle:
 
 
 class TestRoundTrips:
-    @settings(derandomize=True, deadline=None, max_examples=200)
-    @given(origin=origins, rotation=rotations, points=local_points(2))
-    def test_horizontal_points_come_back_within_a_centimetre(
+    @settings(derandomize=True, deadline=None, max_examples=400)
+    @given(
+        origin=origins,
+        rotation=rotations,
+        points=st.sampled_from([2, 3]).flatmap(local_points),
+    )
+    def test_points_with_or_without_height_come_back_within_a_centimetre(
         self, origin: Origin, rotation: float, points: np.ndarray
     ) -> None:
         geodetic = enu_to_geodetic(points, origin, rotation_deg=rotation)
         assert np.all(np.abs(geodetic[:, 0]) <= 90.0)
         assert np.all((geodetic[:, 1] > -180.0) & (geodetic[:, 1] <= 180.0))
-        back = geodetic_to_enu(geodetic, origin, rotation_deg=rotation)
-        assert np.max(np.hypot(*(back - points).T)) < ROUND_TRIP_TOLERANCE_M
-
-    @settings(derandomize=True, deadline=None, max_examples=200)
-    @given(origin=origins, rotation=rotations, points=local_points(3))
-    def test_points_with_height_come_back_within_a_centimetre(
-        self, origin: Origin, rotation: float, points: np.ndarray
-    ) -> None:
-        geodetic = enu_to_geodetic(points, origin, rotation_deg=rotation)
         back = geodetic_to_enu(geodetic, origin, rotation_deg=rotation)
         assert np.max(np.linalg.norm(back - points, axis=1)) < ROUND_TRIP_TOLERANCE_M
 

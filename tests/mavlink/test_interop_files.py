@@ -21,7 +21,7 @@ from mavlink.mission.files import loads_plan, read_mission_file
 from mavlink.mission.items import MissionItem
 from mavlink.mock.autopilot import MockAutopilot
 
-from .conftest import item_from
+from .conftest import item_from, qgc_plan
 from .test_interop_mavproxy import MAVPROXY, mavproxy
 
 pytestmark = pytest.mark.interop
@@ -70,90 +70,77 @@ def test_curveplan_sends_what_mavproxy_sends_for_an_ardupilot_txt(tmp_path: Path
 
 # A PX4 camera plan as QGroundControl saves one: SET_CAMERA_MODE with nulls, DIGICAM_CONTROL in
 # frame MISSION, a survey whose items QGroundControl stored, a speed change and RTL.
-CAMERA_PLAN = {
-    "fileType": "Plan",
-    "geoFence": {"circles": [], "polygons": [], "version": 2},
-    "groundStation": "QGroundControl",
-    "mission": {
-        "cruiseSpeed": 15,
-        "firmwareType": 12,
-        "globalPlanAltitudeMode": 1,
-        "hoverSpeed": 5,
-        "items": [
-            {
-                "autoContinue": True,
-                "command": 530,
-                "doJumpId": 1,
-                "frame": 2,
-                "params": [0, 2, None, None, None, None, None],
-                "type": "SimpleItem",
+CAMERA_PLAN = qgc_plan(
+    [
+        {
+            "autoContinue": True,
+            "command": 530,
+            "doJumpId": 1,
+            "frame": 2,
+            "params": [0, 2, None, None, None, None, None],
+            "type": "SimpleItem",
+        },
+        {
+            "autoContinue": True,
+            "command": 203,
+            "doJumpId": 2,
+            "frame": 2,
+            "params": [0, 0, 0, 0, 1, 0, 0],
+            "type": "SimpleItem",
+        },
+        {
+            "type": "ComplexItem",
+            "complexItemType": "survey",
+            "version": 5,
+            "TransectStyleComplexItem": {
+                "Items": [
+                    {
+                        "autoContinue": True,
+                        "command": 16,
+                        "doJumpId": 3,
+                        "frame": 3,
+                        "params": [0, 0, 0, None, 47.375, 8.5, 50],
+                        "type": "SimpleItem",
+                    },
+                    {
+                        "autoContinue": True,
+                        "command": 206,
+                        "doJumpId": 4,
+                        "frame": 2,
+                        "params": [25, 0, 1, 0, 0, 0, 0],
+                        "type": "SimpleItem",
+                    },
+                    {
+                        "autoContinue": True,
+                        "command": 16,
+                        "doJumpId": 5,
+                        "frame": 3,
+                        "params": [0, 0, 0, None, 47.375, 8.5078125, 50],
+                        "type": "SimpleItem",
+                    },
+                ],
+                "version": 1,
             },
-            {
-                "autoContinue": True,
-                "command": 203,
-                "doJumpId": 2,
-                "frame": 2,
-                "params": [0, 0, 0, 0, 1, 0, 0],
-                "type": "SimpleItem",
-            },
-            {
-                "type": "ComplexItem",
-                "complexItemType": "survey",
-                "version": 5,
-                "TransectStyleComplexItem": {
-                    "Items": [
-                        {
-                            "autoContinue": True,
-                            "command": 16,
-                            "doJumpId": 3,
-                            "frame": 3,
-                            "params": [0, 0, 0, None, 47.375, 8.5, 50],
-                            "type": "SimpleItem",
-                        },
-                        {
-                            "autoContinue": True,
-                            "command": 206,
-                            "doJumpId": 4,
-                            "frame": 2,
-                            "params": [25, 0, 1, 0, 0, 0, 0],
-                            "type": "SimpleItem",
-                        },
-                        {
-                            "autoContinue": True,
-                            "command": 16,
-                            "doJumpId": 5,
-                            "frame": 3,
-                            "params": [0, 0, 0, None, 47.375, 8.5078125, 50],
-                            "type": "SimpleItem",
-                        },
-                    ],
-                    "version": 1,
-                },
-            },
-            {
-                "autoContinue": True,
-                "command": 178,
-                "doJumpId": 6,
-                "frame": 2,
-                "params": [1, 6.5, -1, 0, 0, 0, 0],
-                "type": "SimpleItem",
-            },
-            {
-                "autoContinue": True,
-                "command": 20,
-                "doJumpId": 7,
-                "frame": 2,
-                "params": [0, 0, 0, 0, 0, 0, 0],
-                "type": "SimpleItem",
-            },
-        ],
-        "plannedHomePosition": [47.375, 8.5, 488],
-        "vehicleType": 2,
-        "version": 2,
-    },
-    "rallyPoints": {"points": [], "version": 2},
-    "version": 1,
-}
+        },
+        {
+            "autoContinue": True,
+            "command": 178,
+            "doJumpId": 6,
+            "frame": 2,
+            "params": [1, 6.5, -1, 0, 0, 0, 0],
+            "type": "SimpleItem",
+        },
+        {
+            "autoContinue": True,
+            "command": 20,
+            "doJumpId": 7,
+            "frame": 2,
+            "params": [0, 0, 0, 0, 0, 0, 0],
+            "type": "SimpleItem",
+        },
+    ],
+    home=[47.375, 8.5, 488],
+)
 
 
 def test_curveplan_sends_what_mavsdk_imports_from_a_qgc_plan() -> None:

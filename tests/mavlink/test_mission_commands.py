@@ -13,7 +13,7 @@ from mavlink.errors import MissionResult, Unsupported
 from mavlink.mission.items import Frame, MissionItem, MissionType
 from mavlink.mock.mission_server import mission_commands
 
-from .conftest import make_items
+from .conftest import make_items, refused_upload
 
 # Missions compare exactly (==) here: a MissionItem holds lat/lon as the wire's int32 and params
 # and z as the float32 it carries, so a transfer must give them back bit for bit.
@@ -54,12 +54,8 @@ def test_an_ardupilot_only_command_is_accepted_by_the_ardupilot_flavour(make_sim
 
 def test_an_ardupilot_only_command_is_unsupported_by_the_px4_flavour(make_sim):
     sim = make_sim(flavour="px4")
-    previous = make_items(2, variant=1)
-    sim.autopilot.set_mission(MissionType.MISSION, previous)
-    with pytest.raises(Unsupported, match="command 42702") as caught:
-        sim.client.upload(with_command(42702))
-    assert caught.value.result == MissionResult.UNSUPPORTED
-    assert sim.autopilot.mission() == previous
+    error = refused_upload(sim, with_command(42702), Unsupported, "command 42702")
+    assert error.result == MissionResult.UNSUPPORTED
 
 
 @pytest.mark.parametrize("flavour", ["ardupilot", "px4"])

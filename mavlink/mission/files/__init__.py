@@ -14,15 +14,18 @@ fraction the wire cannot carry) it reports as a :class:`MissionFileWarning`, to 
 they go to Python's :mod:`warnings`, so none is lost unasked.
 
 One module per format (:mod:`~mavlink.mission.files.wpl`, :mod:`~mavlink.mission.files.qgc_plan`,
-:mod:`~mavlink.mission.files.geojson`) over :mod:`~mavlink.mission.files.common` (the error and
-warning, the atomic writer, reading text); this package holds their public API, the choice of format
-by content for reading (:func:`read_mission_file`) and by extension for writing.
+:mod:`~mavlink.mission.files.geojson`), each between text and a mission, over
+:mod:`~mavlink.mission.files.common` (the error and warning, the atomic writer, reading text);
+this package holds their public API, every path form (``read_*``, ``write_*``), the choice of
+format by content for reading (:func:`read_mission_file`) and by extension for writing.
 """
 
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from mavlink.mission.files.common import (
     MissionFileError,
@@ -30,24 +33,14 @@ from mavlink.mission.files.common import (
     OnWarning,
     python_warning,
     read_text,
+    write_atomically,
 )
-from mavlink.mission.files.common import write_atomically as write_atomically
-from mavlink.mission.files.geojson import dumps_geojson, geojson_document, write_geojson
-from mavlink.mission.files.qgc_plan import (
-    dumps_plan,
-    loads_plan,
-    plan_document,
-    read_plan,
-    write_plan,
-)
-from mavlink.mission.files.wpl import (
-    WPL_HEADER,
-    dumps_waypoints,
-    loads_waypoints,
-    read_waypoints,
-    write_waypoints,
-)
+from mavlink.mission.files.geojson import dumps_geojson, geojson_document
+from mavlink.mission.files.qgc_plan import dumps_plan, loads_plan, plan_document
+from mavlink.mission.files.wpl import WPL_HEADER, dumps_waypoints, loads_waypoints
 from mavlink.mission.model import Mission
+
+PathLike = str | os.PathLike[str]
 
 __all__ = [
     "MissionFileError",
@@ -63,6 +56,7 @@ __all__ = [
     "read_mission_file",
     "read_plan",
     "read_waypoints",
+    "write_atomically",
     "write_geojson",
     "write_mission_file",
     "write_plan",
@@ -97,20 +91,48 @@ def loads_mission_file(
     raise MissionFileError(source, "", f"not a mission file: {_EXPECTED}; got {got}")
 
 
+def read_waypoints(
+    path: PathLike, *, flavour: str = "ardupilot", on_warning: OnWarning = python_warning
+) -> Mission:
+    """Read a ``.waypoints`` file with :func:`loads_waypoints`; errors start with the path."""
+    return _read(loads_waypoints, path, flavour=flavour, on_warning=on_warning)
+
+
+def read_plan(
+    path: PathLike, *, flavour: str | None = None, on_warning: OnWarning = python_warning
+) -> Mission:
+    """Read a ``.plan`` file with :func:`loads_plan`; errors start with the path."""
+    return _read(loads_plan, path, flavour=flavour, on_warning=on_warning)
+
+
 def read_mission_file(
-    path: str | os.PathLike[str],
-    *,
-    flavour: str | None = None,
-    on_warning: OnWarning = python_warning,
+    path: PathLike, *, flavour: str | None = None, on_warning: OnWarning = python_warning
 ) -> Mission:
     """Read a mission file with :func:`loads_mission_file` (for ``curveplan upload``); errors
     and warnings start with the path."""
-    return loads_mission_file(
-        read_text(Path(path)), flavour=flavour, source=str(path), on_warning=on_warning
-    )
+    return _read(loads_mission_file, path, flavour=flavour, on_warning=on_warning)
 
 
-def write_mission_file(path: str | os.PathLike[str], mission: Mission) -> None:
+def _read(loads: Callable[..., Mission], path: PathLike, **options: Any) -> Mission:
+    return loads(read_text(Path(path)), source=str(path), **options)
+
+
+def write_waypoints(path: PathLike, mission: Mission) -> None:
+    """Write :func:`dumps_waypoints` to ``path`` atomically."""
+    write_atomically(Path(path), dumps_waypoints(mission))
+
+
+def write_plan(path: PathLike, mission: Mission) -> None:
+    """Write :func:`dumps_plan` to ``path`` atomically."""
+    write_atomically(Path(path), dumps_plan(mission))
+
+
+def write_geojson(path: PathLike, mission: Mission, **curve: Any) -> None:
+    """Write :func:`dumps_geojson` to ``path`` atomically."""
+    write_atomically(Path(path), dumps_geojson(mission, **curve))
+
+
+def write_mission_file(path: PathLike, mission: Mission) -> None:
     """Write a ``.waypoints`` (or ArduPilot's ``.txt``: the same QGC WPL 110) or ``.plan``
     file, chosen by extension, atomically."""
     path = Path(path)

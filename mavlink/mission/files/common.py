@@ -1,11 +1,5 @@
-"""What every mission file format shares: its error and warning, the atomic writer, reading
-text, and params 5/6 as the wire's integers.
-
-The WPL and ``.plan`` readers and writers both turn a command's params 5 and 6 into the wire's
-int32 ``x`` and ``y`` by the rule of :mod:`mavlink.mission.wire` (degrees x 1e7 for a position in a
-global frame, metres x 1e4 in a local one, else the plain value) and name an item's seven numbers in
-the same order, so those live here once.
-"""
+"""What every mission file format shares: its error and warning, the reader that names where a
+fault is and keeps the warnings, the atomic writer, and reading text."""
 
 from __future__ import annotations
 
@@ -17,13 +11,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from mavlink.errors import InvalidMission
+from mavlink.mission.checks import MissionError
 from mavlink.mission.geo import Origin
-from mavlink.mission.items import MissionType
-from mavlink.mission.model import FLAVOURS, Mission, MissionError
-from mavlink.mission.wire import POSITION_COMMANDS, xy_scale, xy_to_wire
-
-# The MissionItem fields a WPL line holds in its columns P1 .. P7 and a .plan item in params[0..6].
-NUMBER_FIELDS = ("param1", "param2", "param3", "param4", "x", "y", "z")
+from mavlink.mission.items import MissionItem, MissionType
+from mavlink.mission.model import Mission
 
 
 def _located(source: str | None, where: str, reason: str) -> str:
@@ -80,39 +71,54 @@ def check_writable(mission: Mission) -> Origin:
     return mission.home
 
 
-def check_flavour(flavour: str) -> None:
-    """A reader's ``flavour`` argument is one the missions know."""
-    if flavour not in FLAVOURS:
-        raise MissionError("mission.flavour", f"expected 'ardupilot' or 'px4', got {flavour!r}")
-
-
-def wire_xy(value: float, frame: int, command: int, name: str) -> tuple[int, str | None]:
-    """A finite param 5 or 6 read from a file as MISSION_ITEM_INT's ``name`` (``x`` or ``y``) by
-    the rule of :func:`mavlink.mission.wire.xy_scale`; and, if the wire cannot carry it as it is (a
-    fraction where the wire has a plain integer), the reason for a warning, saying why."""
-    scale = xy_scale(frame, command)
-    wire = xy_to_wire(value, scale)
-    if scale != 1 or wire == value:
-        return wire, None
-    why = (
-        f"params 5/6 are no position in frame {frame}"
-        if command in POSITION_COMMANDS
-        else f"command {command} has no position in params 5/6"
-    )
-    return (
-        wire,
-        f"{value!r} goes on the wire as the integer {wire} (MISSION_ITEM_INT.{name}): {why}",
-    )
-
-
-def item_and_field(field: str) -> tuple[int | None, str | None]:
-    """``mission.items[3].x`` -> ``(3, "x")``; ``mission`` -> ``(None, None)``.
-
-    The Mission names the item and field of a fault; the readers turn that into a line and column
-    or a JSON path.
-    """
+def _item_and_field(field: str) -> tuple[int | None, str | None]:
+    """``mission.items[3].x`` -> ``(3, "x")``; ``mission`` -> ``(None, None)``."""
     found = re.fullmatch(r"mission\.items\[(\d+)\](?:\.(\w+))?", field)
     return (int(found.group(1)), found.group(2)) if found else (None, None)
+
+
+#: Where a reader's item ``index`` (and its ``field``, if named) stands in the file, as the error
+#: saying ``reason``: ``locate(2, "x", reason)`` -> the error at ``line 4: P5``.
+Locate = Callable[[int, str | None, str], MissionFileError]
+
+
+class FileReader:
+    """What a reader keeps while it reads one file: the ``source`` its errors and warnings name,
+    and the warnings, given out only once the whole file is known to be readable."""
+
+    def __init__(self, source: str | None) -> None:
+        self.source = source
+        self.warnings: list[MissionFileWarning] = []
+
+    def error(self, where: str, reason: str, *, line: int | None = None) -> MissionFileError:
+        return MissionFileError(self.source, where, reason, line=line)
+
+    def warn(self, where: str, reason: str, *, line: int | None = None) -> None:
+        self.warnings.append(MissionFileWarning(self.source, where, reason, line=line))
+
+    def mission(
+        self,
+        items: list[MissionItem],
+        flavour: str,
+        home: Origin | None,
+        locate: Locate,
+        whole: str,
+    ) -> Mission:
+        """The :class:`Mission` of the items read. The Mission names the item and field of a
+        fault; ``locate`` turns that into the place in the file (a line and column, a JSON
+        path), and a fault of the mission as a whole is at ``whole``."""
+        try:
+            return Mission.from_items(items, flavour=flavour, home=home)
+        except MissionError as exc:
+            index, name = _item_and_field(exc.field)
+            if index is None:
+                raise self.error(whole, exc.reason) from exc
+            raise locate(index, name, exc.reason) from exc
+
+    def give_warnings(self, on_warning: OnWarning) -> None:
+        """Each warning to ``on_warning``, in the file's order of lines where they have one."""
+        for warning in sorted(self.warnings, key=lambda warning: warning.line or 0):
+            on_warning(warning)
 
 
 def read_text(path: Path) -> str:

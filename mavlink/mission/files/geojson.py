@@ -10,19 +10,17 @@ missions there are rare enough that this is left to the viewer. GeoJSON is writt
 from __future__ import annotations
 
 import json
-import os
-from pathlib import Path
 from typing import Any
 
 from numpy.typing import ArrayLike
 
-from mavlink.mission.files.common import write_atomically
+from mavlink.mission.checks import MissionError
 from mavlink.mission.geo import GeoError, Origin, as_points, enu_to_geodetic
 from mavlink.mission.items import Command, Frame, MissionItem
-from mavlink.mission.model import Mission, MissionError
+from mavlink.mission.model import Mission
 from mavlink.mission.wire import has_global_position
 
-__all__ = ["dumps_geojson", "geojson_document", "write_geojson"]
+__all__ = ["dumps_geojson", "geojson_document"]
 
 
 def _lonlat(lat: float, lon: float) -> list[float]:
@@ -114,8 +112,3 @@ def _point_feature(item: MissionItem, home: Origin | None) -> dict[str, Any]:
 def dumps_geojson(mission: Mission, **curve: Any) -> str:
     """:func:`geojson_document` as JSON text (same keyword arguments)."""
     return json.dumps(geojson_document(mission, **curve), indent=2, allow_nan=False) + "\n"
-
-
-def write_geojson(path: str | os.PathLike[str], mission: Mission, **curve: Any) -> None:
-    """Write :func:`dumps_geojson` to ``path`` atomically."""
-    write_atomically(Path(path), dumps_geojson(mission, **curve))

@@ -27,30 +27,30 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
-from mavlink.mission.files.common import (
-    NUMBER_FIELDS,
-    MissionFileError,
-    MissionFileWarning,
-    OnWarning,
-    check_flavour,
-    check_writable,
-    item_and_field,
-    python_warning,
-    read_text,
-    wire_xy,
-    write_atomically,
+from mavlink.mission.checks import (
+    MissionError,
+    check_float32,
+    finite_number,
+    is_integer,
+    is_number,
 )
+from mavlink.mission.files.common import (
+    FileReader,
+    MissionFileError,
+    OnWarning,
+    check_writable,
+    python_warning,
+)
+from mavlink.mission.float32 import compact_float32
 from mavlink.mission.geo import GeoError, Origin
 from mavlink.mission.items import Frame, MissionItem
-from mavlink.mission.model import Mission, MissionError, check_float32, compact_float32, home_item
-from mavlink.mission.wire import DEG_E7, has_global_position, xy_scale
+from mavlink.mission.model import Mission, check_flavour, home_item
+from mavlink.mission.wire import DEG_E7, PARAM_FIELDS, has_global_position, wire_xy, xy_scale
 
-__all__ = ["dumps_plan", "loads_plan", "plan_document", "read_plan", "write_plan"]
+__all__ = ["dumps_plan", "loads_plan", "plan_document"]
 
 PLAN_FIRMWARE = {"ardupilot": 3, "px4": 12}  # MAV_AUTOPILOT_ARDUPILOTMEGA, MAV_AUTOPILOT_PX4
 PLAN_VEHICLE_QUADROTOR = 2  # MAV_TYPE_QUADROTOR
@@ -72,7 +72,7 @@ HOME_ITEM_KEY = "ardupilotHomeItem"  # ArduPilot's seq 0 when it is not the plai
 # the older form coordinate[0..2] for params 5-7.
 _PLAN_KEY_OF = {
     "autocontinue": "autoContinue",
-    **{name: f"params[{i}]" for i, name in enumerate(NUMBER_FIELDS)},  # param1 .. z
+    **{name: f"params[{i}]" for i, name in enumerate(PARAM_FIELDS)},  # param1 .. z
 }
 _OLDER_KEY_OF = {**_PLAN_KEY_OF, "x": "coordinate[0]", "y": "coordinate[1]", "z": "coordinate[2]"}
 
@@ -172,33 +172,21 @@ def dumps_plan(mission: Mission) -> str:
     return json.dumps(plan_document(mission), indent=4, sort_keys=True, allow_nan=False) + "\n"
 
 
-def _is_number(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
-
-
 _JSON_KINDS: dict[str, Callable[[Any], bool]] = {
     "object": lambda value: isinstance(value, dict),
     "list": lambda value: isinstance(value, list),
     "bool": lambda value: isinstance(value, bool),
-    "int": lambda value: isinstance(value, int) and not isinstance(value, bool),
-    "number": _is_number,
-    "number or null": lambda value: value is None or _is_number(value),
+    "int": is_integer,
+    "number": is_number,
+    "number or null": lambda value: value is None or is_number(value),
 }
 
 
-class _PlanReader:
-    """Walks a parsed ``.plan`` document, naming the JSON path of anything wrong, and keeps the
-    warnings until the whole file is known to be readable."""
+class _PlanReader(FileReader):
+    """Walks a parsed ``.plan`` document, naming the JSON path of anything wrong."""
 
     def __init__(self, source: str | None) -> None:
-        self.source = source or ".plan"
-        self.warnings: list[MissionFileWarning] = []
-
-    def error(self, path: str, reason: str) -> MissionFileError:
-        return MissionFileError(self.source, path, reason)
-
-    def warn(self, path: str, reason: str) -> None:
-        self.warnings.append(MissionFileWarning(self.source, path, reason))
+        super().__init__(source or ".plan")
 
     def get(self, obj: dict[str, Any], key: str, path: str, kind: str) -> Any:
         where = f"{path}.{key}" if path else key
@@ -313,17 +301,14 @@ def loads_plan(
         for path, simple in _simple_items(entry, f"mission.items[{index}]", reader):
             items.append(_read_item(simple, path, len(items), reader))
             paths.append((path, "coordinate" in simple))
-    try:
-        result = Mission.from_items(items, flavour=flavour, home=home)
-    except MissionError as exc:
-        index, name = item_and_field(exc.field)
-        if index is None:
-            raise reader.error("mission.items", exc.reason) from exc
+
+    def locate(index: int, name: str | None, reason: str) -> MissionFileError:
         path, older = paths[index]
         keys = _OLDER_KEY_OF if older else _PLAN_KEY_OF
-        raise reader.error(f"{path}.{keys.get(name, name)}" if name else path, exc.reason) from exc
-    for warning in reader.warnings:
-        on_warning(warning)
+        return reader.error(f"{path}.{keys.get(name, name)}" if name else path, reason)
+
+    result = reader.mission(items, flavour, home, locate, "mission.items")
+    reader.give_warnings(on_warning)
     return result
 
 
@@ -381,17 +366,12 @@ def _read_item(entry: Any, path: str, seq: int, reader: _PlanReader) -> MissionI
             "(AltitudeMode 3, calculated above terrain), and the plan holds none to fly",
         )
     values: dict[str, Any] = {}
-    for index, (name, value) in enumerate(zip(NUMBER_FIELDS, numbers, strict=True)):
-        where = _number_path(entry, path, index)
-        if name in ("x", "y"):
-            values[name] = _read_xy(value, frame, command, name, where, reader)
-        elif value is None:
-            values[name] = math.nan  # QGroundControl's null: NaN, "not set"
-        else:
-            try:
-                values[name] = check_float32(value, where)
-            except MissionError as exc:
-                raise reader.error(exc.field, exc.reason) from exc
+    try:
+        for index, (name, value) in enumerate(zip(PARAM_FIELDS, numbers, strict=True)):
+            where = _number_path(entry, path, index)
+            values[name] = _read_number(name, value, frame, command, where, reader)
+    except MissionError as exc:
+        raise reader.error(exc.field, exc.reason) from exc
     current = entry.get("current", _default_current(seq))
     return MissionItem(
         seq=seq,
@@ -426,33 +406,20 @@ def _number_path(entry: dict[str, Any], path: str, index: int) -> str:
     return f"{path}.params[{index}]"
 
 
-def _read_xy(
-    value: float | None, frame: int, command: int, name: str, where: str, reader: _PlanReader
-) -> int:
+def _read_number(
+    name: str, value: float | None, frame: int, command: int, where: str, reader: _PlanReader
+) -> int | float:
+    """Param ``name`` (at JSON path ``where``) of a SimpleItem: null is NaN ("not set", as
+    QGroundControl writes it) but for params 5/6 with a position, which need one; params 5/6
+    become the wire's integers. A :class:`MissionError` names ``where``."""
+    if name not in ("x", "y"):
+        return math.nan if value is None else check_float32(value, where)
     if value is None:
         if xy_scale(frame, command) == 1:
             return 0  # unset, where the wire has an integer: 0, as MAVSDK reads it
-        raise reader.error(where, "expected a number, got null")
-    if not math.isfinite(value):  # json.loads gives inf for 1e999
-        raise reader.error(where, f"expected a finite number, got {value}")
+        raise MissionError(where, "expected a number, got null")
+    finite_number(value, where)  # json.loads gives inf for 1e999
     wire, changed = wire_xy(value, frame, command, name)
     if changed:
         reader.warn(where, changed)
     return wire
-
-
-def write_plan(path: str | os.PathLike[str], mission: Mission) -> None:
-    """Write :func:`dumps_plan` to ``path`` atomically."""
-    write_atomically(Path(path), dumps_plan(mission))
-
-
-def read_plan(
-    path: str | os.PathLike[str],
-    *,
-    flavour: str | None = None,
-    on_warning: OnWarning = python_warning,
-) -> Mission:
-    """Read a ``.plan`` file with :func:`loads_plan`; errors start with the path."""
-    return loads_plan(
-        read_text(Path(path)), flavour=flavour, source=str(path), on_warning=on_warning
-    )

@@ -25,43 +25,43 @@ wire carries P5/P6 as plain integers, a fraction is cut toward zero (with a warn
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
-import numpy as np
 from pymavlink.dialects.v20.ardupilotmega import MAV_CMD_DO_JUMP
 
+from mavlink.mission.checks import MissionError, check_float32, check_item, finite_number
 from mavlink.mission.files.common import (
-    NUMBER_FIELDS,
+    FileReader,
     MissionFileError,
-    MissionFileWarning,
     OnWarning,
-    check_flavour,
     check_writable,
-    item_and_field,
     python_warning,
-    read_text,
-    wire_xy,
-    write_atomically,
 )
+from mavlink.mission.float32 import float32_text
 from mavlink.mission.geo import Origin
-from mavlink.mission.items import Command, Frame, MissionItem
-from mavlink.mission.model import Mission, MissionError, check_float32, check_item, home_item
-from mavlink.mission.wire import DEG_E7, METRE_E4, has_global_position, xy_scale
+from mavlink.mission.items import FLOAT_FIELDS, Command, Frame, MissionItem
+from mavlink.mission.model import Mission, check_flavour, home_item, home_of
+from mavlink.mission.wire import (
+    DEG_E7,
+    METRE_E4,
+    PARAM_FIELDS,
+    has_global_position,
+    wire_xy,
+    xy_scale,
+)
 
-__all__ = ["dumps_waypoints", "loads_waypoints", "read_waypoints", "write_waypoints"]
+__all__ = ["WPL_HEADER", "dumps_waypoints", "loads_waypoints"]
 
 WPL_HEADER = "QGC WPL 110"
 # The MissionItem field each column holds, in order, and the column's name.
-_WPL_FIELDS = ("seq", "current", "frame", "command", *NUMBER_FIELDS, "autocontinue")
+_WPL_FIELDS = ("seq", "current", "frame", "command", *PARAM_FIELDS, "autocontinue")
 # fmt: off
 _COLUMN_OF = dict(zip(_WPL_FIELDS, ("INDEX", "CURRENT", "FRAME", "COMMAND", "P1", "P2", "P3",
                                     "P4", "P5", "P6", "P7", "AUTOCONTINUE"), strict=True))
 # fmt: on
 _POSITION_COLUMN_OF = {"x": "LAT", "y": "LON", "z": "ALT"}
-_FLOAT_FIELDS = frozenset({"param1", "param2", "param3", "param4", "z"})
+_FLOATS = frozenset(FLOAT_FIELDS)  # the columns written and read as float32
 # Decimals written for each scale of P5/P6: 8 of degrees, as Mission Planner writes them.
 _DECIMALS = {DEG_E7: 8, METRE_E4: 4}
 
@@ -74,7 +74,7 @@ def _column(name: str, frame: int, command: int) -> str:
 
 
 def _wpl_float(value: float) -> str:
-    return "NaN" if math.isnan(value) else str(np.float32(value))
+    return "NaN" if math.isnan(value) else float32_text(value)
 
 
 def _exact_decimal(value: int, scale: int) -> str:
@@ -92,16 +92,19 @@ def dumps_waypoints(mission: Mission) -> str:
     items = mission.items
     if mission.flavour == "px4":
         items = (home_item(home, current=0), *(item.with_seq(item.seq + 1) for item in items))
-    lines = [WPL_HEADER]
-    lines.extend("\t".join(_wpl_text(item, name) for name in _WPL_FIELDS) for item in items)
-    return "\n".join(lines) + "\n"
+    return "\n".join([WPL_HEADER, *map(_wpl_line, items)]) + "\n"
 
 
-def _wpl_text(item: MissionItem, name: str) -> str:
-    value = getattr(item, name)
+def _wpl_line(item: MissionItem) -> str:
+    scale = xy_scale(item.frame, item.command)
+    return "\t".join(_wpl_text(getattr(item, name), name, scale) for name in _WPL_FIELDS)
+
+
+def _wpl_text(value: Any, name: str, scale: int) -> str:
+    """One column's text: x and y by their wire ``scale``, floats as float32, ints as they are."""
     if name in ("x", "y"):
-        return _exact_decimal(value, xy_scale(item.frame, item.command))
-    return _wpl_float(value) if name in _FLOAT_FIELDS else str(value)
+        return _exact_decimal(value, scale)
+    return _wpl_float(value) if name in _FLOATS else str(value)
 
 
 def _parse_wpl_line(
@@ -118,38 +121,47 @@ def _parse_wpl_line(
     for name, text in zip(_WPL_FIELDS, fields, strict=True):
         # FRAME and COMMAND come before the params: what P5-P7 mean is known by then.
         column = _column(name, values.get("frame", -1), values.get("command", -1))
-        if name in ("x", "y"):
-            scale = xy_scale(values["frame"], values["command"])
-            number = _parse_float(text, column, error)
-            if scale == 1 and math.isnan(number):
-                values[name] = 0  # unset, where the wire has an integer: 0, as MAVSDK reads it
-                continue
-            if not math.isfinite(number):
-                raise error(f"{column}: expected a finite number, got {text!r}")
-            values[name], changed = wire_xy(number, values["frame"], values["command"], name)
-            if changed:
-                warn(f"{column}: {changed}")
-        elif name in _FLOAT_FIELDS:
-            values[name] = _parse_float(text, column, error)
-            try:
-                check_float32(values[name], column)
-            except MissionError as exc:
-                raise error(f"{column}: {exc.reason}") from exc
-        else:
-            try:
-                values[name] = int(text)
-            except ValueError:
-                raise error(f"{column}: expected an integer, got {text!r}") from None
+        try:
+            if name in ("x", "y"):
+                values[name] = _parse_xy(text, column, name, values, warn)
+            elif name in _FLOATS:
+                values[name] = check_float32(_parse_float(text, column), column)
+            else:
+                values[name] = _parse_int(text, column)
+        except MissionError as exc:
+            raise error(f"{column}: {exc.reason}") from exc
         if name == "command" and first and values["command"] == 0:
             values["command"] = Command.NAV_WAYPOINT  # Mission Planner's home, as mavwp reads it
     return values
 
 
-def _parse_float(text: str, column: str, error: Callable[[str], MissionFileError]) -> float:
+def _parse_xy(
+    text: str, column: str, name: str, values: dict[str, Any], warn: Callable[[str], None]
+) -> int:
+    """P5 or P6 as the wire's integer ``name`` (``x``, ``y``), given the line's frame and
+    command; a :class:`MissionError` names the ``column``."""
+    frame, command = values["frame"], values["command"]
+    number = _parse_float(text, column)
+    if math.isnan(number) and xy_scale(frame, command) == 1:
+        return 0  # unset, where the wire has an integer: 0, as MAVSDK reads it
+    wire, changed = wire_xy(finite_number(number, column), frame, command, name)
+    if changed:
+        warn(f"{column}: {changed}")
+    return wire
+
+
+def _parse_int(text: str, column: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise MissionError(column, f"expected an integer, got {text!r}") from None
+
+
+def _parse_float(text: str, column: str) -> float:
     try:
         return float(text)
     except ValueError:
-        raise error(f"{column}: expected a number, got {text!r}") from None
+        raise MissionError(column, f"expected a number, got {text!r}") from None
 
 
 def loads_waypoints(
@@ -170,20 +182,20 @@ def loads_waypoints(
         raise MissionFileError(
             source, "line 1", f"expected the header {WPL_HEADER!r}, got {got}", line=1
         )
+    reader = FileReader(source)
     items: list[MissionItem] = []
     line_of: list[int] = []
     home: Origin | None = None
-    found: list[MissionFileWarning] = []
     renumbered: tuple[int, int, int] | None = None  # the first line whose INDEX was not its place
     for number, line in enumerate(lines[1:], start=2):
         if not line.strip() or line.lstrip().startswith("#"):
             continue
 
         def error(reason: str, number: int = number) -> MissionFileError:
-            return MissionFileError(source, f"line {number}", reason, line=number)
+            return reader.error(f"line {number}", reason, line=number)
 
         def warn(reason: str, number: int = number) -> None:
-            found.append(MissionFileWarning(source, f"line {number}", reason, line=number))
+            reader.warn(f"line {number}", reason, line=number)
 
         values = _parse_wpl_line(line.split(), not (items or home), error, warn)
         index = len(items) + (home is not None)
@@ -195,27 +207,24 @@ def loads_waypoints(
         values["seq"] = len(items)
         items.append(MissionItem(**values))
         line_of.append(number)
-    try:
-        mission = Mission.from_items(items, flavour=flavour, home=home)
-    except MissionError as exc:
-        # The Mission names the item and field; the reader names the line and column.
-        index, name = item_and_field(exc.field)
-        if index is None:
-            raise MissionFileError(source, "", exc.reason) from exc
+
+    def locate(index: int, name: str | None, reason: str) -> MissionFileError:
         number, item = line_of[index], items[index]
-        reason = f"{_column(name, item.frame, item.command)}: {exc.reason}" if name else exc.reason
-        raise MissionFileError(source, f"line {number}", reason, line=number) from exc
+        return reader.error(
+            f"line {number}",
+            f"{_column(name, item.frame, item.command)}: {reason}" if name else reason,
+            line=number,
+        )
+
+    mission = reader.mission(items, flavour, home, locate, "")
     if renumbered is not None:
-        found.append(_renumbering_warning(renumbered, mission, source))
-    for warning in sorted(found, key=lambda warning: warning.line or 0):
-        on_warning(warning)
+        number, written, index = renumbered
+        reader.warn(f"line {number}", _renumbering(written, index, mission), line=number)
+    reader.give_warnings(on_warning)
     return mission
 
 
-def _renumbering_warning(
-    renumbered: tuple[int, int, int], mission: Mission, source: str | None
-) -> MissionFileWarning:
-    number, written, index = renumbered
+def _renumbering(written: int, index: int, mission: Mission) -> str:
     reason = (
         f"INDEX: {written} read as {index}: the items are numbered in file order, as pymavlink "
         "and MAVSDK read them"
@@ -223,7 +232,7 @@ def _renumbering_warning(
     # A jump names its target by seq: it now lands where the renumbered item is, as in those tools.
     if any(item.command == MAV_CMD_DO_JUMP for item in mission.items):
         reason += "; DO_JUMP targets (P1) are left as written"
-    return MissionFileWarning(source, f"line {number}", reason, line=number)
+    return reason
 
 
 def _wpl_home(item: MissionItem, error: Callable[[str], MissionFileError]) -> Origin:
@@ -237,21 +246,4 @@ def _wpl_home(item: MissionItem, error: Callable[[str], MissionFileError]) -> Or
         raise error(f"FRAME: the home line is in frame GLOBAL (0), got {item.frame}")
     if not has_global_position(item.frame, item.command):
         raise error(f"COMMAND: the home line is a command with a position, got {item.command}")
-    return Origin(item.lat_deg, item.lon_deg, item.z)  # in range: check_item passed
-
-
-def write_waypoints(path: str | os.PathLike[str], mission: Mission) -> None:
-    """Write :func:`dumps_waypoints` to ``path`` atomically."""
-    write_atomically(Path(path), dumps_waypoints(mission))
-
-
-def read_waypoints(
-    path: str | os.PathLike[str],
-    *,
-    flavour: str = "ardupilot",
-    on_warning: OnWarning = python_warning,
-) -> Mission:
-    """Read a ``.waypoints`` file with :func:`loads_waypoints`; errors start with the path."""
-    return loads_waypoints(
-        read_text(Path(path)), flavour=flavour, source=str(path), on_warning=on_warning
-    )
+    return home_of(item)  # in range: check_item passed
