@@ -26,7 +26,8 @@ from planner.errors import (
     TooManyPathsError,
     UnreachableError,
 )
-from planner.grid import DIRECTION_ORDER, DIRECTIONS, MOVE_SETS, Grid
+from planner.grid import Grid
+from planner.moves import DIRECTION_ORDER, DIRECTIONS, MOVE_SETS
 from planner.paths import TIE_RTOL, Path
 from planner.permutation import arrangements
 from planner.smoothing import PiecewiseCurve

@@ -32,7 +32,7 @@ from planner.chebyshev import (
     chebyshev_cosines,
     chebyshev_values,
 )
-from planner.checks import clamp
+from planner.checks import check_integer, check_positive
 from planner.errors import CurveError
 
 if TYPE_CHECKING:
@@ -50,7 +50,7 @@ NEWTON_MAX_STEPS = 60
 #: A ratio L / spacing within this relative amount of an integer counts as that integer, so a
 #: 10 m line at 2 m spacing gives 5 intervals even if its computed length is 10 + 1e-15.
 INTERVAL_RTOL = 1e-10
-#: Smallest normal double, looked up once (np.finfo costs a microsecond a call).
+#: Smallest normal double: the floor of Newton's tolerance, for a curve without length.
 _TINY = float(np.finfo(float).tiny)
 
 
@@ -82,7 +82,7 @@ class ArcLengthTable:
         self._integral = self._speed @ integrate
         piece_lengths = self._h * self._integral.sum(axis=1)  # T_j(1) = 1
         self.cumulative = np.zeros(piece_lengths.size + 1)
-        np.add.accumulate(piece_lengths, out=self.cumulative[1:])  # cumsum, without its wrapper
+        np.cumsum(piece_lengths, out=self.cumulative[1:])  # s at every break, from 0
         self.length = float(self.cumulative[-1])
 
     @cached_property
@@ -105,8 +105,8 @@ class ArcLengthTable:
     def arc_length(self, t: np.ndarray) -> np.ndarray:
         """``s(t)`` in metres for parameters ``t`` ``(m,)``."""
         t = np.asarray(t, float)
-        piece = clamp(np.searchsorted(self._breaks, t, side="right") - 1, 0, self._h.size - 1)
-        x = clamp((t - self._breaks[piece]) / self._h[piece] - 1.0, -1.0, 1.0)
+        piece = self._breaks[1:-1].searchsorted(t, side="right")  # inner breaks at or before t
+        x = ((t - self._breaks[piece]) / self._h[piece] - 1.0).clip(-1.0, 1.0)
         return self.cumulative[piece] + self._h[piece] * chebyshev_values(
             x, self._integral[piece].T
         )
@@ -117,15 +117,13 @@ class ArcLengthTable:
         Newton's method on the piece's polynomial ``s(x)``, kept inside a bracket that shrinks
         every step (bisection whenever Newton would leave it or the speed is not positive).
         """
-        s = clamp(np.asarray(s, float), 0.0, self.length)
-        piece = clamp(
-            np.searchsorted(self.cumulative, s, side="right") - 1, 0, self._h.size - 1
-        )
+        s = np.asarray(s, float).clip(0.0, self.length)
+        piece = (np.searchsorted(self.cumulative, s, side="right") - 1).clip(0, self._h.size - 1)
         h = self._h[piece]
         target = (s - self.cumulative[piece]) / h
         integral, speed = self._integral[piece], self._speed[piece]
         terms = integral.shape[1]
-        x = clamp((self.approximate_parameters(s) - self._breaks[piece]) / h - 1.0, -1.0, 1.0)
+        x = ((self.approximate_parameters(s) - self._breaks[piece]) / h - 1.0).clip(-1.0, 1.0)
         lo, hi = np.full_like(x, -1.0), np.ones_like(x)
         tolerance = NEWTON_RTOL * max(self.length, _TINY)
         active = np.arange(x.size)
@@ -184,7 +182,7 @@ class Waypoints:
         """The plan document's ``"waypoints"``: ``seq`` from 0, ``up_m`` only in 3D, and
         ``kappa`` null where the curvature is undefined."""
         axes = ("east_m", "north_m", "up_m")[: self.position.shape[1]]
-        # tolist() converts to Python floats in one call, far faster than float() per entry.
+        # JSON takes Python floats: tolist() gives them, an array at a time.
         return [
             {
                 "seq": seq,
@@ -204,20 +202,13 @@ def _intervals(length: float, spacing_m: float | None, count: int | None, limit:
         which = "both" if count is not None else "neither"
         raise CurveError("waypoints", f"give exactly one of spacing_m or count, got {which}")
     if count is not None:
-        if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 2:
-            raise CurveError("waypoints.count", f"must be an integer >= 2, got {count!r}")
+        count = check_integer("waypoints.count", count, 2, CurveError)
         if count > limit:
             raise CurveError(
                 "waypoints.count", f"asks for {count} waypoints, more than the limit of {limit}"
             )
-        return int(count) - 1
-    if isinstance(spacing_m, bool) or not isinstance(spacing_m, int | float | np.number):
-        raise CurveError("waypoints.spacing_m", f"expected a number, got {spacing_m!r}")
-    spacing = float(spacing_m)
-    if not (math.isfinite(spacing) and spacing > 0.0):
-        raise CurveError(
-            "waypoints.spacing_m", f"must be a positive finite number, got {spacing!r}"
-        )
+        return count - 1
+    spacing = check_positive("waypoints.spacing_m", spacing_m, CurveError)
     ratio = length / spacing
     intervals = max(1, math.ceil(ratio * (1.0 - INTERVAL_RTOL))) if math.isfinite(ratio) else None
     if intervals is None or intervals + 1 > limit:
@@ -249,10 +240,7 @@ def sample_by_arclength(
     >>> sample_by_arclength(line, spacing_m=3.0).s.round(6).tolist()
     [0.0, 2.5, 5.0, 7.5, 10.0]
     """
-    if isinstance(max_waypoints, bool) or not isinstance(max_waypoints, int) or max_waypoints < 2:
-        raise CurveError(
-            "waypoints.max_waypoints", f"must be an integer >= 2, got {max_waypoints!r}"
-        )
+    max_waypoints = check_integer("waypoints.max_waypoints", max_waypoints, 2, CurveError)
     table = curve.arc_length_table
     length = table.length
     intervals = _intervals(length, spacing_m, count, max_waypoints)

@@ -51,9 +51,11 @@ DIRECT_MAX_DEGREE = 30
 #: Basis entries below exp(-NEGLIGIBLE_LOG) / (n + 1) are left out of the band: their sum is
 #: below 2e-22 of the largest control point, far under double rounding.
 NEGLIGIBLE_LOG = 50.0
-#: Direct bases of up to this many entries are kept, keyed by degree and parameters: every curve
-#: of one degree is analysed at the same parameters (its breakpoints' Chebyshev points), and a
-#: plan's profile and drawn points share theirs; recomputing them costs far more than a look-up.
+#: Bases of up to this many entries are remembered, keyed by degree and parameters: the curves
+#: of a plan's tied paths share a degree and are analysed at the same parameters (the Chebyshev
+#: points of their breakpoints), every profile of a size shares its parameters, and a plan asked
+#: for again repeats them all. Without the memo the 4 x 4 plan's curve work takes a third longer;
+#: bases of more entries (long curves, many waypoints) are computed afresh and not kept.
 BASIS_MEMO_ENTRIES = 1 << 13
 #: How many such bases are kept (at most 64 kB each, 4 MB in all).
 BASIS_MEMO_SIZE = 64
@@ -97,7 +99,7 @@ def _bernstein_band(degree: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]
             + np.log(t)[:, None] * index
             + np.log1p(-t)[:, None] * (degree - index)
         )
-    # exp() of arguments that give subnormal results is some 30 times slower than a zero.
+    # What cannot matter is exactly 0 (see LOG_UNDERFLOW), never a subnormal exp().
     log_band[~(log_band >= LOG_UNDERFLOW)] = -np.inf
     band = np.exp(log_band)
     # log(0) * 0 is NaN: the end rows are the unit vectors, exactly.
@@ -107,14 +109,16 @@ def _bernstein_band(degree: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]
 
 
 def _bernstein_direct(degree: int, t: np.ndarray) -> np.ndarray:
-    """The basis ``(m, degree + 1)`` by the textbook product, for low degrees only, where
-    no factor can overflow or underflow to harm: a few times faster than the log space."""
+    """The basis ``(m, degree + 1)`` by the textbook product, for degrees up to
+    :data:`DIRECT_MAX_DEGREE` only, where no factor can overflow or underflow to harm and the
+    ends are exact without the log space's special case."""
     i = np.arange(degree + 1)
     return _binomials(degree) * t[:, None] ** i * (1.0 - t)[:, None] ** (degree - i)
 
 
 def _direct_basis(degree: int, t: np.ndarray) -> np.ndarray:
-    """:func:`_bernstein_direct`, from the memo when the basis is small (read-only then)."""
+    """:func:`_bernstein_direct`, remembered when the basis is small (then read-only); a
+    remembered basis is the one that computing it again would give, bit for bit."""
     if t.size * (degree + 1) <= BASIS_MEMO_ENTRIES:
         return _memoised_direct_basis(degree, t.tobytes())
     return _bernstein_direct(degree, t)
@@ -194,7 +198,7 @@ def derivative_nodes(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     that shape.
     """
     n = nodes.shape[-2] - 1
-    # Differences by slicing: what np.diff computes, without its generality's overhead.
+    # Differences of neighbouring nodes: np.diff's formula, written out for the node axis.
     steps = nodes[..., 1:, :] - nodes[..., :-1, :]
     first = elevate(n * steps)
     if n < 2:

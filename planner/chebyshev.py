@@ -23,8 +23,6 @@ from functools import cache, cached_property
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
 
-from planner.checks import clamp
-
 #: Chebyshev points per piece: a degree-32 polynomial resolves a corner segment in one piece.
 CHEBYSHEV_POINTS = 33
 #: A piece is accepted when its last coefficients are below this fraction of the function's
@@ -43,7 +41,7 @@ MIN_PIECE_WIDTH = 1e-12
 MAX_PIECES = 200_000
 #: Up to this many points a Chebyshev series is evaluated as cosines, beyond by Clenshaw.
 TRIGONOMETRIC_MAX_POINTS = 512
-#: Double rounding unit, looked up once (np.finfo costs a microsecond a call).
+#: Double rounding unit: the rounding of a sample's parameter, see :func:`approximate`.
 _EPS = float(np.finfo(float).eps)
 
 
@@ -79,7 +77,7 @@ def chebyshev_cosines(x: np.ndarray, q: int) -> np.ndarray:
     One matrix serves every series evaluated at the same points (a series of fewer terms
     takes its first columns), which is how :func:`chebyshev_values` evaluates few points.
     """
-    return np.cos(np.arccos(clamp(x, -1.0, 1.0))[:, None] * chebyshev_orders(q))
+    return np.cos(np.arccos(x.clip(-1.0, 1.0))[:, None] * chebyshev_orders(q))
 
 
 @cache
@@ -136,10 +134,11 @@ class ChebyshevPieces:
         )
 
     def locate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The piece index ``(m,)`` of every parameter and its local coordinate ``x``."""
-        piece = clamp(np.searchsorted(self.breaks, t, side="right") - 1, 0, len(self.breaks) - 2)
+        """The piece index ``(m,)`` of every parameter and its local coordinate ``x``: the
+        piece is the number of inner breakpoints at or before ``t``."""
+        piece = self.breaks[1:-1].searchsorted(t, side="right")
         x = (t - self.breaks[piece]) / self.half_widths[piece] - 1.0
-        return piece, clamp(x, -1.0, 1.0)
+        return piece, x.clip(-1.0, 1.0)
 
     def evaluate(self, t: np.ndarray, component: int) -> np.ndarray:
         """One component of the approximation at parameters ``t`` ``(m,)``."""
@@ -181,10 +180,10 @@ def approximate(
         values, errors = function(nodes.ravel())
         values = values.reshape(*nodes.shape, -1)
         errors = errors.reshape(values.shape)
-        if not np.isfinite(errors).all():  # rare (a stop): spare the common case the copy
+        if not np.isfinite(errors).all():  # only next to a stop: unbounded errors count as 0
             errors = np.nan_to_num(errors, nan=0.0, posinf=0.0)
         finite = np.isfinite(values)
-        # Undefined samples are rare (a stop): spare the common case the masking.
+        # Samples are undefined only next to a stop; then they count as 0 in the coefficients.
         all_finite = bool(finite.all())
         cleaned = values if all_finite else np.where(finite, values, 0.0)
         # The function's size, from samples that are more than rounding noise.
@@ -210,7 +209,7 @@ def approximate(
             # undefined throughout (a curve that never moves) has nothing to resolve.
             undefined = (~finite).all(axis=1).any(axis=1)
             accept = resolved | undefined | (hi - lo <= MIN_PIECE_WIDTH) | (total >= MAX_PIECES)
-        if not done and accept.all():  # resolved at once, the usual case: already in order
+        if not done and accept.all():  # resolved at once: the pieces are already in order
             return ChebyshevPieces(
                 breaks=np.concatenate([lo, hi[-1:]]), coefficients=coefficients, nodes=nodes,
                 values=values, errors=largest_error, tolerance=tolerance, resolved=resolved,

@@ -31,8 +31,8 @@ import numpy as np
 from numpy.polynomial import chebyshev as cheb
 
 from planner.arclength import ArcLengthTable
-from planner.chebyshev import ChebyshevPieces, approximate, chebyshev_orders, chebyshev_values
-from planner.checks import clamp
+from planner.chebyshev import ChebyshevPieces, approximate, chebyshev_values
+from planner.checks import check_integer
 from planner.errors import CurveError
 
 if TYPE_CHECKING:
@@ -66,7 +66,7 @@ APPROXIMATION_MARGIN = 16.0
 ROUNDING_ULPS = 64.0
 #: Default number of points in the displayed curvature profile.
 DEFAULT_PROFILE_SAMPLES = 200
-#: Double rounding unit, looked up once (np.finfo costs a microsecond a call).
+#: Double rounding unit: the relative rounding of each term of a derivative's sum.
 _EPS = float(np.finfo(float).eps)
 
 
@@ -94,8 +94,8 @@ def _speed_cube_and_curvature(
     else:
         cross = np.linalg.norm(np.cross(first, second), axis=1)
     cube = speed**3
-    # Divided only where the curve moves (NaN elsewhere): nothing to divide by zero, so no
-    # error state to switch, which costs more than the division at these sizes.
+    # Divided only where the curve moves (NaN elsewhere): nothing is divided by zero, so there
+    # is no warning to silence.
     kappa = np.divide(cross, cube, out=np.full(speed.shape, np.nan), where=speed > stationary_speed)
     return speed, cube, kappa
 
@@ -151,7 +151,7 @@ def analyse(curve: Curve) -> CurveAnalysis:
         speed_error, kappa_error = curvature_rounding(
             speed, cube, second, curve.derivative_bounds(t)
         )
-        # Written column by column into the results: two stacks cost as much as the sums.
+        # Columns: 0 the speed, 1 the curvature, 2 the bending-energy density (errors alike).
         values, errors = np.empty((t.size, 3)), np.empty((t.size, 3))
         values[:, 0], values[:, 1], errors[:, 0], errors[:, 1] = (
             speed, kappa, speed_error, kappa_error
@@ -174,18 +174,16 @@ class CurvatureProfile:
 
     def as_list(self) -> list[list[float | None]]:
         """``[[t, kappa], ...]`` with null where the curvature is undefined."""
-        # tolist() converts to Python floats in one call, far faster than float() per entry.
+        # JSON takes Python floats: tolist() gives them, an array at a time.
         pairs = zip(self.t.tolist(), self.kappa.tolist(), strict=True)
-        if np.isfinite(self.kappa).all():  # the usual case: nothing to replace
+        if np.isfinite(self.kappa).all():  # defined everywhere: no entry to replace
             return list(map(list, pairs))
         return [[t, k if math.isfinite(k) else None] for t, k in pairs]
 
 
 def check_profile_samples(samples: int) -> int:
     """The request's ``curve.profile_samples``: an integer >= 2."""
-    if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 2:
-        raise CurveError("curve.profile_samples", f"must be an integer >= 2, got {samples!r}")
-    return int(samples)
+    return check_integer("curve.profile_samples", samples, 2, CurveError)
 
 
 def curvature_profile(curve: Curve, samples: int = DEFAULT_PROFILE_SAMPLES) -> CurvatureProfile:
@@ -260,22 +258,18 @@ def _polished_extremes(
     # the terms negates their sum exactly, so this is sign * value, bit for bit.
     own = pieces.coefficients[piece, :, 1] * sign[:, None]
     stencil = np.repeat(own, 3, axis=0)
-    orders = chebyshev_orders(own.shape[1])
     offsets = np.array([-EXTREMUM_STEP, 0.0, EXTREMUM_STEP])
     best = None
     for _ in range(EXTREMUM_NEWTON_STEPS):
-        trial = clamp(x[:, None] + offsets, -1.0, 1.0)
-        # chebyshev_values, inlined: the trial points are already in [-1, 1].
-        angles = np.arccos(trial).reshape(-1, 1)
-        left, middle, right = (np.cos(angles * orders) * stencil).sum(axis=1).reshape(
-            trial.shape).T
+        trial = (x[:, None] + offsets).clip(-1.0, 1.0)
+        left, middle, right = chebyshev_values(trial.reshape(-1), stencil.T).reshape(trial.shape).T
         best = middle if best is None else np.where(middle >= best, middle, best)
         bend = left - 2.0 * middle + right
         # A step only where the parabola bends the right way (no division by zero elsewhere).
         step = np.divide(
             0.5 * EXTREMUM_STEP * (left - right), bend, out=np.zeros_like(bend), where=bend < 0
         )
-        x = clamp(x + clamp(step, -EXTREMUM_MAX_STEP, EXTREMUM_MAX_STEP), -1.0, 1.0)
+        x = (x + step.clip(-EXTREMUM_MAX_STEP, EXTREMUM_MAX_STEP)).clip(-1.0, 1.0)
     final = chebyshev_values(x, own.T)
     return sign * np.maximum(best, final)
 
@@ -333,7 +327,8 @@ def summarize_curvature(curve: Curve) -> CurvatureSummary:
     unbounded = bool(undefined.any())
     if unbounded and undefined.all():  # nothing but a stop with a turn: nothing doubles determine
         return CurvatureSummary(math.nan, math.nan, math.nan, 0, math.nan, math.inf)
-    # nanargmax copies the array to mask its NaN: only worth it where there are some.
+    # argmax would pick a NaN; nanargmax skips them, by way of a masked copy, needed only
+    # where there are some.
     argmax, argmin = (np.nanargmax, np.nanargmin) if unbounded else (np.argmax, np.argmin)
     piece, at = np.divmod(np.array([argmax(dense), argmin(dense)]), dense.shape[1])
     extremes = dense[piece, at]

@@ -21,7 +21,7 @@ The curve modules import one another in one direction only, each importing only 
 before it here (``tests/planner/test_layering.py`` holds them to it)::
 
     planner.errors      the exception tree, CurveError among it
-    planner.checks      input checks (points, parameters, cell size) and clamp
+    planner.checks      input checks (points, parameters, numbers, cell size)
     planner.chebyshev   adaptive Chebyshev pieces of a function on [0, 1]
     planner.arclength   arc length from the speed's pieces; waypoints at equal spacing
     planner.curvature   the curvature formula, its profile, the adaptive analysis, the summary
@@ -33,10 +33,8 @@ before it here (``tests/planner/test_layering.py`` holds them to it)::
     planner.tiebreak    the paper's tie-break among equally cheap paths' curves
 
 A lower module that names :class:`Curve` in an annotation imports it only for type checkers
-(``if TYPE_CHECKING:``), which runs nothing. For callers that import them from here, this
-module also re-exports :class:`~planner.errors.CurveError`, the checks,
-:class:`~planner.deviation.PolylineDistance`, :func:`~planner.deviation.max_deviation` and its
-constants.
+(``if TYPE_CHECKING:``), which runs nothing. The service imports
+:class:`~planner.errors.CurveError` from here, beside the curves that raise it.
 """
 
 from __future__ import annotations
@@ -48,37 +46,16 @@ from numpy.typing import ArrayLike
 
 from planner.arclength import ArcLengthTable, Waypoints
 from planner.bezier import BezierCurve
-from planner.checks import as_parameters, as_points, check_cell_size, clamp
+from planner.checks import check_cell_size
 from planner.curvature import CurveAnalysis
-from planner.deviation import (
-    DEVIATION_CANDIDATES,
-    DEVIATION_MAX_SAMPLES,
-    DEVIATION_REFINE_POINTS,
-    DEVIATION_REFINE_ROUNDS,
-    DEVIATION_SAMPLES_PER_SEGMENT,
-    PolylineDistance,
-    max_deviation,
-)
-from planner.errors import CurveError, PlannerError
+from planner.errors import CurveError
 from planner.smoothing import PiecewiseCurve
 
 __all__ = [
     "CURVE_KINDS",
-    "DEVIATION_CANDIDATES",
-    "DEVIATION_MAX_SAMPLES",
-    "DEVIATION_REFINE_POINTS",
-    "DEVIATION_REFINE_ROUNDS",
-    "DEVIATION_SAMPLES_PER_SEGMENT",
     "Curve",
     "CurveError",
-    "PlannerError",
-    "PolylineDistance",
-    "as_parameters",
-    "as_points",
-    "check_cell_size",
-    "clamp",
     "make_curve",
-    "max_deviation",
 ]
 
 #: The curve kinds :func:`make_curve` builds, as the request's ``curve.kind`` names them.

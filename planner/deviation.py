@@ -13,6 +13,7 @@ worst peaks (:func:`max_deviation`). A curve reports it as ``curve.max_deviation
 
 from __future__ import annotations
 
+import statistics
 from functools import cache, cached_property
 from typing import TYPE_CHECKING
 
@@ -20,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.spatial import cKDTree
 
-from planner.checks import as_points, clamp
+from planner.checks import as_points
 from planner.errors import CurveError
 
 if TYPE_CHECKING:
@@ -45,8 +46,8 @@ class PolylineDistance:
         self._starts, self._ends = polyline[:-1], polyline[1:]
         # For measuring every pair: the segments' starts and directions coordinate-major
         # ``(d, k, 1)``, and each segment's 1 / |b - a|^2 ``(k, 1)`` (0 for a repeated node:
-        # u = 0 there). Segments run down the first axis so that the nearest is a reduction
-        # across rows, several times faster than one along each short row.
+        # u = 0 there). Segments run down the first axis, points along the second: the nearest
+        # segment of every point is one reduction over whole rows.
         self._a = np.ascontiguousarray(self._starts.T)[:, :, None]
         self._ab = np.ascontiguousarray((self._ends - self._starts).T)[:, :, None]
         squared = (self._ab * self._ab).sum(axis=0)
@@ -75,7 +76,8 @@ class PolylineDistance:
     def _to_segments(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Distances from points ``(m, 1, d)`` to segments ``a -> b`` (``(m | 1, k, d)``).
 
-        Coordinate by coordinate: numpy sums over a last axis of 2 or 3 slowly.
+        Coordinate by coordinate, as :meth:`_to_every_segment` measures: arrays of points and
+        segments rather than of their 2 or 3 coordinates.
         """
         dims = range(points.shape[-1])
         ab = [b[..., i] - a[..., i] for i in dims]
@@ -94,7 +96,7 @@ class PolylineDistance:
         along = offsets[0] * self._ab[0]
         for offset, ab in zip(offsets[1:], self._ab[1:], strict=True):
             along += offset * ab
-        u = clamp(along * self._inverse_squared, 0.0, 1.0)
+        u = (along * self._inverse_squared).clip(0.0, 1.0)
         for offset, ab in zip(offsets, self._ab, strict=True):
             offset -= u * ab
             offset *= offset
@@ -146,16 +148,6 @@ def _refine_grid() -> np.ndarray:
     return grid
 
 
-def _median(values: np.ndarray) -> float:
-    """:func:`numpy.median` of a 1-D array, bit for bit (the middle value, or the mean of the
-    two middle values), without the microseconds of its generality."""
-    ordered = np.sort(values)
-    middle = ordered.size // 2
-    if ordered.size % 2:
-        return float(ordered[middle])
-    return float((ordered[middle - 1] + ordered[middle]) / 2.0)
-
-
 def max_deviation(curve: Curve, polyline: ArrayLike) -> float:
     r"""The largest distance from the curve to the polyline, in metres.
 
@@ -181,7 +173,7 @@ def max_deviation(curve: Curve, polyline: ArrayLike) -> float:
     distance = PolylineDistance(nodes)
     table = curve.arc_length_table
     legs = nodes[1:] - nodes[:-1]
-    step = _median(np.sqrt((legs * legs).sum(axis=1)))
+    step = statistics.median(np.sqrt((legs * legs).sum(axis=1)).tolist())
     step = step / DEVIATION_SAMPLES_PER_SEGMENT if step > 0 else table.length
     count = int(min(np.ceil(table.length / max(step, 1e-300)), DEVIATION_MAX_SAMPLES))
     along = table.approximate_parameters(np.linspace(0.0, table.length, max(count, 1) + 1))

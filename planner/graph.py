@@ -36,7 +36,8 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse import csgraph
 
-from planner.grid import DIRECTION_ORDER, DIRECTIONS, Grid, shifted
+from planner.grid import Grid
+from planner.moves import DIRECTION_ORDER, DIRECTIONS, shifted
 from planner.paths import TIE_RTOL, Optimum, first_paths
 
 _EXACT_FLOAT_INTEGERS = 2.0**53  # counts below this are exact in float64
@@ -96,7 +97,7 @@ def optimum(grid: Grid, weights: np.ndarray, start: int, goal: int,
             directions: tuple[str, ...], tie_cap: int) -> Optimum:
     """Dijkstra from 0-based ``start``; the optimum at ``goal``, its ties and their exact count.
 
-    Codes index :data:`~planner.grid.DIRECTION_ORDER`; ``edges_relaxed`` is the number of edges
+    Codes index :data:`~planner.moves.DIRECTION_ORDER`; ``edges_relaxed`` is the number of edges
     leaving a reached node, each of which Dijkstra relaxes once.
     """
     cost, target = _layout(grid, weights, directions)
@@ -106,7 +107,7 @@ def optimum(grid: Grid, weights: np.ndarray, start: int, goal: int,
     if not np.isfinite(best):
         return Optimum(best, [], 0, None, relaxed)
 
-    # gain[u, j] = F(head) - F(u), by shifting F on the grid (cheaper than a gather); NaN off the
+    # gain[u, j] = F(head) - F(u), by shifting F on the grid (a move is a shift); NaN off the
     # grid, NaN or -inf from an unreached node: all compare False below.
     gain = np.empty_like(cost)
     on_grid = reach.reshape(grid.rows, grid.cols)

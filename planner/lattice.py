@@ -87,8 +87,8 @@ def monotone_costs(north: np.ndarray, west: np.ndarray) -> np.ndarray:
     offset[0].fill(np.inf)
     offset[0, 0] = 0.0
     # With every P finite no NaN can arise (D is finite or +inf, Q never -inf nor -0.0), and then
-    # fmin gives minimum's bits, faster: it skips minimum's NaN propagation. Sums that overflow
-    # to inf (weights near 1e308) keep minimum.
+    # fmin, which does not look for NaN to propagate, gives minimum's bits. Sums that overflow
+    # to inf (weights near 1e308) can make NaN, which minimum propagates to the answer.
     scan = (np.fmin if np.isfinite(prefix[:, -1]).all() else np.minimum).accumulate
     below = itertools.chain([None], offset[:-1])  # the row before; none for the start's row
     for r, (row, before) in enumerate(zip(offset, below, strict=True)):
@@ -166,7 +166,7 @@ def count_on_band(cost: np.ndarray, north: np.ndarray, west: np.ndarray,
     """
     rows, cols = cost.shape
     goal = rows * cols - 1
-    # memoryview items are Python floats: the same IEEE doubles, without numpy scalar overhead.
+    # memoryview items are Python floats, the same IEEE doubles: the walk below is plain Python.
     f = memoryview(np.ascontiguousarray(cost).reshape(-1))
     n = memoryview(np.ascontiguousarray(north).reshape(-1))  # index r * C + c, the node's own
     w = memoryview(np.ascontiguousarray(west).reshape(-1))  # index r * (C - 1) + c

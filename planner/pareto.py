@@ -35,7 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.errors import PlannerError
-from planner.grid import DIRECTION_ORDER, DIRECTIONS, Grid
+from planner.grid import Grid
+from planner.moves import DIRECTION_ORDER, DIRECTIONS
 from planner.paths import monotone_children, trace_back
 
 DEFAULT_MAX_LABELS = 5_000_000

@@ -1,7 +1,7 @@
 """Optimal paths: the :class:`Path` record, the tie tolerance, and listing tied paths in order.
 
 Every solver describes a path as its start node plus a sequence of *direction codes*, indices
-into :data:`planner.grid.DIRECTION_ORDER` (``N=0, W=1, S=2, E=3, NW=4, NE=5, SW=6, SE=7``).
+into :data:`planner.moves.DIRECTION_ORDER` (``N=0, W=1, S=2, E=3, NW=4, NE=5, SW=6, SE=7``).
 Paths are listed in lexicographic order of those codes, so ``"NNW" < "NWN" < "WNN"`` and, for
 the 4- and 8-neighbourhoods, a path goes before every other path that agrees with it up to a move
 where it moves earlier in that order. :func:`make_path` turns codes into a :class:`Path` with its
@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.grid import DIRECTION_ORDER, DIRECTIONS, Grid
+from planner.grid import Grid
+from planner.moves import DIRECTION_ORDER, DIRECTIONS
 
 #: Relative tolerance under which two path totals count as equal (a tie). Totals are float64
 #: sums: a weighted sum such as 0.1 * distance + 0.2 * time, or the same edges added in another
@@ -29,15 +30,14 @@ TIE_RTOL = 1e-9
 
 _DELTAS = np.array([DIRECTIONS[name] for name in DIRECTION_ORDER], dtype=np.int64)
 _DELTA_PAIRS = tuple(DIRECTIONS[name] for name in DIRECTION_ORDER)
-#: Paths of at most this many moves are walked in plain Python (see :func:`_make_short_path`).
-#: Measured with 3 objectives: 6 moves 6 us against 20 us for numpy, 32 moves 15 against 21,
-#: even at about 48.
+#: Paths of at most this many moves are walked in plain Python (:func:`_make_short_path`), longer
+#: ones with numpy. Walked with numpy, a small grid's tied paths (the paper's 4 x 4) would take
+#: nearly half its solving time, the fixed cost of a dozen numpy calls each; walked in Python, a
+#: long path would cost more than those calls. Both give the same Path (see test_paths.py).
 SHORT_PATH = 40
 _TOKENS = tuple(name if len(name) == 1 else f"[{name}]" for name in DIRECTION_ORDER)
 #: Spells codes written as the characters chr(code): str.translate maps each to its token.
 _TOKEN_TABLE = str.maketrans({chr(code): token for code, token in enumerate(_TOKENS)})
-#: Whole numbers sum exactly in float64 while the total stays below this (see exact_sums).
-_EXACT_WHOLE_SUM = 2.0**53
 
 
 @dataclass(frozen=True)
@@ -72,7 +72,7 @@ def make_path(grid: Grid, start_rc: tuple[int, int], codes: Sequence[int],
     """The :class:`Path` that leaves ``start_rc`` with the moves ``codes``.
 
     ``weights`` (float64 ``(n_objectives,)``) defines ``scalar``. Totals are summed from the
-    grid's own weights, exactly rounded (:func:`exact_sums`), so they do not depend on the solver.
+    grid's own weights, exactly rounded (:func:`math.fsum`), so they do not depend on the solver.
     Node ids come from one cumulative sum of id steps: a move ``(dr, dc)`` adds
     :math:`dr \\cdot \\mathrm{cols} + dc` to the id. Paths of at most :data:`SHORT_PATH` moves
     take :func:`_make_short_path`, the same values from a plain Python walk.
@@ -87,16 +87,15 @@ def make_path(grid: Grid, start_rc: tuple[int, int], codes: Sequence[int],
     sources = ids[:-1] - 1  # flat (row, col) index of the node each move leaves
     n_objectives = len(grid.objectives)
     values = np.empty((n_objectives, len(code_array)))
-    counts = np.bincount(code_array, minlength=len(DIRECTION_ORDER)).tolist()
-    used = [code for code, count in enumerate(counts) if count]
+    used = np.flatnonzero(np.bincount(code_array, minlength=len(DIRECTION_ORDER))).tolist()
     for code in used:
         costs = grid.edge_costs[DIRECTION_ORDER[code]].reshape(n_objectives, -1)
-        if code == used[0]:  # every move reads the first direction used; the others overwrite
-            costs.take(sources, axis=1, out=values)  # theirs (takes: boolean masks are slower)
+        if code == used[0]:  # every move takes the first direction's weight, then the moves
+            costs.take(sources, axis=1, out=values)  # of each other direction take theirs
         else:
             step = np.flatnonzero(code_array == code)
             values[:, step] = costs.take(sources[step], axis=1)
-    totals = exact_sums(values)
+    totals = [math.fsum(row) for row in values.tolist()]
     return Path(
         nodes=tuple(ids.tolist()),
         moves=code_array.tobytes().decode("ascii").translate(_TOKEN_TABLE),
@@ -107,10 +106,8 @@ def make_path(grid: Grid, start_rc: tuple[int, int], codes: Sequence[int],
 
 def _make_short_path(grid: Grid, start_rc: tuple[int, int], codes: Sequence[int],
                      weights: np.ndarray) -> Path:
-    """:func:`make_path` of a short path, walked move by move in Python: below
-    :data:`SHORT_PATH` moves the dozen numpy calls of the vectorised walk cost more than the
-    walk. Totals are :func:`math.fsum` of the same weights, which is what :func:`exact_sums`
-    gives."""
+    """:func:`make_path` of a short path (see :data:`SHORT_PATH`), walked move by move in
+    Python over the grid's weights as Python floats; the same nodes, moves and totals."""
     if isinstance(codes, np.ndarray):
         codes = codes.tolist()
     cols, plane = grid.cols, grid.rows * grid.cols
@@ -132,21 +129,6 @@ def _make_short_path(grid: Grid, start_rc: tuple[int, int], codes: Sequence[int]
         costs=dict(zip(grid.objectives, totals, strict=True)),
         scalar=math.fsum(w * total for w, total in zip(weights.tolist(), totals, strict=True)),
     )
-
-
-def exact_sums(values: np.ndarray) -> list[float]:
-    """The exactly rounded sum of each row of float64 ``(k, n)`` non-negative ``values``: what
-    :func:`math.fsum` gives.
-
-    Whole numbers whose total stays below :math:`2^{53}` sum exactly in any order (every partial
-    sum is a whole number below :math:`2^{53}`, hence a float64; a partial sum that rounds is above
-    it, and so is every sum after it), so numpy's pairwise sum gives fsum's bits, some ten times
-    sooner (a zero total is ``+0.0`` in both). Other values take fsum.
-    """
-    totals = values.sum(axis=1)
-    if totals.max() < _EXACT_WHOLE_SUM and (values == np.rint(values)).all():
-        return totals.tolist()
-    return [math.fsum(row) for row in values.tolist()]
 
 
 def first_paths(start: Hashable, goal: Hashable,

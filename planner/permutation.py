@@ -38,13 +38,13 @@ from __future__ import annotations
 import functools
 import itertools
 import math
-import numbers
 from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
 
-from planner.errors import PlannerError, TooManyPathsError
+from planner.checks import check_integer
+from planner.errors import TooManyPathsError
 from planner.paths import TIE_RTOL, Optimum, monotone_children, trace_back
 
 #: Leaves costed per block: 2 MiB of float64, small enough to stay in cache, large enough that
@@ -52,8 +52,10 @@ from planner.paths import TIE_RTOL, Optimum, monotone_children, trace_back
 BLOCK_LEAVES = 1 << 18
 #: Windows whose paths hold at most this many edges in all (paths x moves) are costed from a
 #: table (:func:`_small_table`): up to 9 x 9 windows (12,870 paths of 16 moves) and thin ones.
-#: Measured: 4x4 0.015 ms against 0.32 ms for the trees, 8x8 0.09 against 1.2, 9x9 0.4 against
-#: 1.5, and 10x10 (875,160 entries) 3.1 against 1.9, where the gather outgrows the cache.
+#: Growing the trees is a fixed cost that dwarfs costing a small window's few paths: with the
+#: table the paper's 4 x 4 plan is solved in an eighth of the time. Past this size the table's
+#: gather outgrows the cache and the trees are the quicker. Both give the same Optimum, bit for
+#: bit (tests/planner/test_permutation.py).
 SMALL_TABLE_ENTRIES = 1 << 18
 #: Tables kept, one per window size, least recently used dropped: each at most 1.25 MiB (int32
 #: indices and int8 codes), so 20 MiB at most.
@@ -74,9 +76,8 @@ def arrangements(n_north: int, n_west: int) -> Iterator[str]:
     >>> list(arrangements(1, 2))
     ['NWW', 'WNW', 'WWN']
     """
-    for name, value in (("n_north", n_north), ("n_west", n_west)):
-        if not isinstance(value, numbers.Integral) or isinstance(value, bool) or value < 0:
-            raise PlannerError(name, f"must be an integer >= 0, got {value!r}")
+    n_north = check_integer("n_north", n_north, 0)
+    n_west = check_integer("n_west", n_west, 0)
     length = n_north + n_west
     for norths in itertools.combinations(range(length), n_north):
         moves = ["W"] * length

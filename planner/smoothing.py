@@ -202,9 +202,8 @@ class PiecewiseCurve(CurveMethods):
 
     def _locate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         t = as_parameters(t)
-        last = self._spans.size - 1
-        segment = np.clip(np.searchsorted(self._knots, t, side="right") - 1, 0, last)
-        u = np.clip((t - self._knots[segment]) / self._spans[segment], 0.0, 1.0)
+        segment = self._knots[1:-1].searchsorted(t, side="right")  # inner knots at or before t
+        u = ((t - self._knots[segment]) / self._spans[segment]).clip(0.0, 1.0)
         return segment, u
 
     def evaluate(self, t: ArrayLike) -> np.ndarray:

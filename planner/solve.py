@@ -20,15 +20,16 @@ the same tie count and the same first tied paths; they differ in speed and in wh
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from planner import graph, lattice, pareto, permutation
+from planner.checks import check_integer, is_integer, is_number
 from planner.errors import GridError, PlannerError, UnreachableError
-from planner.grid import Grid, check_moves
+from planner.grid import Grid
+from planner.moves import check_moves
 from planner.paths import Optimum, Path, make_path
 
 __all__ = ["METHODS", "Path", "Solution", "pareto_front", "solve"]
@@ -90,8 +91,8 @@ def solve(
     _check_grid(grid)
     directions = check_moves(moves)
     start_rc, goal_rc = _endpoints(grid, start, goal, moves)
-    tie_cap = _positive_int("tie_cap", tie_cap)
-    max_permutation_paths = _positive_int("max_permutation_paths", max_permutation_paths)
+    tie_cap = check_integer("tie_cap", tie_cap, 1)
+    max_permutation_paths = check_integer("max_permutation_paths", max_permutation_paths, 1)
     if isinstance(objective, str) and objective == "pareto":
         weights, label = np.ones(len(grid.objectives)), "pareto"
     else:
@@ -147,7 +148,7 @@ def pareto_front(
     _check_grid(grid)
     directions = check_moves(moves)
     start_rc, goal_rc = _endpoints(grid, start, goal, moves)
-    max_labels = _positive_int("max_labels", max_labels)
+    max_labels = check_integer("max_labels", max_labels, 1)
     found = pareto.front(grid, start_rc, goal_rc, directions, max_labels)
     if not found.codes:
         raise _unreachable(grid, start_rc, goal_rc, moves)
@@ -189,15 +190,8 @@ def _check_grid(grid: object) -> None:
         raise PlannerError("grid", f"must be a planner.Grid, got {type(grid).__name__}")
 
 
-def _positive_int(name: str, value: object) -> int:
-    if not isinstance(value, numbers.Integral) or isinstance(value, bool) or value < 1:
-        raise PlannerError(name, f"must be an integer >= 1, got {value!r}")
-    return int(value)
-
-
 def _endpoint(grid: Grid, name: str, node_id: object) -> tuple[int, int]:
-    if (not isinstance(node_id, numbers.Integral) or isinstance(node_id, bool)
-            or not 1 <= node_id <= grid.n_nodes):
+    if not is_integer(node_id) or not 1 <= node_id <= grid.n_nodes:
         raise PlannerError(
             name, f"must be a node id of the {grid.rows} x {grid.cols} grid "
             f"(1..{grid.n_nodes}), got {node_id!r}"
@@ -250,8 +244,7 @@ def _objective_weights(grid: Grid, objective: object) -> tuple[np.ndarray, str]:
         if name not in names:
             known = ", ".join(repr(n) for n in names)
             raise PlannerError(f"objective.{name}", f"unknown objective; expected one of {known}")
-        if (not isinstance(weight, numbers.Real) or isinstance(weight, bool)
-                or not math.isfinite(weight) or weight < 0):
+        if not is_number(weight) or not math.isfinite(weight) or weight < 0:
             raise PlannerError(
                 f"objective.{name}", f"weight must be finite and >= 0, got {weight!r}"
             )

@@ -3,9 +3,12 @@ east = -col * cell, north = row * cell (DESIGN.md's numbering)."""
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+import itertools
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
+
+from planner import DIRECTION_ORDER
 
 #: The double rounding unit. A computed float is compared within a few of these times the scale
 #: of the quantity (another numpy, BLAS or CPU may round differently: FMA, SIMD, pairwise sums)
@@ -29,6 +32,17 @@ def nodes_of(
         row, col = row + dr, col + dc
         points.append((-col * cell, row * cell))
     return np.array(points)
+
+
+def codes_of(nodes: Sequence[int], cols: int) -> tuple[int, ...]:
+    """A path's node ids (1-based, rows of ``cols`` nodes) as its moves' direction codes: the
+    index of each move in ``planner.DIRECTION_ORDER``, the planner's listing order."""
+    by_step = {step: DIRECTION_ORDER.index(name) for name, step in STEPS_8.items()}
+    codes = []
+    for u, v in itertools.pairwise(nodes):
+        (r1, c1), (r2, c2) = divmod(u - 1, cols), divmod(v - 1, cols)
+        codes.append(by_step[r2 - r1, c2 - c1])
+    return tuple(codes)
 
 
 def monotone_moves(edges: int, seed: int) -> list[str]:

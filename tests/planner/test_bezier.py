@@ -12,7 +12,7 @@ from scipy.spatial import ConvexHull
 from planner.bezier import BezierCurve, bernstein_basis, elevate
 from planner.curve import CurveError
 
-from .conftest import EPS, de_casteljau, monotone_path
+from .conftest import EPS, de_casteljau, monotone_path, nodes_of
 
 
 def mp_basis(degree: int, t: mpmath.mpf) -> list[mpmath.mpf]:
@@ -236,3 +236,41 @@ class TestDegenerateAndBadInput:
         with pytest.raises(ValueError, match="needs at least 2") as info:
             BezierCurve([[0.0, 0.0]])
         assert info.value.field == "curve"  # type: ignore[attr-defined]
+
+
+# ----------------------------------------------------------------------------- what curves share
+
+def test_remembered_bases_give_what_the_basis_gives_bit_for_bit() -> None:
+    """Bases of a degree are remembered by their parameters (planner.bezier's memo): a curve
+    evaluated where another of its degree was gives what bernstein_basis gives there."""
+    t = np.linspace(0.0, 1.0, 41)
+    first, second = nodes_of("NWNWNW", 10.0), nodes_of("WNNWNW", 10.0)
+    basis = bernstein_basis(6, t)
+    for points in (first, second, first):
+        # Exact: the same basis times the same nodes, whether remembered or computed afresh.
+        np.testing.assert_array_equal(BezierCurve(points).evaluate(t.copy()), basis @ points)
+        expected = np.array([de_casteljau(points, u) for u in t])
+        np.testing.assert_allclose(BezierCurve(points).evaluate(t), expected, atol=1e-12)
+
+
+def test_points_handed_out_are_the_callers_to_change() -> None:
+    curve = BezierCurve(nodes_of("NNWW"))
+    t = np.linspace(0.0, 1.0, 9)
+    points = curve.evaluate(t)
+    points[:] = 123.0
+    _, first, _ = curve.derivatives(t)
+    handed_out = first.copy()
+    first[:] = -1.0
+    # Exact: a Bézier interpolates its end nodes exactly (planner.bezier's docstring, eq. 9).
+    np.testing.assert_array_equal(curve.evaluate(t)[[0, -1]], [[0.0, 0.0], [-2.0, 2.0]])
+    # Exact: the same call on the same curve and t gives the same bits, unless the -1.0
+    # written into the array handed out leaked back into the curve.
+    np.testing.assert_array_equal(curve.derivatives(t)[1], handed_out)
+
+
+def test_breakpoints_of_a_degree_cannot_be_changed_by_a_caller() -> None:
+    breaks = BezierCurve(nodes_of("NWNW")).breakpoints
+    with pytest.raises(ValueError, match="read-only"):
+        breaks[1] = 0.5
+    # Exact: the breakpoints' ends are pinned to 0.0 and 1.0.
+    assert BezierCurve(nodes_of("WWNN")).breakpoints[0] == 0.0

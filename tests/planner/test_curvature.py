@@ -192,3 +192,14 @@ class TestSummary:
         # Exact: extremes within the zero tolerance are 0.0 (summarize_curvature).
         assert (summary.max_abs, summary.sign_changes) == (0, 0)
         assert summary.bending_energy == pytest.approx(0.0, abs=STRAIGHT_ENERGY_ATOL)
+
+
+def test_profiles_share_their_parameters_but_not_their_curvature() -> None:
+    left = curvature_profile(make_curve(nodes_of("NW"), cell_size_m=1.0), 50)
+    right = curvature_profile(make_curve(nodes_of("WN"), cell_size_m=1.0), 50)
+    # Even parameters in [0, 1]: to an ulp or two of 1, however they are spaced out.
+    np.testing.assert_allclose(left.t, np.linspace(0.0, 1.0, 50), rtol=0, atol=4 * EPS)
+    assert right.t is left.t  # shared: the very same read-only array
+    np.testing.assert_allclose(left.kappa, -right.kappa[::-1], rtol=1e-12)
+    with pytest.raises(ValueError, match="read-only"):
+        left.t[0] = 0.5

@@ -1,26 +1,19 @@
-"""The grid model: numbering, constructors, and an exact message for every bad input."""
+"""The grid: its numbering, its read-only arrays, and the checks it makes of any arrays it is
+given; each form of weights builds the grid those arrays make (the forms: test_weights.py)."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from planner import Grid, GridError, PlannerError
+from planner import DIRECTIONS, Grid, GridError, PlannerError
 
 from .conftest import EPS
-
-
-def paper_edges() -> dict[tuple[int, int], dict[str, float]]:
-    """A 2 x 2 grid in the paper's matrix form: node 1 south-east, node 4 north-west."""
-    return {
-        (1, 2): {"distance": 2, "time": 3},   # W
-        (1, 3): {"distance": 4, "time": 1},   # N
-        (2, 4): {"distance": 1, "time": 1},   # N
-        (3, 4): {"distance": 5, "time": 2},   # W
-    }
-
 
 # ----------------------------------------------------------------------------- numbering
 
@@ -51,32 +44,6 @@ def test_directions_of_each_move_set() -> None:
         Grid.directions("diagonal")
 
 
-# ----------------------------------------------------------------------------- from_edges
-
-def test_from_edges_reads_the_paper_matrix_form() -> None:
-    grid = Grid.from_edges(2, 2, paper_edges())
-    # Exact, here and below: edge_cost and edge_costs hand back the user's numbers as stored
-    # float64, with no arithmetic on them.
-    assert grid.objectives == ("distance", "time")
-    assert set(grid.edge_costs) == {"N", "W"}
-    assert grid.edge_cost(1, 2) == {"distance": 2.0, "time": 3.0}
-    assert grid.edge_cost(3, 4) == {"distance": 5.0, "time": 2.0}
-    # [k, r, c] is objective k of the edge leaving (r, c); edges never given are NaN.
-    west = grid.edge_costs["W"]
-    assert west.shape == (2, 2, 2)
-    assert west[1, 0, 0] == 3.0
-    assert np.isnan(west[0, 0, 1])  # would leave the grid
-    with pytest.raises(GridError, match=r"^edge: there is no edge 2 -> 1 on this grid$"):
-        grid.edge_cost(2, 1)
-
-
-def test_from_edges_accepts_a_list_of_triples_and_diagonals() -> None:
-    grid = Grid.from_edges(2, 2, [(1, 4, {"risk": 0.5}), (4, 1, {"risk": 0})])
-    assert grid.objectives == ("risk",)
-    assert set(grid.edge_costs) == {"NW", "SE"}
-    assert grid.edge_cost(1, 4) == {"risk": 0.5}  # exact: the user's number, stored
-
-
 def test_grid_arrays_are_read_only_copies() -> None:
     north = np.ones((2, 2))
     grid = Grid.from_arrays(2, 2, {"time": {"N": north}})
@@ -86,52 +53,15 @@ def test_grid_arrays_are_read_only_copies() -> None:
         grid.edge_costs["N"][0, 0, 0] = 5.0
 
 
-@pytest.mark.parametrize(("edges", "message"), [
-    ({(1, 17): {"d": 1}},
-     r"^weights\.edges\[0\]\.to: node 17 is not on the 4 x 4 grid \(ids 1\.\.16\)$"),
-    ({(0, 2): {"d": 1}},
-     r"^weights\.edges\[0\]\.from: node 0 is not on the 4 x 4 grid \(ids 1\.\.16\)$"),
-    ([(1, 2, {"d": 1}), ("3", 4, {"d": 1})],
-     r"^weights\.edges\[1\]\.from: must be an integer node id, got '3'$"),
-    ({(1, 2): {"d": 1}, (1, 9): {"d": 1}},
-     r"^weights\.edges\[1\]\.to: node 9 is not a neighbour of node 1 \(an edge joins a node to "
-     r"one of its 8 neighbours\)$"),
-    ({(1, 1): {"d": 1}}, r"^weights\.edges\[0\]\.to: node 1 is not a neighbour of node 1"),
-    ([(1, 2, {"d": 1}), (5, 6, {"d": 1}), (1, 2, {"d": 2})],
-     r"^weights\.edges\[2\]: duplicates weights\.edges\[0\] \(edge 1 -> 2\)$"),
-    ({(1, 2): {"distance": 1, "time": 2}, (2, 3): {"distance": 1}},
-     r"^weights\.edges\[1\]\.cost: missing objective 'time' \(every edge must carry every "
-     r"objective that any edge carries: 'distance', 'time'\)$"),
-    ({(1, 2): {"distance": 1}, (2, 3): {"distance": 1, "time": 2}},
-     r"^weights\.edges\[0\]\.cost: missing objective 'time'"),
-    ({(1, 2): {"time": -1}}, r"^weights\.edges\[0\]\.cost\.time: must be finite and >= 0, got -1$"),
-    ({(1, 2): {"time": math.nan}},
-     r"^weights\.edges\[0\]\.cost\.time: must be finite and >= 0, got nan$"),
-    ({(1, 2): {"time": 1}, (2, 3): {"time": math.inf}},
-     r"^weights\.edges\[1\]\.cost\.time: must be finite and >= 0, got inf$"),
-    ({(1, 2): {"time": "fast"}},
-     r"^weights\.edges\[0\]\.cost\.time: must be a number, got 'fast'$"),
-    ({(1, 2): {"time": True}}, r"^weights\.edges\[0\]\.cost\.time: must be a number, got True$"),
-    ({(1, 2): [1, 2]},
-     r"^weights\.edges\[0\]\.cost: must map objective names to numbers, got \[1, 2\]$"),
-    ({(1, 2): {"combined": 1}},
-     r"^weights\.edges\[0\]\.cost\.combined: 'combined' is reserved"),
-    ({(1, 2): {"": 1}}, r"^weights\.edges\[0\]\.cost: objective names must be non-empty strings"),
-    ({1: {"d": 1}}, r"^weights\.edges\[0\]: key must be \(from, to\), got 1$"),
-    ([(1, 2)], r"^weights\.edges\[0\]: must be \(from, to, cost\), got \(1, 2\)$"),
-    ({}, r"^weights\.edges: must hold at least one edge$"),
-    ("1-2", r"^weights\.edges: must be a list or mapping of edges, got '1-2'$"),
-])
-def test_from_edges_rejects_bad_edges_naming_the_field(edges: object, message: str) -> None:
-    with pytest.raises(GridError, match=message):
-        Grid.from_edges(4, 4, edges)
 
+# ----------------------------------------------------------------------------- grid fields
 
 @pytest.mark.parametrize(("kwargs", "message"), [
     ({"rows": 0}, r"^grid\.rows: must be an integer >= 1, got 0$"),
     ({"cols": 2.5}, r"^grid\.cols: must be an integer >= 1, got 2\.5$"),
-    ({"cell_size_m": 0}, r"^grid\.cell_size_m: must be finite and > 0, got 0$"),
-    ({"cell_size_m": math.nan}, r"^grid\.cell_size_m: must be finite and > 0, got nan$"),
+    ({"cell_size_m": 0}, r"^grid\.cell_size_m: must be a positive finite number, got 0\.0$"),
+    ({"cell_size_m": math.nan}, r"^grid\.cell_size_m: must be a positive finite number, got nan$"),
+    ({"cell_size_m": "1"}, r"^grid\.cell_size_m: expected a number, got '1'$"),
     ({"blocked": [3, 40]}, r"^blocked\[1\]: node 40 is not on the 4 x 4 grid \(ids 1\.\.16\)$"),
     ({"blocked": [1.0]}, r"^blocked\[0\]: must be an integer node id, got 1\.0$"),
     ({"blocked": 5}, r"^blocked: must be a list of node ids, got 5$"),
@@ -142,102 +72,105 @@ def test_from_edges_rejects_bad_grid_fields(kwargs: dict, message: str) -> None:
         Grid.from_edges(args.pop("rows"), args.pop("cols"), args.pop("edges"), **args)
 
 
-# ----------------------------------------------------------------------------- from_arrays
 
-def test_from_arrays_ignores_entries_that_would_leave_the_grid() -> None:
-    north = [[1, 2], [None, "x"]]  # the top row's N edges leave the grid: anything goes
-    west = [[3, math.nan], [4, None]]
-    grid = Grid.from_arrays(2, 2, {"time": {"N": north, "W": west}})
-    # Exact: edge_cost hands back the user's numbers as stored float64.
-    assert grid.edge_cost(1, 3) == {"time": 1.0}
-    assert grid.edge_cost(2, 4) == {"time": 2.0}
-    assert grid.edge_cost(3, 4) == {"time": 4.0}
-    assert np.isnan(grid.edge_costs["N"][0, 1]).all()
-
-
-def test_from_arrays_keeps_the_users_objective_order() -> None:
-    ones = np.ones((3, 3))
-    grid = Grid.from_arrays(3, 3, {"time": {"N": ones, "W": 2 * ones},
-                                   "distance": {"W": ones, "N": ones}})
-    assert grid.objectives == ("time", "distance")
-    assert grid.edge_cost(1, 2) == {"time": 2.0, "distance": 1.0}  # exact: the user's numbers
-
-
-@pytest.mark.parametrize(("arrays", "message"), [
-    ({}, r"^weights\.arrays: must map at least one objective name to its directions$"),
-    ({"time": {}}, r"^weights\.arrays\.time: must map direction names to \(rows, cols\) arrays$"),
-    ({"time": {"Q": np.ones((3, 3))}},
-     r"^weights\.arrays\.time\.Q: unknown direction; expected one of N, W, S, E, NW, NE, SW, SE$"),
-    ({"time": {"N": np.ones((2, 3))}},
-     r"^weights\.arrays\.time\.N: shape \(2, 3\) does not match the grid's \(rows, cols\) = "
-     r"\(3, 3\)$"),
-    ({"time": {"N": [[1, 2, 3], [4, 5]]}},
-     r"^weights\.arrays\.time\.N: must be a \(rows, cols\) array of numbers$"),
-    ({"time": {"N": np.ones((3, 3)), "W": np.ones((3, 3))}, "distance": {"N": np.ones((3, 3))}},
-     r"^weights\.arrays\.distance: gives directions N but weights\.arrays\.time gives N, W "
-     r"\(every objective must give the same directions\)$"),
-    ({"time": {"N": np.where(np.eye(3, k=1, dtype=bool), np.nan, 1.0)}},
-     r"^weights\.arrays\.time\.N\[0\]\[1\]: must be finite and >= 0, got nan$"),
-    ({"time": {"W": np.full((3, 3), -2.0)}},
-     r"^weights\.arrays\.time\.W\[0\]\[0\]: must be finite and >= 0, got -2\.0$"),
-    ({"time": {"W": [[1, 1, 1], [1, "x", 1], [1, 1, 1]]}},
-     r"^weights\.arrays\.time\.W\[1\]\[1\]: must be a number, got 'x'$"),
-    ({"time": {"W": [[1, None, 1], [1, 1, 1], [1, 1, 1]]}},
-     r"^weights\.arrays\.time\.W\[0\]\[1\]: must be a number, got None$"),
-    ({"time": {"W": np.ones((3, 3), dtype=bool)}},
-     r"^weights\.arrays\.time\.W\[0\]\[0\]: must be a number, got True$"),
-    ({"pareto": {"W": np.ones((3, 3))}}, r"^weights\.arrays\.pareto: 'pareto' is reserved"),
-])
-def test_from_arrays_rejects_bad_arrays_naming_the_entry(arrays: dict, message: str) -> None:
-    with pytest.raises(GridError, match=message):
-        Grid.from_arrays(3, 3, arrays)
-
-
-# ----------------------------------------------------------------------------- random
-
-def test_random_draws_seeded_integers_within_bounds_for_the_move_set() -> None:
-    grid = Grid.random(5, 6, ("distance", "time", "fuel"), low=2, high=4, seed=7, moves="8")
-    assert grid.objectives == ("distance", "time", "fuel")
-    assert set(grid.edge_costs) == set(Grid.directions("8"))
-    for direction, costs in grid.edge_costs.items():
-        present = costs[~np.isnan(costs)]
-        # Exact: Grid.random stores seeded integer draws, whole numbers exactly in float64.
-        assert set(np.unique(present)) <= {2.0, 3.0, 4.0}, direction
-    again = Grid.random(5, 6, ("distance", "time", "fuel"), low=2, high=4, seed=7, moves="8")
-    other = Grid.random(5, 6, ("distance", "time", "fuel"), low=2, high=4, seed=8, moves="8")
-    for direction in grid.edge_costs:  # exact: the same seeded draws, whole numbers
-        np.testing.assert_array_equal(grid.edge_costs[direction], again.edge_costs[direction])
-    assert any(not np.array_equal(grid.edge_costs[d], other.edge_costs[d], equal_nan=True)
-               for d in grid.edge_costs)  # exact: whole-number draws of another seed
-
-
-def test_random_gives_every_monotone_edge_of_the_paper_grid() -> None:
-    grid = Grid.random(4, 4)
-    north, west = grid.edge_costs["N"], grid.edge_costs["W"]
-    assert np.isfinite(north[:, :3, :]).all()
-    assert np.isnan(north[:, 3, :]).all()
-    assert np.isfinite(west[:, :, :3]).all()
-    assert np.isnan(west[:, :, 3]).all()
-
-
-@pytest.mark.parametrize(("kwargs", "message"), [
-    ({"low": -1}, r"^weights\.random\.low: must be an integer >= 0, got -1$"),
-    ({"low": 5, "high": 3},
-     r"^weights\.random\.high: must be an integer >= weights\.random\.low \(5\), got 3$"),
-    ({"objectives": ()}, r"^weights\.random\.objectives: must be a non-empty list of names"),
-    ({"objectives": "time"}, r"^weights\.random\.objectives: must be a non-empty list of names"),
-    ({"objectives": ("time", "time")},
-     r"^weights\.random\.objectives\[1\]: duplicate objective 'time'$"),
-    ({"objectives": ("time", 3)},
-     r"^weights\.random\.objectives\[1\]: objective names must be non-empty strings, got 3$"),
-    ({"seed": "x"}, r"^weights\.random\.seed: must be an integer, got 'x'$"),
-    ({"moves": "6"}, r"^moves: unknown move set '6'"),
-])
-def test_random_rejects_bad_parameters(kwargs: dict, message: str) -> None:
-    with pytest.raises(PlannerError, match=message):
-        Grid.random(3, 3, **kwargs)
-
+# ----------------------------------------------------------------------------- the arrays
 
 def test_direct_construction_checks_array_shapes() -> None:
     with pytest.raises(GridError, match=r"^edge_costs\.N: shape \(2, 2\) must be "):
         Grid(2, 2, ("time",), {"N": np.ones((2, 2))}, np.zeros((2, 2), dtype=bool))
+
+
+def arrays_of(grid: Grid) -> dict[str, np.ndarray]:
+    return {direction: np.array(costs) for direction, costs in grid.edge_costs.items()}
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    (lambda a: a["N"].__setitem__((0, 0, 0), np.nan),
+     r"^edge_costs\.N: an edge must be absent \(NaN\) in every objective or none$"),
+    (lambda a: a["W"].__setitem__((1, 1, 0), -1.0),
+     r"^edge_costs\.W: weights must be finite and >= 0 \(NaN = no edge\)$"),
+    (lambda a: a["W"].__setitem__((0, 1, 0), math.inf),
+     r"^edge_costs\.W: weights must be finite and >= 0 \(NaN = no edge\)$"),
+    (lambda a: a["N"].__setitem__((slice(None), 2, 1), 1.0),
+     r"^edge_costs\.N: edges leaving the grid must be NaN$"),
+    (lambda a: a["W"].__setitem__((slice(None), 0, 3), 1.0),
+     r"^edge_costs\.W: edges leaving the grid must be NaN$"),
+    (lambda a: a.__setitem__("Q", a["N"]), r"^edge_costs: unknown directions \['Q'\]$"),
+])
+def test_direct_construction_checks_the_arrays_as_a_whole(change, message: str) -> None:
+    grid = Grid.random(3, 4)
+    arrays = arrays_of(grid)
+    change(arrays)
+    with pytest.raises(GridError, match=message):
+        Grid(3, 4, grid.objectives, arrays, grid.blocked)
+
+
+@pytest.mark.parametrize(("objectives", "message"), [
+    ((), r"^objectives: must name at least one objective$"),
+    (("time", "time"), r"^objectives: names must be unique, got \('time', 'time'\)$"),
+    (("combined",), r"^objectives\.combined: 'combined' is reserved"),
+])
+def test_direct_construction_checks_the_objectives(objectives: tuple, message: str) -> None:
+    with pytest.raises(GridError, match=message):
+        Grid(2, 2, objectives, {}, np.zeros((2, 2), dtype=bool))
+
+
+def test_direct_construction_checks_the_blocked_mask() -> None:
+    with pytest.raises(GridError, match=r"^blocked: shape \(3,\) does not match the grid "
+                                        r"\(2, 2\)$"):
+        Grid(2, 2, ("time",), {}, np.zeros(3, dtype=bool))
+
+
+@settings(derandomize=True, deadline=None, max_examples=30)
+@given(rows=st.integers(1, 5), cols=st.integers(1, 5), moves=st.sampled_from(["NW", "4", "8"]),
+       seed=st.integers(0, 1000))
+def test_a_grid_is_what_the_checking_constructor_makes_of_its_own_arrays(
+        rows: int, cols: int, moves: str, seed: int) -> None:
+    grid = Grid.random(rows, cols, moves=moves, seed=seed, blocked=[1], cell_size_m=2.0)
+    again = Grid(rows, cols, grid.objectives, dict(reversed(arrays_of(grid).items())),
+                 grid.blocked, grid.cell_size_m)
+    assert list(again.edge_costs) == list(grid.edge_costs)  # canonical order, whatever was given
+    for direction, costs in grid.edge_costs.items():
+        # Exact: both hold the same float64 numbers, copied without arithmetic.
+        np.testing.assert_array_equal(again.edge_costs[direction], costs)
+        np.testing.assert_array_equal(again.travel_costs(direction),
+                                      grid.travel_costs(direction))
+        assert not again.edge_costs[direction].flags.writeable
+
+
+# ----------------------------------------------------------------------------- what solvers read
+
+def closed_by_definition(grid: Grid, direction: str) -> np.ndarray:
+    """Bool (rows, cols): no edge leaves the node that way, or one of its ends is blocked."""
+    drow, dcol = DIRECTIONS[direction]
+    closed = np.ones((grid.rows, grid.cols), dtype=bool)
+    for r, c in np.ndindex(grid.rows, grid.cols):
+        if 0 <= r + drow < grid.rows and 0 <= c + dcol < grid.cols:
+            exists = not np.isnan(grid.edge_costs[direction][0, r, c])
+            closed[r, c] = not exists or grid.blocked[r, c] or grid.blocked[r + drow, c + dcol]
+    return closed
+
+
+@pytest.mark.parametrize("blocked", [[], [5, 7]])
+def test_travel_costs_are_the_weights_and_inf_where_an_edge_cannot_be_travelled(
+        blocked: list[int]) -> None:
+    grid = Grid.random(3, 4, moves="8", seed=2, blocked=blocked)
+    for direction, costs in grid.edge_costs.items():
+        closed = closed_by_definition(grid, direction)
+        travel = grid.travel_costs(direction)
+        assert np.isinf(travel[:, closed]).all()
+        np.testing.assert_array_equal(travel[:, ~closed], costs[:, ~closed])  # exact: copied
+        weights = np.array([0.5, 2.0])
+        scalar = grid.scalar_costs(direction, weights)
+        assert np.isinf(scalar[closed]).all()
+        # Two products and a sum per entry: within a few ulps of the same sum done by numpy.
+        np.testing.assert_allclose(scalar[~closed], weights @ costs[:, ~closed], rtol=4 * EPS)
+
+
+def test_costs_of_a_direction_without_edges_are_inf() -> None:
+    grid = Grid.random(2, 2)
+    assert isinstance(grid.edge_costs, Mapping)
+    assert "S" not in grid.edge_costs
+    assert np.isinf(grid.travel_costs("S")).all()
+    assert grid.travel_costs("S").shape == (2, 2, 2)
+    assert np.isinf(grid.scalar_costs("S", np.ones(2), slice(0, 1))).all()

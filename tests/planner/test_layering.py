@@ -1,4 +1,5 @@
-"""The curve modules import one another in one direction only, in the order planner.curve draws.
+"""The curve modules import one another in one direction only, in the order planner.curve draws;
+the grid's modules likewise, in the order GRID_LAYERS lists.
 
 Each module's imports are read from its source (every import statement, also those inside
 functions, which is where an import cycle likes to hide), and each module is imported first
@@ -134,9 +135,10 @@ def test_only_the_curve_protocol_is_imported_from_above_and_only_for_type_checke
 
 
 def test_no_other_planner_module_reaches_into_the_curve_modules() -> None:
-    """The solvers may raise planner.errors; nothing else of theirs touches the curves, so a
-    module that does must be one of the layers (or the package, which sits on top of all)."""
-    curves = set(LAYERS) - {"planner.errors"}
+    """The grid and the solvers may raise planner.errors and use the input checks of
+    planner.checks; nothing else of theirs touches the curves, so a module that does must be one
+    of the layers (or the package, which sits on top of all)."""
+    curves = set(LAYERS) - {"planner.errors", "planner.checks"}
     for path in sorted(PACKAGE_DIR.glob("*.py")):
         module = f"planner.{path.stem}"
         if module in LAYERS or path.stem == "__init__":
@@ -170,32 +172,35 @@ def test_module_imports_first_and_alone_loading_only_modules_below_it(module: st
     assert loaded - {module} <= set(LAYERS[: LAYERS.index(module)])
 
 
-#: What planner.curve exported before the curve modules were cut apart, and where each lives.
+#: What planner.curve exports besides its own names: the error its curves raise, which the
+#: service imports from here.
 CURVE_EXPORTS = {
     "CurveError": "planner.errors",
-    "PlannerError": "planner.errors",
-    "as_points": "planner.checks",
-    "as_parameters": "planner.checks",
-    "clamp": "planner.checks",
-    "check_cell_size": "planner.checks",
-    "PolylineDistance": "planner.deviation",
-    "max_deviation": "planner.deviation",
-    "DEVIATION_SAMPLES_PER_SEGMENT": "planner.deviation",
-    "DEVIATION_MAX_SAMPLES": "planner.deviation",
-    "DEVIATION_REFINE_POINTS": "planner.deviation",
-    "DEVIATION_REFINE_ROUNDS": "planner.deviation",
-    "DEVIATION_CANDIDATES": "planner.deviation",
     "CURVE_KINDS": "planner.curve",
     "Curve": "planner.curve",
     "make_curve": "planner.curve",
 }
 
 
-@pytest.mark.parametrize(("name", "home"), sorted(CURVE_EXPORTS.items()))
-def test_planner_curve_still_exports_what_it_exported(name: str, home: str) -> None:
+def test_planner_curve_exports_its_api_and_the_error_of_its_curves() -> None:
     curve = importlib.import_module("planner.curve")
-    assert name in curve.__all__
-    assert getattr(curve, name) is getattr(importlib.import_module(home), name)
+    assert sorted(curve.__all__) == sorted(CURVE_EXPORTS)
+    for name, home in CURVE_EXPORTS.items():
+        assert getattr(curve, name) is getattr(importlib.import_module(home), name)
+
+
+#: The grid's modules, bottom first: each may import, when it runs, only those before it here
+#: (and no curve module, see test_no_other_planner_module_reaches_into_the_curve_modules).
+GRID_LAYERS = ("planner.errors", "planner.checks", "planner.moves", "planner.weights",
+               "planner.grid")
+
+
+@pytest.mark.parametrize("module", GRID_LAYERS)
+def test_grid_module_imports_only_modules_below_it(module: str) -> None:
+    runtime, type_only = planner_imports(source_of(module))
+    below = set(GRID_LAYERS[: GRID_LAYERS.index(module)])
+    assert runtime <= below, f"{module} imports {sorted(runtime - below)}, not below it"
+    assert not type_only
 
 
 def test_the_package_exports_the_curve_api_beside_the_solvers() -> None:

@@ -13,7 +13,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planner import (
-    DIRECTION_ORDER,
     DIRECTIONS,
     Grid,
     PlannerError,
@@ -22,11 +21,12 @@ from planner import (
     solve,
 )
 
+from .conftest import codes_of
+
 NAMES = ("distance", "time", "fuel")
 # Cost vectors compare exactly throughout: every grid here has whole-number weights (Grid.random,
 # or from_edges of integers), Path.costs are their exactly rounded sums (math.fsum, planner.paths)
 # and so whole numbers exactly, and planner.pareto documents that it compares vectors exactly.
-TOKEN_OF = {delta: name for name, delta in DIRECTIONS.items()}
 
 
 def random_grid(rows: int, cols: int, n_objectives: int, seed: int, moves: str = "NW",
@@ -72,14 +72,6 @@ def monotone_paths(grid: Grid) -> tuple[np.ndarray, np.ndarray]:
     return codes[feasible], step.sum(axis=2).T[feasible]
 
 
-def codes_of(grid: Grid, nodes: tuple[int, ...]) -> tuple[int, ...]:
-    out = []
-    for u, v in itertools.pairwise(nodes):
-        (r1, c1), (r2, c2) = grid.node_rc(u), grid.node_rc(v)
-        out.append(DIRECTION_ORDER.index(TOKEN_OF[r2 - r1, c2 - c1]))
-    return tuple(out)
-
-
 def vector(grid: Grid, path) -> tuple[float, ...]:
     return tuple(path.costs[name] for name in grid.objectives)
 
@@ -98,7 +90,7 @@ def test_monotone_front_equals_brute_force(rows: int, cols: int, n_objectives: i
         return
     front = pareto_front(grid)
     # Exact: whole-number sums (see NAMES), the brute force's and fsum's alike.
-    assert {vector(grid, p): codes_of(grid, p.nodes) for p in front} == expected
+    assert {vector(grid, p): codes_of(p.nodes, grid.cols) for p in front} == expected
     assert [vector(grid, p) for p in front] == sorted(expected)
     assert all(p.scalar == sum(p.costs.values()) for p in front)
 
@@ -110,7 +102,8 @@ def test_monotone_front_equals_brute_force_on_larger_grids(side: int, n_objectiv
     grid = random_grid(side, side, n_objectives, seed, high=high)  # high=1: many equal vectors
     expected = brute_force_front(*monotone_paths(grid))  # 10 x 10: C(18, 9) = 48620 paths
     front = pareto_front(grid)
-    assert {vector(grid, p): codes_of(grid, p.nodes) for p in front} == expected  # whole numbers
+    # Exact: whole-number sums (see NAMES).
+    assert {vector(grid, p): codes_of(p.nodes, grid.cols) for p in front} == expected
     assert len(front) > 3
 
 
@@ -129,7 +122,7 @@ def simple_paths(grid: Grid, moves: str, start: int, goal: int) -> tuple[np.ndar
     if start in graph and goal in graph:
         for nodes in nx.all_simple_paths(graph, start, goal):
             total = np.sum([graph.edges[e]["cost"] for e in itertools.pairwise(nodes)], axis=0)
-            paths.append((codes_of(grid, tuple(nodes)), tuple(total.tolist())))
+            paths.append((codes_of(nodes, grid.cols), tuple(total.tolist())))
     paths.sort()
     width = max((len(p) for p, _ in paths), default=0)
     # Pad to a rectangle; 99 is no direction (no complete path is a prefix of another).
@@ -154,7 +147,7 @@ def test_label_setting_front_equals_brute_force_over_simple_paths(
             pareto_front(grid, start=start, goal=goal, moves=moves)
         return
     front = pareto_front(grid, start=start, goal=goal, moves=moves)
-    got = {vector(grid, p): codes_of(grid, p.nodes) for p in front}
+    got = {vector(grid, p): codes_of(p.nodes, grid.cols) for p in front}
     assert got.keys() == expected.keys()  # exact: whole-number sums (see NAMES)
     for path in front:
         assert len(set(path.nodes)) == len(path.nodes)

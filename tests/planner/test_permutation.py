@@ -7,13 +7,15 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from planner import Grid, TooManyPathsError, UnreachableError, arrangements, permutation, solve
 
 ALL_ONES = {"distance": 1, "time": 1}
 # Totals compare exactly throughout: every grid here has whole-number weights, whose float sums
-# are exact in any order (planner.paths.exact_sums), and Path totals are math.fsum of the grid's
-# own weights whichever solver found the path (planner.paths.make_path).
+# are exact in any order (every partial sum is a whole number far below 2**53), and Path totals
+# are math.fsum of the grid's own weights whichever solver found the path (planner.paths).
 
 
 def uniform_grid(rows: int, cols: int, blocked: tuple[int, ...] = ()) -> Grid:
@@ -138,12 +140,73 @@ def test_every_path_blocked_is_unreachable() -> None:
 
 def test_small_blocks_give_the_same_answer_as_one_block(monkeypatch: pytest.MonkeyPatch) -> None:
     grid = Grid.random(6, 7, seed=11, low=1, high=3)
+    monkeypatch.setattr(permutation, "SMALL_TABLE_ENTRIES", 0)  # the trees, in blocks
     whole = solve(grid, "combined", "permutation", tie_cap=50)
     monkeypatch.setattr(permutation, "BLOCK_LEAVES", 7)
     blocked = solve(grid, "combined", "permutation", tie_cap=50)
     assert blocked == whole  # exact: whole-number sums, and the same make_path for both
     assert blocked.paths_examined == math.comb(11, 5)
     assert blocked.tie_count == solve(grid, "combined", "dp").tie_count
+
+
+# ----------------------------------------------------------------------------- small windows
+
+# Weights that stress the float sums: ties among whole numbers, sums that round, signed zeros,
+# and inf (an edge that cannot be travelled).
+WEIGHTS = st.sampled_from([0.0, -0.0, 1.0, 2.0, 3.0, 0.1, 0.2, 0.3, 1e-9, 0.7, math.inf])
+
+
+def optimum(north: np.ndarray, west: np.ndarray, tie_cap: int, table_entries: int) -> object:
+    """The permutation method with windows of up to ``table_entries`` costed from a table."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(permutation, "SMALL_TABLE_ENTRIES", table_entries)
+        return permutation.optimum(north, west, tie_cap, 10**9)
+
+
+@settings(derandomize=True, deadline=None, max_examples=60)
+@given(rows=st.integers(1, 9), cols=st.integers(1, 9), tie_cap=st.integers(1, 40),
+       data=st.data())
+def test_small_windows_table_gives_what_the_trees_give(rows: int, cols: int, tie_cap: int,
+                                                       data: st.DataObject) -> None:
+    values = data.draw(st.lists(WEIGHTS, min_size=2 * rows * cols, max_size=2 * rows * cols))
+    north, west = np.array(values).reshape(2, rows, cols)
+    assert permutation.path_count(rows - 1, cols - 1) * (rows + cols - 2) <= (
+        permutation.SMALL_TABLE_ENTRIES)
+    table = optimum(north, west, tie_cap, permutation.SMALL_TABLE_ENTRIES)
+    trees = optimum(north, west, tie_cap, 0)
+    # Exact: planner.permutation's table adds in the order the trees add, bit for bit.
+    assert table == trees
+    assert math.copysign(1.0, table.value) == math.copysign(1.0, trees.value)
+
+
+def test_a_window_past_the_table_size_gives_the_same_from_a_table() -> None:
+    grid = Grid.random(10, 10, seed=3)
+    north, west = grid.scalar_costs("N", np.ones(2)), grid.scalar_costs("W", np.ones(2))
+    assert permutation.path_count(9, 9) * 18 > permutation.SMALL_TABLE_ENTRIES  # the trees
+    trees = optimum(north, west, 16, permutation.SMALL_TABLE_ENTRIES)
+    assert optimum(north, west, 16, 10**7) == trees  # exact: the same sums in the same order
+    assert trees.paths_examined == math.comb(18, 9)
+
+
+@pytest.mark.parametrize(("rows", "cols"), [(4, 4), (2, 7), (6, 3), (1, 5), (5, 1)])
+def test_small_windows_cost_every_arrangement_like_brute_force(rows: int, cols: int) -> None:
+    rng = np.random.default_rng(rows * 10 + cols)
+    north, west = rng.integers(1, 4, size=(2, rows, cols)).astype(float)
+    totals = {}
+    for moves in arrangements(rows - 1, cols - 1):
+        r = c = 0
+        total = 0.0
+        for move in moves:
+            total += north[r, c] if move == "N" else west[r, c]
+            r, c = (r + 1, c) if move == "N" else (r, c + 1)
+        totals[moves] = total
+    best = min(totals.values())
+    tied = [m for m, t in totals.items() if t == best]  # arrangements come in listing order
+    found = permutation.optimum(north, west, 1000, 10**9)
+    assert found.value == best  # exact: whole numbers (see ALL_ONES)
+    assert found.count == len(tied)
+    assert ["".join("NW"[code] for code in codes) for codes in found.first] == tied
+    assert found.paths_examined == len(totals)
 
 
 # ----------------------------------------------------------------------------- the guard

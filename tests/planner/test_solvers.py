@@ -24,14 +24,14 @@ from planner import (
     lattice,
     solve,
 )
-from planner.paths import exact_sums
+
+from .conftest import codes_of
 
 NAMES = ("distance", "time", "fuel")
 # Totals compare exactly where the weights are whole numbers (raw_grids draws integers) and the
 # objective weighs them by 1, 0.5 or 2: every term and partial sum is then a small binary
 # fraction, exact in float64 in any order, and Path totals are math.fsum, exactly rounded
 # (planner.paths). Where sums round (the tenths below) the code promises fsum's bits.
-TOKEN_OF = {delta: name for name, delta in DIRECTIONS.items()}
 
 
 @dataclass(frozen=True)
@@ -66,11 +66,7 @@ class RawGrid:
 
     def moves_of(self, nodes: list[int]) -> tuple[int, ...]:
         """A node sequence as direction codes (the planner's listing order)."""
-        out = []
-        for u, v in itertools.pairwise(nodes):
-            (r1, c1), (r2, c2) = divmod(u - 1, self.cols), divmod(v - 1, self.cols)
-            out.append(DIRECTION_ORDER.index(TOKEN_OF[r2 - r1, c2 - c1]))
-        return tuple(out)
+        return codes_of(nodes, self.cols)
 
 
 @st.composite
@@ -120,7 +116,7 @@ def brute_force_monotone(raw: RawGrid, objective: object) -> tuple[float, list[t
     return best, sorted(c for c, t in totals.items() if t == best and math.isfinite(t))
 
 
-def codes_of(raw: RawGrid, solution_paths: tuple) -> list[tuple[int, ...]]:
+def tie_codes(raw: RawGrid, solution_paths: tuple) -> list[tuple[int, ...]]:
     return [raw.moves_of(list(p.nodes)) for p in solution_paths]
 
 
@@ -142,7 +138,7 @@ def test_permutation_dp_dijkstra_and_brute_force_agree_on_monotone_grids(raw: Ra
         for method, solution in answers.items():
             assert solution.path.scalar == best, method  # exact: see NAMES
             assert solution.tie_count == len(optimal), method
-            assert codes_of(raw, solution.ties) == optimal[:5], method
+            assert tie_codes(raw, solution.ties) == optimal[:5], method
             assert solution.ties_capped == (len(optimal) > 5)
         # Exact: make_path's totals come from the grid's weights, not from the solver.
         assert answers["dp"].ties == answers["permutation"].ties == answers["dijkstra"].ties
@@ -160,7 +156,7 @@ def test_monotone_optimum_and_ties_match_networkx(raw: RawGrid) -> None:
     solution = solve(grid, "combined", tie_cap=1000)
     assert solution.path.scalar == nx.dijkstra_path_length(graph, 1, n)  # exact: whole numbers
     assert solution.tie_count == len(expected)
-    assert codes_of(raw, solution.ties) == expected
+    assert tie_codes(raw, solution.ties) == expected
 
 
 # ----------------------------------------------------------------------------- 4 and 8 moves
@@ -189,7 +185,7 @@ def test_dijkstra_matches_networkx_on_4_and_8_moves(raw: RawGrid, data: st.DataO
         expected = sorted(raw.moves_of(p)
                           for p in nx.all_shortest_paths(graph, start, goal, weight="weight"))
         assert solution.tie_count == len(expected)
-        assert codes_of(raw, solution.ties) == expected[:8]
+        assert tie_codes(raw, solution.ties) == expected[:8]
 
 
 @settings(derandomize=True, deadline=None, max_examples=30)
@@ -370,19 +366,6 @@ def test_path_totals_are_exactly_rounded_sums_of_the_grid_weights(raw: RawGrid,
         assert path.scalar == math.fsum(path.costs.values())
         tokens = [DIRECTION_ORDER[code] for code in raw.moves_of(list(path.nodes))]
         assert path.moves == "".join(t if len(t) == 1 else f"[{t}]" for t in tokens)
-
-
-@pytest.mark.parametrize("rows", [
-    [[2.0**53, 1.0, 1.0], [1.0, 2.0, 3.0]],      # whole numbers past 2**53: numpy's sum drops 2
-    [[0.1] * 10, [3.0] * 10],                    # tenths: not whole numbers
-    [[2.0**52, 2.0**52 - 1.0, 1.0], [7.0] * 3],  # a total of exactly 2**53
-    [[-0.0, -0.0, -0.0], [0.0, 5.0, 0.0]],       # zero totals are +0.0, as fsum gives
-])
-def test_exact_sums_are_fsum(rows: list[list[float]]) -> None:
-    totals = exact_sums(np.array(rows))
-    expected = [math.fsum(row) for row in rows]
-    assert totals == expected  # exact: exact_sums promises what math.fsum gives
-    assert [math.copysign(1, t) for t in totals] == [math.copysign(1, t) for t in expected]
 
 
 def test_start_and_goal_anywhere_with_4_moves() -> None:

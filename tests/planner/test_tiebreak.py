@@ -8,10 +8,12 @@ import itertools
 import numpy as np
 import pytest
 
+from planner.bezier import BezierCurve
+from planner.curvature import summarize_curvature
 from planner.curve import CurveError, make_curve
 from planner.tiebreak import CRITERIA, CurveReport, rank_by_curvature
 
-from .conftest import EPS
+from .conftest import EPS, nodes_of
 
 CELL = 10.0
 #: How closely 100,001 samples pin a curve's curvature figures (they miss a peak by ~5e-9 of
@@ -163,3 +165,11 @@ class TestBadInput:
     def test_a_candidate_with_one_node(self) -> None:
         with pytest.raises(CurveError, match=r"^curve: needs at least 2 control points, got 1$"):
             rank_by_curvature([nodes("NW"), np.zeros((1, 2))], cell_size_m=CELL)
+
+
+def test_tied_candidates_rank_as_if_each_were_alone() -> None:
+    paths = [nodes_of("NWNWNW", 10.0), nodes_of("WNNWNW", 10.0), nodes_of("NNNWWW", 10.0)]
+    ranked = rank_by_curvature(paths, cell_size_m=10.0)
+    for report, path in zip(ranked.reports, paths, strict=True):
+        # Exact: a report's summary is summarize_curvature(BezierCurve(nodes)), this same code.
+        assert report.summary == summarize_curvature(BezierCurve(path))
