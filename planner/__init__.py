@@ -6,12 +6,16 @@ Then the curve through the planned path: :func:`make_curve` builds either kind
 (:class:`BezierCurve`, :class:`PiecewiseCurve`; both a :class:`Curve`), whose curvature
 (:func:`summarize_curvature`, :func:`curvature_profile`) the tie-break ranks
 (:func:`rank_by_curvature`) and whose waypoints lie at equal arc length (:class:`Waypoints`).
+Zones on the map (:func:`polygon_zone`, :func:`circle_zone`) close nodes and edges or make them
+dearer (:func:`apply_zones`), and the flown curve is kept clear of them (:func:`fly_clear`),
+within the vehicle's turn radius (:func:`check_turns`).
 Every error is a :class:`PlannerError` (a ``ValueError``) carrying the ``field`` at fault and the
 ``reason``; its message is ``"<field>: <reason>"``.
 """
 
 from planner.arclength import DEFAULT_MAX_WAYPOINTS, Waypoints, sample_by_arclength
 from planner.bezier import BezierCurve
+from planner.clearance import Clearance, Flight, check_turns, fly_clear, turn_radius
 from planner.curvature import (
     CurvatureProfile,
     CurvatureSummary,
@@ -25,6 +29,7 @@ from planner.errors import (
     PlannerError,
     TooManyPathsError,
     UnreachableError,
+    ZoneError,
 )
 from planner.grid import Grid
 from planner.moves import DIRECTION_ORDER, DIRECTIONS, MOVE_SETS
@@ -33,6 +38,8 @@ from planner.permutation import arrangements
 from planner.smoothing import PiecewiseCurve
 from planner.solve import METHODS, Solution, pareto_front, solve
 from planner.tiebreak import CurveReport, TieBreak, rank_by_curvature
+from planner.zoned_grid import ZonedGrid, apply_zones
+from planner.zones import Zone, circle_zone, polygon_zone
 
 __all__ = [
     "CURVE_KINDS",
@@ -43,11 +50,13 @@ __all__ = [
     "MOVE_SETS",
     "TIE_RTOL",
     "BezierCurve",
+    "Clearance",
     "CurvatureProfile",
     "CurvatureSummary",
     "Curve",
     "CurveError",
     "CurveReport",
+    "Flight",
     "Grid",
     "GridError",
     "Path",
@@ -58,12 +67,21 @@ __all__ = [
     "TooManyPathsError",
     "UnreachableError",
     "Waypoints",
+    "Zone",
+    "ZoneError",
+    "ZonedGrid",
+    "apply_zones",
     "arrangements",
+    "check_turns",
+    "circle_zone",
     "curvature_profile",
+    "fly_clear",
     "make_curve",
     "pareto_front",
+    "polygon_zone",
     "rank_by_curvature",
     "sample_by_arclength",
     "solve",
     "summarize_curvature",
+    "turn_radius",
 ]

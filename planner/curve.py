@@ -31,10 +31,12 @@ before it here (``tests/planner/test_layering.py`` holds them to it)::
     planner.smoothing   the piecewise curve: straight runs and rounded corners
     planner.curve       this module: the Curve protocol and make_curve
     planner.tiebreak    the paper's tie-break among equally cheap paths' curves
+    planner.clearance   the flown curve against the zones and the vehicle's turn radius
 
-A lower module that names :class:`Curve` in an annotation imports it only for type checkers
-(``if TYPE_CHECKING:``), which runs nothing. The service imports
-:class:`~planner.errors.CurveError` from here, beside the curves that raise it.
+They may also import the grid's modules that import no curve module (``planner.zones``, whose
+zones the clearance measures against). A lower module that names :class:`Curve` in an
+annotation imports it only for type checkers (``if TYPE_CHECKING:``), which runs nothing. The
+service imports :class:`~planner.errors.CurveError` from here, beside the curves that raise it.
 """
 
 from __future__ import annotations

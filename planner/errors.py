@@ -8,7 +8,8 @@ input was wrong can catch one type::
           ├── GridError          bad grid, weights or blocked nodes
           ├── UnreachableError   no path from start to goal with the chosen moves
           ├── TooManyPathsError  the permutation method would examine more paths than allowed
-          └── CurveError         bad curve or waypoint input (the curve modules)
+          ├── CurveError         bad curve or waypoint input (the curve modules)
+          └── ZoneError          a bad zone, or one that closes the start, the goal or every path
 
 Every error carries ``field``, the input it is about, named as in the request JSON the service
 accepts (``weights.edges[3].cost.time``), and ``reason``, why it is wrong (``must be finite and
@@ -64,3 +65,8 @@ class TooManyPathsError(PlannerError):
 
 class CurveError(PlannerError):
     """A curve, curvature or waypoint input is invalid (``field`` e.g. ``"waypoints.count"``)."""
+
+
+class ZoneError(PlannerError):
+    """A zone is invalid, or it closes the start, the goal or every path (``field`` names the
+    zone, e.g. ``"zones[2]"``)."""

@@ -33,6 +33,7 @@ LAYERS = (
     "planner.smoothing",
     "planner.curve",
     "planner.tiebreak",
+    "planner.clearance",
 )
 #: The one name a module below planner.curve may import from above, for annotations only.
 TYPE_ONLY = ("planner.curve", "Curve")
@@ -117,10 +118,18 @@ def test_every_module_of_the_layers_exists_and_curve_draws_the_same_order() -> N
     assert drawn == list(LAYERS)
 
 
+def outside_the_curves() -> set[str]:
+    """The planner modules outside the layers (the grid's and the solvers'): none imports a
+    curve module (see test_no_other_planner_module_reaches_into_the_curve_modules), so a layer
+    may import them without closing a cycle."""
+    return {f"planner.{path.stem}" for path in PACKAGE_DIR.glob("*.py")
+            if path.stem != "__init__"} - set(LAYERS)
+
+
 @pytest.mark.parametrize("module", LAYERS)
 def test_module_imports_only_modules_below_it(module: str) -> None:
     runtime, _ = planner_imports(source_of(module))
-    below = set(LAYERS[: LAYERS.index(module)])
+    below = set(LAYERS[: LAYERS.index(module)]) | outside_the_curves()
     assert runtime <= below, f"{module} imports {sorted(runtime - below)}, not below it"
 
 
@@ -169,7 +178,7 @@ def test_module_imports_first_and_alone_loading_only_modules_below_it(module: st
     assert result.returncode == 0, result.stderr
     loaded = set(json.loads(result.stdout))
     assert module in loaded
-    assert loaded - {module} <= set(LAYERS[: LAYERS.index(module)])
+    assert loaded - {module} <= set(LAYERS[: LAYERS.index(module)]) | outside_the_curves()
 
 
 #: What planner.curve exports besides its own names: the error its curves raise, which the
@@ -192,7 +201,7 @@ def test_planner_curve_exports_its_api_and_the_error_of_its_curves() -> None:
 #: The grid's modules, bottom first: each may import, when it runs, only those before it here
 #: (and no curve module, see test_no_other_planner_module_reaches_into_the_curve_modules).
 GRID_LAYERS = ("planner.errors", "planner.checks", "planner.moves", "planner.weights",
-               "planner.grid")
+               "planner.grid", "planner.zones", "planner.zoned_grid")
 
 
 @pytest.mark.parametrize("module", GRID_LAYERS)
