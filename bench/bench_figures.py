@@ -31,7 +31,7 @@ from matplotlib.figure import Figure
 
 from service import figures
 from service.app import create_app
-from service.pipeline import make_plan
+from service.pipeline import build_grid, make_plan
 from service.routes.views import FigureCache
 from service.schemas import PlanRequest, paper_example
 from service.settings import Settings
@@ -148,8 +148,8 @@ def main() -> None:
     row("grid.png (image + collections)", ours, "one plot() per edge, no labels", naive)
 
     bench_route(big, repeat=3)
-    edges = int(np.sum([~np.isnan(v[0]) for v in figures._Plan(
-        big_document, big_request).grid.edge_costs.values()]))
+    grid = build_grid(PlanRequest.model_validate(big_request))
+    edges = int(np.sum([~np.isnan(v[0]) for v in grid.edge_costs.values()]))
     print(f"\n(100 x 100 grid: {edges} edges, {len(big_document['pareto'])} Pareto paths, "
           f"{len(big_document['ties'])} tied paths, {len(big_document['waypoints'])} waypoints)")
 

@@ -20,10 +20,11 @@ from fastapi.openapi.utils import get_openapi
 from mavlink.gcs.vehicles import VehicleLinks
 from mavlink.mock.autopilot import MockAutopilot
 from service.http_methods import HttpMethods
-from service.http_problems import BodySizeLimit, add_problem_schemas, install_problem_handlers
 from service.http_server import header_timeout_protocol
 from service.plan_workers import PlanWorkers
-from service.request_guards import ApiKeyBeforeBody, BodyReadTimeout
+from service.problems.handlers import install_problem_handlers
+from service.problems.openapi import add_problem_schemas
+from service.request_guards import ApiKeyBeforeBody, BodyReadTimeout, BodySizeLimit
 from service.routes import autopilot, health, missions, plans, views
 from service.settings import Settings
 from service.store import PlanStore

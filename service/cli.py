@@ -20,8 +20,8 @@ from mavlink.errors import MissionTransferError
 from mavlink.mission import diff_items, mission_from_dict
 from mavlink.mission.files import read_mission_file, write_atomically
 from service.pipeline import MISSION_FILES, make_plan, mission_file
-from service.problems import validation_messages
 from service.schemas import PAPER_EXAMPLE, PlanRequest
+from service.validation_messages import validation_messages
 
 EXIT_TRANSFER = 1  # the autopilot or the link failed; the message says which and why
 EXIT_USAGE = 2  # bad input: the request, a file, an argument

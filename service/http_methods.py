@@ -19,7 +19,9 @@ from __future__ import annotations
 from fastapi.routing import iter_route_contexts
 from starlette.responses import Response
 from starlette.routing import Match
-from starlette.types import ASGIApp, Message, Receive, Scope, Send
+from starlette.types import Message, Receive, Scope, Send
+
+from service.http_middleware import HttpMiddleware
 
 #: The order ``Allow`` lists methods in: the usual reading order, safe methods first.
 METHOD_ORDER = ("GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS")
@@ -43,16 +45,10 @@ def allowed_methods(scope: Scope) -> list[str]:
     return sorted(methods, key=lambda m: (known.get(m, len(known)), m))
 
 
-class HttpMethods:
+class HttpMethods(HttpMiddleware):
     """ASGI middleware: HEAD as GET without a body, OPTIONS, and the 405's ``Allow``."""
 
-    def __init__(self, app: ASGIApp) -> None:
-        self.app = app
-
-    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] != "http":
-            await self.app(scope, receive, send)
-            return
+    async def http(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["method"] == "OPTIONS" and (allowed := allowed_methods(scope)):
             response = Response(status_code=204, headers={"Allow": ", ".join(allowed)})
             await response(scope, receive, send)

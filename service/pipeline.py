@@ -21,7 +21,8 @@ from mavlink.mission.geo import Origin
 from planner.arclength import Waypoints
 from planner.curve import CurveError
 from planner.tiebreak import rank_by_curvature
-from service.schemas import PlanRequest, WeightedObjective
+from service.objectives import planner_objective
+from service.schemas import PlanRequest
 
 
 @dataclass(frozen=True)
@@ -73,10 +74,6 @@ def check_heights(request: PlanRequest) -> None:
     rows, cols = request.grid.rows, request.grid.cols
     if up is not None and (len(up) != rows or any(len(row) != cols for row in up)):
         raise planner.GridError("grid.up_m", f"expected {rows} rows of {cols} heights each")
-
-
-def planner_objective(objective: str | WeightedObjective) -> str | Mapping[str, float]:
-    return objective.weighted if isinstance(objective, WeightedObjective) else objective
 
 
 def path_document(path: planner.Path) -> dict[str, Any]:

@@ -1,6 +1,6 @@
 """What a request must show before the server spends anything on its body.
 
-Two ASGI middlewares, in front of the app (and of its body size limit):
+Three ASGI middlewares, in front of the app, in the order they act:
 
 :class:`ApiKeyBeforeBody`
     With API keys configured, every route that takes a body needs a key, so a request carrying
@@ -15,15 +15,23 @@ Two ASGI middlewares, in front of the app (and of its body size limit):
     answered 408 and its connection closed: a client trickling a body a byte at a time would
     otherwise hold a connection, and the request's memory, for ever. (The request line and
     headers have a timeout of their own, in the server: :mod:`service.http_server`.)
+
+:class:`BodySizeLimit`
+    A body over ``max_bytes`` is answered 413 before it is parsed: at once when its declared
+    ``Content-Length`` says so, else (chunked) as soon as the bytes counted pass the limit.
+    (Starlette's own limiter answers in plain text, which would break the one error shape.)
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import anyio
 from starlette.requests import Request
-from starlette.types import ASGIApp, Message, Receive, Scope, Send
+from starlette.types import Message, Receive, Scope, Send
 
-from service.http_problems import ProblemError, body_timeout, problem_answer
+from service.http_middleware import HttpMiddleware
+from service.problems.document import FieldError, ProblemError, problem_answer
 from service.security import bearer, require_api_key
 from service.settings import Settings
 
@@ -37,16 +45,55 @@ def carries_body(scope: Scope) -> bool:
     return False
 
 
-class ApiKeyBeforeBody:
+def _content_length(scope: Scope) -> int | None:
+    for name, value in scope["headers"]:
+        if name == b"content-length":
+            return int(value) if value.isdigit() else None
+    return None
+
+
+def _body_refused(status: int, kind: str, title: str, detail: str, reason: str) -> ProblemError:
+    """A problem with the body as a whole (field ``request``), answered before all of it was
+    read: the connection cannot carry another request, and must not stay busy with the unread
+    rest, so the answer closes it."""
+    return ProblemError(
+        status, kind, title, detail,
+        errors=[FieldError(field="request", in_="body", reason=reason)],
+        headers={"Connection": "close"},
+    )
+
+
+def body_timeout(seconds: float, *, stalled: bool) -> ProblemError:
+    """408: the body sent nothing for ``seconds`` (``stalled``), or was not all there after
+    ``seconds``."""
+    reason = (
+        f"no part of it arrived for {seconds:g} s"
+        if stalled
+        else f"not all of it arrived within {seconds:g} s"
+    )
+    return _body_refused(
+        408, "body-timeout", "Request body timeout", f"the request body timed out: {reason}",
+        reason,
+    )
+
+
+def body_too_large(limit: int) -> ProblemError:
+    """413: the body is, or would be, larger than ``limit`` bytes."""
+    return _body_refused(
+        413, "body-too-large", "Request body too large",
+        f"the request body exceeds the limit of {limit} bytes", f"larger than {limit} bytes",
+    )
+
+
+@dataclass
+class ApiKeyBeforeBody(HttpMiddleware):
     """ASGI middleware: with keys set, 401 for a request with a body and no accepted key,
     answered from its headers alone."""
 
-    def __init__(self, app: ASGIApp, settings: Settings) -> None:
-        self.app = app
-        self.settings = settings
+    settings: Settings
 
-    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] == "http" and self.settings.api_keys and carries_body(scope):
+    async def http(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if self.settings.api_keys and carries_body(scope):
             # A Request without receive: reading its body here would fail, not wait.
             request = Request(scope)
             try:
@@ -57,19 +104,15 @@ class ApiKeyBeforeBody:
         await self.app(scope, receive, send)
 
 
-class BodyReadTimeout:
+@dataclass
+class BodyReadTimeout(HttpMiddleware):
     """ASGI middleware: 408 when the body stalls ``idle_s`` between two chunks, or is not all
     there ``total_s`` after the request's headers were."""
 
-    def __init__(self, app: ASGIApp, idle_s: float, total_s: float) -> None:
-        self.app = app
-        self.idle_s = idle_s
-        self.total_s = total_s
+    idle_s: float
+    total_s: float
 
-    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] != "http":
-            await self.app(scope, receive, send)
-            return
+    async def http(self, scope: Scope, receive: Receive, send: Send) -> None:
         deadline = anyio.current_time() + self.total_s
         body_done = False
 
@@ -87,3 +130,29 @@ class BodyReadTimeout:
             raise body_timeout(self.idle_s if stalled else self.total_s, stalled=stalled)
 
         await self.app(scope, timed_receive, send)
+
+
+@dataclass
+class BodySizeLimit(HttpMiddleware):
+    """ASGI middleware: 413 for a request body over ``max_bytes``, before it is parsed."""
+
+    max_bytes: int
+
+    async def http(self, scope: Scope, receive: Receive, send: Send) -> None:
+        declared = _content_length(scope)
+        if declared is not None and declared > self.max_bytes:
+            refused = body_too_large(self.max_bytes)
+            await problem_answer(refused, Request(scope).url.path)(scope, receive, send)
+            return
+        received = 0
+
+        async def counting_receive() -> Message:
+            nonlocal received
+            message = await receive()
+            if message["type"] == "http.request":
+                received += len(message.get("body", b""))
+                if received > self.max_bytes:
+                    raise body_too_large(self.max_bytes)
+            return message
+
+        await self.app(scope, counting_receive, send)

@@ -17,7 +17,7 @@ from typing import Annotated
 from fastapi import Depends
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 
-from service.http_problems import FieldError, ProblemError
+from service.problems.document import FieldError, ProblemError
 from service.routes.deps import SettingsDep
 
 # auto_error=False: a missing or non-Bearer header comes back as None and is answered below

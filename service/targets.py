@@ -20,7 +20,8 @@ from mavlink.errors import InvalidLinkUrl
 from mavlink.gcs.vehicles import Vehicle, resolve_host, vehicle_at
 from mavlink.mock.autopilot import ground_station_url
 from mavlink.protocol.link import parse_url
-from service.http_problems import ProblemError, invalid_input, mavlink_problem
+from service.problems.document import ProblemError
+from service.problems.mapping import invalid_input, mavlink_problem
 
 EMBEDDED = "embedded"
 

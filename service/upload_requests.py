@@ -17,7 +17,8 @@ from pydantic import BaseModel, ConfigDict, Field
 from mavlink.errors import MavlinkError
 from mavlink.gcs.vehicles import Vehicle, VehicleLinks
 from mavlink.mission import Mission, mission_from_dict
-from service.http_problems import ProblemError, mavlink_problem, plan_not_found, transfers_busy
+from service.problems.document import ProblemError
+from service.problems.mapping import mavlink_problem, plan_not_found, transfers_busy
 from service.targets import EMBEDDED
 from service.uploads import (
     MAX_TIMEOUT_S,

@@ -22,7 +22,8 @@ edges and stays well under a second to draw.
 One job per module: :mod:`.plan` reads the plan once, :mod:`.style` holds the geometry, palette
 and layout every figure shares, :mod:`.grid`, :mod:`.curve`, :mod:`.curvature` and
 :mod:`.pareto` draw one figure each, :mod:`.output` encodes bytes deterministically, and
-:mod:`.catalogue` ties them together. Everything is imported from here.
+:mod:`.catalogue` ties them together. What other modules use is imported from here; the palette
+and the layout's measures stay in :mod:`.style`.
 """
 
 from .catalogue import (
@@ -38,64 +39,16 @@ from .errors import FigureError, FigureNotApplicableError, UnknownFigureError
 from .grid import EDGE_LABEL_MAX_EDGES, grid_figure
 from .output import MEDIA_TYPES, SVG_HASH_SALT, figure_bytes
 from .pareto import pareto_figure, pareto_pairs
-from .plan import _Plan as _Plan  # the benchmark and tests read a plan's grid through it
-from .plan import objective_text
-from .style import (
-    AXIS_LABELS_IN,
-    BLOCKED_COLOUR,
-    CHOSEN_COLOUR,
-    COLORBAR_IN,
-    COST_CMAP,
-    EDGE_COLOUR,
-    FIGURE_WIDTH_IN,
-    GOAL_COLOUR,
-    GRID_PANEL_IN,
-    LEGEND_ROW_IN,
-    MARGIN_LEFT_IN,
-    MARGIN_RIGHT_IN,
-    MARGIN_TOP_IN,
-    MIN_DRAW_SAMPLES,
-    OTHER_PROFILE_COLOUR,
-    PARETO_COLOUR,
-    PNG_DPI,
-    POLYGON_COLOUR,
-    PROFILE_COLOURS,
-    SAMPLES_PER_PIECE,
-    START_COLOUR,
-    TIE_COLOUR,
-    TITLE_Y,
-    drawing_parameters,
-)
+from .style import FIGURE_WIDTH_IN, PNG_DPI, drawing_parameters
 
 __all__ = [
-    "AXIS_LABELS_IN",
-    "BLOCKED_COLOUR",
-    "CHOSEN_COLOUR",
-    "COLORBAR_IN",
-    "COST_CMAP",
-    "EDGE_COLOUR",
     "EDGE_LABEL_MAX_EDGES",
     "FIGURE_NAMES",
     "FIGURE_WIDTH_IN",
-    "GOAL_COLOUR",
-    "GRID_PANEL_IN",
-    "LEGEND_ROW_IN",
-    "MARGIN_LEFT_IN",
-    "MARGIN_RIGHT_IN",
-    "MARGIN_TOP_IN",
     "MEDIA_TYPES",
-    "MIN_DRAW_SAMPLES",
-    "OTHER_PROFILE_COLOUR",
-    "PARETO_COLOUR",
     "PNG_DPI",
-    "POLYGON_COLOUR",
-    "PROFILE_COLOURS",
     "PROFILE_LEGEND_MAX",
-    "SAMPLES_PER_PIECE",
-    "START_COLOUR",
     "SVG_HASH_SALT",
-    "TIE_COLOUR",
-    "TITLE_Y",
     "WAYPOINT_LABEL_MAX",
     "FigureError",
     "FigureNotApplicableError",
@@ -107,7 +60,6 @@ __all__ = [
     "drawing_parameters",
     "figure_bytes",
     "grid_figure",
-    "objective_text",
     "pareto_figure",
     "pareto_pairs",
     "render",

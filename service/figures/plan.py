@@ -1,6 +1,6 @@
 """The plan as the figures read it, once: the request's grid, every path as points in
-metres, the curves rebuilt from the document, and how paths, costs and objectives are
-written for a person."""
+metres, the curves rebuilt from the document, and how paths and costs are written for a
+person (objectives are read by :mod:`service.objectives`)."""
 
 from __future__ import annotations
 
@@ -14,8 +14,9 @@ import numpy as np
 from planner.bezier import BezierCurve
 from planner.curve import Curve, make_curve
 from planner.smoothing import PiecewiseCurve
+from service.objectives import objective_text, objective_weights
 from service.pipeline import build_grid
-from service.schemas import PlanRequest, WeightedObjective
+from service.schemas import PlanRequest
 
 
 @dataclass(frozen=True)
@@ -59,13 +60,11 @@ class _Plan:
     def objective_weights(self) -> np.ndarray:
         """Float64 ``(n_objectives,)``: the weights of the scalar the cost map shows; the
         request's objective (the document says only "weighted", not the weights), and the
-        plain sum for ``combined`` and ``pareto``."""
-        objective = self.request.objective
-        if isinstance(objective, WeightedObjective):
-            return np.array([float(objective.weighted.get(name, 0.0)) for name in self.objectives])
-        if objective in self.objectives:
-            return np.array([float(name == objective) for name in self.objectives])
-        return np.ones(len(self.objectives))
+        plain sum for ``pareto``, which has none."""
+        weights = objective_weights(self.request.objective, self.objectives)
+        if weights is None:
+            return np.ones(len(self.objectives))
+        return np.array([float(weights.get(name, 0.0)) for name in self.objectives])
 
     @cached_property
     def curve_kind(self) -> str:
@@ -85,18 +84,6 @@ class _Plan:
         if route is self.chosen:
             return self.chosen_curve
         return make_curve(route.points, self.curve_kind, cell_size_m=self.grid.cell_size_m)
-
-
-def objective_text(objective: object) -> str:
-    """A request's objective as a person reads it: ``combined``, ``time``, or
-    ``weighted 0.7 × distance + 0.3 × time``."""
-    if isinstance(objective, WeightedObjective):
-        objective = objective.weighted
-    elif isinstance(objective, Mapping):
-        objective = objective.get("weighted", objective)
-    if isinstance(objective, Mapping):
-        return "weighted " + " + ".join(f"{w:g} × {name}" for name, w in objective.items())
-    return str(objective)
 
 
 def _nodes_text(nodes: Sequence[int], limit: int = 9) -> str:

@@ -15,7 +15,9 @@ from fastapi import APIRouter
 
 from mavlink.gcs.vehicles import Vehicle, VehicleLinks
 from mavlink.mission import item_to_dict
-from service.http_problems import ProblemError, problem_responses, transfers_busy
+from service.problems.document import ProblemError
+from service.problems.mapping import transfers_busy
+from service.problems.openapi import problem_responses
 from service.routes.deps import EmbeddedAutopilot, LinksDep, TargetsDep, TransferPoolDep
 from service.routes.models import AutopilotMission
 from service.security import ApiKey

@@ -24,10 +24,20 @@ def curveplan_version() -> str:
         return "0+unknown"
 
 
+STORE_EXAMPLE = {"ok": True, "plans": 3}
+AUTOPILOT_EXAMPLE = {"embedded": True, "address": "udpin:127.0.0.1:14550", "state": "running"}
+HEALTH_EXAMPLE = {
+    "status": "ok",
+    "version": "0.1.0",
+    "store": STORE_EXAMPLE,
+    "autopilot": AUTOPILOT_EXAMPLE,
+}
+
+
 class StoreHealth(BaseModel):
     """The plan store's state."""
 
-    model_config = ConfigDict(json_schema_extra={"examples": [{"ok": True, "plans": 3}]})
+    model_config = ConfigDict(json_schema_extra={"examples": [STORE_EXAMPLE]})
 
     ok: bool = Field(description="Whether the store answered a query.")
     plans: int | None = Field(description="How many plans it holds; null when not ok.")
@@ -36,13 +46,7 @@ class StoreHealth(BaseModel):
 class AutopilotHealth(BaseModel):
     """The embedded mock autopilot's state."""
 
-    model_config = ConfigDict(
-        json_schema_extra={
-            "examples": [
-                {"embedded": True, "address": "udpin:127.0.0.1:14550", "state": "running"}
-            ]
-        }
-    )
+    model_config = ConfigDict(json_schema_extra={"examples": [AUTOPILOT_EXAMPLE]})
 
     embedded: bool = Field(description="Whether this service runs a mock autopilot.")
     address: str | None = Field(description="Where it listens; null when not embedded.")
@@ -54,22 +58,7 @@ class AutopilotHealth(BaseModel):
 class Health(BaseModel):
     """The service's health; answered with 503 when `status` is `degraded`."""
 
-    model_config = ConfigDict(
-        json_schema_extra={
-            "examples": [
-                {
-                    "status": "ok",
-                    "version": "0.1.0",
-                    "store": {"ok": True, "plans": 3},
-                    "autopilot": {
-                        "embedded": True,
-                        "address": "udpin:127.0.0.1:14550",
-                        "state": "running",
-                    },
-                }
-            ]
-        }
-    )
+    model_config = ConfigDict(json_schema_extra={"examples": [HEALTH_EXAMPLE]})
 
     status: Literal["ok", "degraded"] = Field(description="`ok` when every part is well.")
     version: str = Field(description="The curveplan version serving.")

@@ -14,8 +14,10 @@ import anyio
 from fastapi import APIRouter, Path
 from fastapi.responses import Response
 
-from service.http_problems import ProblemError, plan_not_found, problem_responses
 from service.pipeline import MISSION_FILES, mission_file
+from service.problems.document import ProblemError
+from service.problems.mapping import plan_not_found
+from service.problems.openapi import problem_responses
 from service.routes.deps import (
     LinksDep,
     PlanId,

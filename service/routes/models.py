@@ -16,7 +16,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from service.http_problems import Problem
+from service.problems.document import Problem
 from service.schemas import OriginSpec
 
 

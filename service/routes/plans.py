@@ -15,8 +15,12 @@ from fastapi import APIRouter, Query, Request, Response
 from fastapi.responses import HTMLResponse, JSONResponse
 from pydantic import Field
 
-from service.http_problems import ProblemError, invalid_input, plan_not_found, problem_responses
-from service.page import HTML_MEDIA_TYPE, plan_list_page, prefers_html
+from service.http_accept import prefers_html
+from service.pages.plan_list import plan_list_page
+from service.pages.templates import HTML_MEDIA_TYPE
+from service.problems.document import ProblemError
+from service.problems.mapping import invalid_input, plan_not_found
+from service.problems.openapi import problem_responses
 from service.routes.deps import (
     LinksDep,
     PlanId,
@@ -146,6 +150,14 @@ def list_plans(
     return PlanPage(items=page.items, next_cursor=page.next_cursor, total=page.total)
 
 
+def stored_json(text: str | None, plan_id: str) -> Response:
+    """The JSON text the store holds for plan ``plan_id``, answered as it is (a document is not
+    decoded and encoded again); 404 when it holds none."""
+    if text is None:
+        raise plan_not_found(plan_id)
+    return Response(text, media_type="application/json")
+
+
 @router.get(
     "/plans/{plan_id}",
     response_class=JSONResponse,
@@ -156,10 +168,7 @@ def list_plans(
     },
 )
 def get_plan(plan_id: PlanId, store: StoreDep) -> Response:
-    text = store.get_json(plan_id)
-    if text is None:
-        raise plan_not_found(plan_id)
-    return Response(text, media_type="application/json")
+    return stored_json(store.get_json(plan_id), plan_id)
 
 
 @router.get(
@@ -173,10 +182,7 @@ def get_plan(plan_id: PlanId, store: StoreDep) -> Response:
 )
 def get_plan_request(plan_id: PlanId, store: StoreDep) -> Response:
     """The request as it was planned, so a plan can be redrawn or planned again."""
-    text = store.get_request_json(plan_id)
-    if text is None:
-        raise plan_not_found(plan_id)
-    return Response(text, media_type="application/json")
+    return stored_json(store.get_request_json(plan_id), plan_id)
 
 
 @router.delete(

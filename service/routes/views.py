@@ -24,14 +24,11 @@ from fastapi import APIRouter, Depends, Header, Path, Request
 from fastapi.responses import HTMLResponse, Response
 
 from service.figures import FIGURE_NAMES, MEDIA_TYPES, FigureNotApplicableError, render
-from service.http_problems import FieldError, ProblemError, plan_not_found, problem_responses
-from service.page import (
-    CSS_MEDIA_TYPE,
-    HTML_MEDIA_TYPE,
-    STYLESHEET,
-    plan_page,
-    stylesheet,
-)
+from service.pages.plan import plan_page
+from service.pages.templates import CSS_MEDIA_TYPE, HTML_MEDIA_TYPE, STYLESHEET, stylesheet
+from service.problems.document import FieldError, ProblemError
+from service.problems.mapping import plan_not_found
+from service.problems.openapi import problem_responses
 from service.routes.deps import PlanId, StoreDep
 
 router = APIRouter(tags=["views"])

@@ -7,9 +7,11 @@ from collections.abc import Callable, Iterator
 from typing import Any
 
 import pytest
+from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
 from service.app import create_app
+from service.problems.handlers import install_problem_handlers
 from service.settings import Settings
 
 
@@ -50,6 +52,24 @@ def make_client(settings: Settings) -> Iterator[Callable[..., TestClient]]:
 @pytest.fixture
 def client(make_client: Callable[..., TestClient]) -> TestClient:
     return make_client()
+
+
+@pytest.fixture
+def raising_client() -> Callable[[Exception], TestClient]:
+    """``raising_client(error)``: a client of a bare app with the problem handlers whose one
+    route, ``POST /fail``, raises ``error`` (a server error is answered, not raised)."""
+
+    def make(error: Exception) -> TestClient:
+        app = FastAPI()
+        install_problem_handlers(app)
+
+        @app.post("/fail")
+        def fail() -> None:
+            raise error
+
+        return TestClient(app, raise_server_exceptions=False)
+
+    return make
 
 
 def _assert_problem(response, status: int, field: str | None = None, where: str = "body") -> dict:

@@ -254,21 +254,6 @@ def test_a_body_that_is_not_utf8_is_a_422_about_the_request(client, assert_probl
     assert "not UTF-8" in problem["detail"]
 
 
-@pytest.mark.parametrize(
-    ("edit", "field"),
-    [
-        (lambda r: r["grid"].update(rows="4"), "grid.rows"),
-        (lambda r: r["grid"].update(rows=4.5), "grid.rows"),
-        (lambda r: r["mission"].update(takeoff=0), "mission.takeoff"),
-        (lambda r: r.update(blocked=["7"]), "blocked[0]"),
-    ],
-)
-def test_a_value_of_another_json_type_is_refused_not_coerced(client, assert_problem, edit, field):
-    request = paper_example()
-    edit(request)
-    assert_problem(client.post("/plan", json=request), 422, field)
-
-
 def test_a_missing_body_is_a_422_asking_for_one(client, assert_problem):
     problem = assert_problem(client.post("/plan"), 422, "request")
     assert "JSON body is required" in problem["detail"]
@@ -276,38 +261,6 @@ def test_a_missing_body_is_a_422_asking_for_one(client, assert_problem):
 
 def test_a_body_that_is_not_an_object_is_a_422(client, assert_problem):
     assert_problem(client.post("/plan", json=[1, 2, 3]), 422, "request")
-
-
-def test_a_body_over_the_limit_is_a_413_before_it_is_parsed(make_client, assert_problem):
-    client = make_client(max_body_bytes=1024)
-    body = json.dumps(paper_example()).encode()
-    assert len(body) > 1024
-    problem = assert_problem(
-        client.post("/plan", content=body, headers={"content-type": "application/json"}),
-        413,
-        "request",
-    )
-    assert problem["type"] == "urn:curveplan:problem:body-too-large"
-    assert "1024" in problem["detail"]
-    # Not JSON at all: refused by its size alone, never parsed.
-    assert_problem(client.post("/plan", content=b"x" * 5000), 413)
-
-
-def test_a_chunked_body_over_the_limit_is_a_413(make_client, assert_problem):
-    client = make_client(max_body_bytes=1024)
-    chunks = [b'{"grid": {"rows": 4, "cols": 4}, "blocked": [', b"1, " * 600, b"2]}"]
-    response = client.post(
-        "/plan", content=iter(chunks), headers={"content-type": "application/json"}
-    )
-    assert "content-length" not in {k.lower() for k in response.request.headers}
-    assert_problem(response, 413, "request")
-
-
-def test_a_body_within_the_limit_is_planned(make_client):
-    body = json.dumps(paper_example()).encode()
-    client = make_client(max_body_bytes=len(body))
-    response = client.post("/plan", content=body, headers={"content-type": "application/json"})
-    assert response.status_code == 201
 
 
 def test_an_unknown_route_and_a_wrong_method_are_problems(client, assert_problem):

@@ -338,7 +338,8 @@ def test_the_plan_list_in_a_browser_links_each_plan_to_its_page(served, browser,
     served_as = browser.evaluate("document.contentType")
     assert served_as == "text/html", (
         f"GET /plans answered a browser with {served_as}: for an Accept header that prefers "
-        "HTML (service.page.prefers_html) it must answer service.page.plan_list_page")
+        "HTML (service.http_accept.prefers_html) it must answer "
+        "service.pages.plan_list.plan_list_page")
     assert problems(events) == []
     assert_styled(browser.evaluate(STYLE), "laptop")
     links = browser.evaluate("Array.from(document.querySelectorAll('a')).map((a) => a.href)")

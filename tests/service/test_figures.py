@@ -33,6 +33,7 @@ from matplotlib.text import Text
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
+from planner.bezier import BezierCurve
 from service import figures
 from service.figures import (
     FigureNotApplicableError,
@@ -94,6 +95,11 @@ def bernstein_derivatives(control: np.ndarray, t: np.ndarray):
 def signed_curvature(control: np.ndarray, t: np.ndarray) -> np.ndarray:
     _, d1, d2 = bernstein_derivatives(control, t)
     return (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / np.linalg.norm(d1, axis=1) ** 3
+
+
+def flown_curve(document: dict) -> BezierCurve:
+    """The plan's Bézier, rebuilt from the control points its document gives."""
+    return BezierCurve(np.asarray(document["curve"]["control_points"], dtype=np.float64))
 
 
 def gid(fig, name: str):
@@ -338,7 +344,7 @@ def test_curve_figure_shows_the_papers_bezier_inside_its_convex_hull(paper):
     curve = gid(fig, "curve").get_xydata()
     # Endpoint interpolation (eq. 9) and the curve itself, against the Bernstein formula.
     np.testing.assert_allclose(curve[[0, -1]], nodes[[0, -1]], atol=1e-9)
-    t = drawing_parameters(figures._Plan(document, request).chosen_curve)
+    t = drawing_parameters(flown_curve(document))
     expected, _, _ = bernstein_derivatives(nodes, t)
     np.testing.assert_allclose(curve, expected, atol=1e-9)
     hull = MplPath(gid(fig, "convex-hull").get_xy())
@@ -427,7 +433,7 @@ def test_curvature_against_arc_length_uses_the_curves_true_length(paper):
     fig = build_figure("curvature", document, request)
     _, by_s = fig.axes
     nodes = positions(document["path"]["nodes"], 4, 10.0)
-    t = drawing_parameters(figures._Plan(document, request).chosen_curve)
+    t = drawing_parameters(flown_curve(document))
     s = gid(by_s, "profile-s-0").get_xdata()
 
     def speed(x: float) -> float:

@@ -13,7 +13,8 @@ from fastapi import Request
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from service.page import plan_list_page, plan_page, prefers_html
+from service.pages.plan import plan_page
+from service.pages.plan_list import plan_list_page
 from service.pipeline import make_plan
 from service.routes.plans import plan_list_response
 from service.schemas import PlanRequest, paper_example
@@ -188,7 +189,7 @@ def test_a_weighted_objective_is_shown_with_its_weights_and_value():
     heading = "objective (weighted 0.7 × distance + 0.3 × time)"
     for row in page.rows(table):
         expected = 0.7 * float(row["distance"]) + 0.3 * float(row["time"])
-        # The page shows 4 significant figures (service.page.number): within 5e-4 relative.
+        # The page shows 4 significant figures (service.pages.text.number): within 5e-4 relative.
         assert float(row[heading]) == pytest.approx(expected, rel=1e-3)
 
 
@@ -321,24 +322,6 @@ def test_an_empty_plan_list_says_how_to_make_one():
     page = Page(plan_list_page([], total=0))
     assert not page.tables
     assert "No plans yet" in "".join(page.text)
-
-
-@pytest.mark.parametrize(
-    ("accept", "html"),
-    [
-        ("text/html,application/xhtml+xml,application/xml;q=0.9,*/*;q=0.8", True),  # a browser
-        ("*/*", False),  # curl, httpx
-        (None, False),
-        ("", False),
-        ("application/json", False),
-        ("application/json, text/html;q=0.5", False),
-        ("text/html;q=0.5, application/json;q=0.4", True),
-        ("text/html;q=0", False),
-        ("application/xhtml+xml", True),
-    ],
-)
-def test_prefers_html_only_when_the_client_asks_for_html_first(accept, html):
-    assert prefers_html(accept) is html
 
 
 # --------------------------------------------------------------------------- the route

@@ -9,7 +9,8 @@ from fnmatch import fnmatch
 from pathlib import Path
 
 import service
-from service.page import plan_list_page, stylesheet
+from service.pages.plan_list import plan_list_page
+from service.pages.templates import stylesheet
 from service.schemas import paper_example
 from tests.service.test_page import Page
 

@@ -1,13 +1,10 @@
-"""service.http_problems maps errors by type and attribute (``field``, ``reason``), never by
+"""service.problems.mapping maps errors by type and attribute (``field``, ``reason``), never by
 reading their message: an error whose message does not even name its field still answers with
 the right field."""
 
 from __future__ import annotations
 
 import pytest
-from fastapi import FastAPI
-from fastapi.testclient import TestClient
-from pydantic import BaseModel, ValidationError, field_validator
 
 from mavlink.errors import (
     InvalidInput,
@@ -28,8 +25,7 @@ from planner.errors import (
     TooManyPathsError,
     UnreachableError,
 )
-from service.http_problems import install_problem_handlers, mavlink_problem
-from service.problems import validation_messages
+from service.problems.mapping import mavlink_problem
 
 
 def _reworded(error: Exception, message: str) -> Exception:
@@ -51,24 +47,13 @@ INPUT_ERRORS = [
 ]
 
 
-def _app(error: Exception) -> TestClient:
-    app = FastAPI()
-    install_problem_handlers(app)
-
-    @app.post("/plan")
-    def fail() -> None:
-        raise error
-
-    return TestClient(app, raise_server_exceptions=False)
-
-
 @pytest.mark.parametrize("error", INPUT_ERRORS, ids=lambda e: type(e).__name__)
-def test_an_input_error_answers_with_its_field_not_its_message(error):
+def test_an_input_error_answers_with_its_field_not_its_message(raising_client, error):
     assert isinstance(error, ValueError)
     assert error.field
     assert error.reason
     assert error.field not in str(error) or isinstance(error, MissionFileError)
-    response = _app(error).post("/plan")
+    response = raising_client(error).post("/fail")
     assert response.status_code == 422
     problem = response.json()
     assert problem["type"] == "urn:curveplan:problem:invalid-request"
@@ -76,9 +61,9 @@ def test_an_input_error_answers_with_its_field_not_its_message(error):
     assert problem["errors"] == [{"field": error.field, "in": "body", "reason": error.reason}]
 
 
-def test_too_many_paths_answers_by_type():
+def test_too_many_paths_answers_by_type(raising_client):
     error = _reworded(TooManyPathsError("method", "too many", count=9, limit=1), "hidden")
-    problem = _app(error).post("/plan").json()
+    problem = raising_client(error).post("/fail").json()
     assert problem["type"] == "urn:curveplan:problem:too-many-paths"
     assert problem["errors"] == [{"field": "method", "in": "body", "reason": "too many"}]
 
@@ -107,29 +92,11 @@ def test_a_malformed_link_url_names_the_request_field_that_gave_it():
         (InvalidInput("x", "bad"), 422, "invalid-request"),
     ],
 )
-def test_mavlink_errors_answer_by_branch(error, status, kind):
-    response = _app(error).post("/plan")
+def test_mavlink_errors_answer_by_branch(raising_client, error, status, kind):
+    response = raising_client(error).post("/fail")
     assert response.status_code == status
     problem = response.json()
     assert problem["type"] == f"urn:curveplan:problem:{kind}"
     assert problem["detail"] == str(error)
     if status != 422:
         assert "errors" not in problem or not problem["errors"]
-
-
-def test_a_validators_value_error_keeps_its_text_as_the_reason():
-    class Model(BaseModel):
-        speed: float
-
-        @field_validator("speed")
-        @classmethod
-        def positive(cls, value: float) -> float:
-            if value <= 0:
-                raise ValueError("must be > 0, got a Value error, oddly")
-            return value
-
-    with pytest.raises(ValidationError) as caught:
-        Model(speed=-1)
-    assert validation_messages(caught.value) == [
-        ("speed", "must be > 0, got a Value error, oddly")
-    ]

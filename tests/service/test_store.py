@@ -174,18 +174,23 @@ def test_a_failure_between_the_two_inserts_leaves_no_half_plan(db):
 
 KILLED_WRITER = textwrap.dedent(
     """
-    import json, os, signal, sys
+    import json, os, signal, sqlite3, sys
     from service.schemas import PlanRequest, paper_example
     from service.store import PlanStore
-
-    store = PlanStore(sys.argv[1])
 
     def die_before_the_request_insert(statement):
         # The plans row is written, the transaction is open: the process dies here.
         if statement.startswith("INSERT INTO plan_requests"):
             os.kill(os.getpid(), signal.SIGKILL)
 
-    store._connection.set_trace_callback(die_before_the_request_insert)
+    def traced_connect(*args, **kwargs):
+        connection = connect(*args, **kwargs)
+        connection.set_trace_callback(die_before_the_request_insert)
+        return connection
+
+    # Every connection the store opens is traced: it is watched from outside, not opened up.
+    connect, sqlite3.connect = sqlite3.connect, traced_connect
+    store = PlanStore(sys.argv[1])
     store.add(PlanRequest.model_validate(paper_example()), json.loads(sys.argv[2]))
     print("the writer was not killed")
     """

@@ -1,6 +1,8 @@
-"""Turning every failure a user can cause into one line that names the field and the reason.
+"""pydantic's validation errors as ``(field, reason)`` pairs: the field spelt as the request's
+JSON spells it (``weights.edges[3].cost``), the reason in plain words.
 
-The CLI prints these lines; the REST API wraps the same field and reason in a problem document.
+The CLI prints the pair as one line; the REST API puts the same field and reason in a problem
+document (:mod:`service.problems.mapping`).
 """
 
 from __future__ import annotations
