@@ -12,7 +12,9 @@ Each line prints curveplan's time beside its baseline measured in the same run, 
 - WPL 110 write + read against pymavlink's ``MAVWPLoader.save`` + ``load`` of the same items
   (which keep only 6 decimals; ours are exact);
 - ``.plan`` write + read against bare ``json.dumps`` + ``json.loads`` of the same document, the
-  floor for any JSON reader (ours validates every field on the way in).
+  floor for any JSON reader (ours validates every field on the way in);
+- the same with a fence (an ArduPilot Pixhawk's 84 fence items: polygons and circles) and 50
+  rally points beside the mission, read with ``loads_plan_file``.
 """
 
 from __future__ import annotations
@@ -31,11 +33,12 @@ import numpy as np
 import pymap3d
 from pymavlink import mavwp
 
-from mavlink.mission import build_mission
+from mavlink.mission import FenceCircle, FencePolygon, build_fence, build_mission, build_rally
 from mavlink.mission.files import (
     dumps_plan,
     dumps_waypoints,
     loads_plan,
+    loads_plan_file,
     loads_waypoints,
     plan_document,
 )
@@ -43,6 +46,7 @@ from mavlink.mission.geo import Origin, enu_to_geodetic
 
 ORIGIN = Origin(47.3977507, 8.5456074, 488.0)
 PIXHAWK_ITEMS = 724  # home + takeoff + 721 waypoints + RTL
+PIXHAWK_FENCE_ITEMS, PIXHAWK_RALLY_POINTS = 84, 50  # ArduPilot's StorageManager on a Pixhawk
 
 
 def best_of(function: Callable[[], object], repeat: int = 5) -> float:
@@ -111,6 +115,36 @@ def main() -> None:
         "bare json.dumps + loads",
         best_of(lambda: json.loads(json.dumps(document, indent=4, sort_keys=True))),
     )
+
+    fence, rally = pixhawk_fence_and_rally()
+    document = plan_document(mission, fence=fence, rally=rally)
+    row(
+        f".plan + fence {len(fence.items)} + rally {len(rally.items)}",
+        best_of(lambda: loads_plan_file(dumps_plan(mission, fence=fence, rally=rally))),
+        "bare json.dumps + loads",
+        best_of(lambda: json.loads(json.dumps(document, indent=4, sort_keys=True))),
+    )
+
+
+def pixhawk_fence_and_rally():
+    """A fence of as many items as an ArduPilot Pixhawk holds (8 polygons of 8 vertices, 20
+    circles) and as many rally points, within about 5 km of :data:`ORIGIN`."""
+    rng = np.random.default_rng(11)
+    origin = np.array([ORIGIN.lat, ORIGIN.lon])
+    centres = origin + rng.uniform(-0.05, 0.05, (28, 2))
+    angles = np.linspace(0, 2 * np.pi, 8, endpoint=False)
+    polygons = [
+        FencePolygon(
+            [(lat + 0.002 * np.sin(a), lon + 0.003 * np.cos(a)) for a in angles],
+            inclusion=index == 0,
+        )
+        for index, (lat, lon) in enumerate(centres[:8].tolist())
+    ]
+    circles = [FenceCircle(lat, lon, 50.0, inclusion=False) for lat, lon in centres[8:].tolist()]
+    fence = build_fence(polygons, circles)
+    assert len(fence.items) == PIXHAWK_FENCE_ITEMS
+    points = origin + rng.uniform(-0.05, 0.05, (PIXHAWK_RALLY_POINTS, 2))
+    return fence, build_rally([(lat, lon, 40.0) for lat, lon in points.tolist()])
 
 
 if __name__ == "__main__":

@@ -38,13 +38,22 @@ class Frame(IntEnum):
 
 
 class Command(IntEnum):
-    """The ``MAV_CMD`` values curveplan builds missions from."""
+    """The ``MAV_CMD`` values curveplan builds missions, fences and rally points from."""
 
     NAV_WAYPOINT = 16
     NAV_RETURN_TO_LAUNCH = 20
     NAV_LAND = 21
     NAV_TAKEOFF = 22
     DO_CHANGE_SPEED = 178
+    # The fence (MAV_MISSION_TYPE_FENCE): param1 is a polygon's vertex count (the same on each
+    # of its vertices) or a circle's radius in metres, param2 an inclusion zone's group.
+    NAV_FENCE_RETURN_POINT = 5000
+    NAV_FENCE_POLYGON_VERTEX_INCLUSION = 5001
+    NAV_FENCE_POLYGON_VERTEX_EXCLUSION = 5002
+    NAV_FENCE_CIRCLE_INCLUSION = 5003
+    NAV_FENCE_CIRCLE_EXCLUSION = 5004
+    # The rally points (MAV_MISSION_TYPE_RALLY): params 5-7 are the point.
+    NAV_RALLY_POINT = 5100
 
 
 @dataclass(frozen=True, slots=True, eq=False)

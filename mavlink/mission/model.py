@@ -8,8 +8,16 @@ globe, every altitude sane, see :func:`~mavlink.mission.checks.check_item`); the
 (:mod:`mavlink.mission.builder`) and the file readers only make valid ones.
 
 Flavours
-    ``ardupilot`` keeps home at seq 0 (ArduPilot does, and Mission Planner files start with it);
-    ``px4`` has no home item, and its home is separate and may be unknown.
+    ``ardupilot`` keeps home at seq 0 of the flight plan (ArduPilot does, and Mission Planner
+    files start with it); ``px4`` has no home item, and its home is separate and may be unknown.
+
+Mission types
+    A fence (``MAV_MISSION_TYPE_FENCE``) or a set of rally points (``MAV_MISSION_TYPE_RALLY``) is
+    a ``Mission`` too, of items of that type. It has no home item in either flavour (its
+    ``home``, if given, is the vehicle's, e.g. for the check that a fence contains it), and its
+    items must make a fence or rally points as MAVLink defines them
+    (:func:`~mavlink.mission.checks.check_fence_items`,
+    :func:`~mavlink.mission.checks.check_rally_items`); :mod:`mavlink.mission.fence` builds them.
 """
 
 from __future__ import annotations
@@ -17,7 +25,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-from mavlink.mission.checks import MissionError, check_item, is_integer
+from mavlink.mission.checks import TYPE_CHECKS, MissionError, check_item, is_integer
 from mavlink.mission.geo import Origin
 from mavlink.mission.items import MAX_ITEMS, Command, Frame, MissionItem, MissionType
 from mavlink.mission.wire import DEG_E7, GLOBAL_FRAMES, has_global_position
@@ -81,10 +89,11 @@ class Mission:
     """The items of one mission type, validated, with the metadata mission files need.
 
     ``home`` is quantised as the wire carries it (1e-7 degree, float32 altitude) so that a mission
-    written to a file and read back compares equal. For ``ardupilot`` it is item 0 (given or
-    not: a different one is an error), a command with a position in a global frame, its altitude
-    as that frame has it (GLOBAL's is above mean sea level); for ``px4`` it is separate and may
-    be unknown (``None``), e.g. for a mission downloaded from a vehicle.
+    written to a file and read back compares equal. For an ``ardupilot`` flight plan it is item 0
+    (given or not: a different one is an error), a command with a position in a global frame,
+    its altitude as that frame has it (GLOBAL's is above mean sea level); for ``px4``, and for
+    fences and rally points, it is separate and may be unknown (``None``), e.g. for a mission
+    downloaded from a vehicle.
     """
 
     items: tuple[MissionItem, ...]
@@ -98,12 +107,15 @@ class Mission:
         check_fits(len(items))
         for index, item in enumerate(items):
             _check_member(item, index, items[0])
+        mission_type = self.mission_type
+        if mission_type in TYPE_CHECKS:
+            TYPE_CHECKS[mission_type](items, "mission")
         if self.home is not None and not isinstance(self.home, Origin):
             raise MissionError(
                 "mission.home", f"expected an Origin, got {type(self.home).__name__}"
             )
         home = None if self.home is None else home_of(home_item(self.home))
-        if self.flavour == "ardupilot" and items:
+        if self.flavour == "ardupilot" and mission_type == MissionType.MISSION and items:
             home = _ardupilot_home(items[0], home)
         object.__setattr__(self, "home", home)
 

@@ -17,11 +17,12 @@ What it does, as system 1 / component 1:
 * ``MAV_CMD_DO_SET_MISSION_CURRENT`` (224): ACCEPTED (and ``MISSION_CURRENT``), or FAILED when
   the item does not exist; with ``set_current_command=False`` it answers UNSUPPORTED, as older
   firmware does, leaving ``MISSION_SET_CURRENT``. Every other command: UNSUPPORTED.
-* The whole mission protocol for missions, fences and rally points
+* The whole mission protocol for missions, fences and rally points, each kept apart
   (:mod:`mavlink.mock.mission_server`): atomic uploads, capacity, frame and command checks (every
   mission command of the flavour's dialect, see
-  :func:`~mavlink.mock.mission_server.mission_commands`), as patient with a lossy link as PX4 (an
-  upload is given up after 5 s of silence, not after a count of re-requests).
+  :func:`~mavlink.mock.mission_server.mission_commands`), the checks the flavour's firmware makes
+  of a fence and rally points (:mod:`mavlink.mock.firmware`), as patient with a lossy link as
+  PX4 (an upload is given up after 5 s of silence, not after a count of re-requests).
 
 Flavour ``ardupilot`` keeps home at seq 0 of the flight plan, as ArduPilot does: with no mission
 stored (at start, after a clear, after an empty upload) a download returns one item, home (a
@@ -49,6 +50,7 @@ from mavlink.errors import LinkError
 from mavlink.mission.geo import Origin
 from mavlink.mission.items import MissionItem, MissionType
 from mavlink.mission.model import home_item
+from mavlink.mock.firmware import firmware_for
 from mavlink.mock.mission_server import MissionServer, VehicleRules, mission_commands
 from mavlink.mock.store import MissionStore
 from mavlink.protocol.clock import FakeClock, ScheduledCall
@@ -86,9 +88,11 @@ class MockAutopilot:
     Use as a context manager, or ``start()`` / ``stop()``. On a socket it runs its own thread;
     on a :class:`~mavlink.protocol.memory_link.MemoryLink` it runs inside the link's fake clock.
 
-    ``capacity``: items per mission type (NO_SPACE beyond). ``store_path``: a JSON file the
-    missions are kept in and loaded from. ``timing``: its re-request timeouts and its patience
-    with a silent ground station.
+    ``capacity``: flight-plan items (NO_SPACE beyond); ``fence_capacity``/``rally_capacity``:
+    fence items and rally points, by default the flavour's (ArduPilot 84 and 50, PX4 64 and 32,
+    see :mod:`mavlink.mock.firmware`). ``home``: the vehicle's (PX4 refuses a fence that does
+    not contain it). ``store_path``: a JSON file the missions are kept in and loaded from.
+    ``timing``: its re-request timeouts and its patience with a silent ground station.
     ``system_id``/``component_id``: its address on a socket (a memory link brings its own).
     ``set_current_command``: answer MAV_CMD_DO_SET_MISSION_CURRENT (else UNSUPPORTED).
     ``tamper`` (tests): rewrite each completed upload before it is stored.
@@ -100,6 +104,8 @@ class MockAutopilot:
         *,
         flavour: Flavour = "ardupilot",
         capacity: int = 724,
+        fence_capacity: int | None = None,
+        rally_capacity: int | None = None,
         store_path: str | os.PathLike[str] | None = None,
         signing_key: bytes | str | None = None,
         timing: Timing | None = None,
@@ -122,8 +128,15 @@ class MockAutopilot:
         self.flavour = flavour
         self._system, self._component = system_id, component_id
         self._timing = timing or Timing()
+        firmware = firmware_for(
+            flavour,
+            mission_capacity=capacity,
+            home=Origin(*home),
+            fence_capacity=fence_capacity,
+            rally_capacity=rally_capacity,
+        )
         self._rules = VehicleRules(
-            capacity=capacity, commands=mission_commands(_DIALECTS[flavour])
+            capacity=capacity, commands=mission_commands(_DIALECTS[flavour]), firmware=firmware
         )
         self._signing_key = signing_key
         self._faults = (receive_faults or Faults(), send_faults or Faults(), seed)

@@ -14,9 +14,13 @@ rejected, cancelled by the GCS or abandoned for silence leaves the previous miss
   upload is open is answered with OPERATION_CANCELLED;
 * a ``MISSION_COUNT`` from the same GCS restarts its upload; one from another GCS, or for another
   mission type, while an upload is open is DENIED;
-* more items than ``capacity`` are refused with NO_SPACE, an unknown frame with
+* more items than the type's capacity are refused with NO_SPACE, an unknown frame with
   UNSUPPORTED_FRAME, a command the vehicle's firmware does not take (for that mission type,
   see :func:`mission_commands`) with UNSUPPORTED, each with a ``STATUSTEXT`` saying why;
+* a fence or rally item, and a whole fence or set of rally points, is checked as the
+  flavour's firmware checks it, and stored as that firmware keeps it
+  (:mod:`mavlink.mock.firmware`: ArduPilot's vertex counts and radii, PX4's home inside the
+  fence, ...); a refusal leaves the stored fence or rally points as they were;
 * re-requests go on, at the adaptive pace (at most ``item_timeout`` apart, PX4's 250 ms), for
   as long as the GCS is heard: the upload is abandoned only once no message of it (an item,
   in order or not) has come from the GCS for ``Timing.patience`` seconds (PX4's 5 s), and the
@@ -41,6 +45,7 @@ from typing import Any
 from mavlink.errors import MissionResult
 from mavlink.mission.items import MAX_ITEMS, STORED_TYPES, Frame, MissionItem, MissionType
 from mavlink.mission.wire import item_from_message, item_message
+from mavlink.mock.firmware import ArduPilotFirmware, Firmware
 from mavlink.mock.store import MissionStore
 from mavlink.protocol.clock import Clock
 from mavlink.protocol.link import mavlink
@@ -123,20 +128,27 @@ def mission_commands(dialect: ModuleType) -> Mapping[MissionType, frozenset[int]
 
 @dataclass(frozen=True, slots=True)
 class VehicleRules:
-    """What the mock vehicle can store: items per mission type, frames, commands per type
-    (ArduPilot's by default: :func:`mission_commands` of the ardupilotmega dialect)."""
+    """What the mock vehicle can store: flight-plan items (``capacity``), frames, commands per
+    type (ArduPilot's by default: :func:`mission_commands` of the ardupilotmega dialect), and
+    its ``firmware``'s rules for fences and rally points, with their own item limits
+    (ArduPilot's by default)."""
 
     capacity: int = 724
     frames: frozenset[int] = frozenset(int(f) for f in Frame)
     commands: Mapping[MissionType, frozenset[int]] = field(
         default_factory=lambda: mission_commands(mavlink)
     )
+    firmware: Firmware | None = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.capacity, int) or not 1 <= self.capacity <= MAX_ITEMS:
-            raise ValueError(
-                f"capacity must be an integer in 1..{MAX_ITEMS}, got {self.capacity!r}"
-            )
+        if self.firmware is None:
+            object.__setattr__(self, "firmware", ArduPilotFirmware(self.capacity))
+        for mission_type, limit in self.firmware.capacity.items():
+            if not isinstance(limit, int) or not 1 <= limit <= MAX_ITEMS:
+                name = "capacity" if mission_type == MissionType.MISSION else mission_type.name
+                raise ValueError(
+                    f"{name.lower()} capacity must be an integer in 1..{MAX_ITEMS}, got {limit!r}"
+                )
 
 
 @dataclass(slots=True)
@@ -257,10 +269,11 @@ class MissionServer:
             return
         self._upload = None
         self._completed.pop((partner, mission_type), None)
-        if msg.count > self._rules.capacity:
+        capacity = self._rules.firmware.capacity[mission_type]
+        if msg.count > capacity:
             self._statustext(
                 mavlink.MAV_SEVERITY_ERROR,
-                f"Mission: {msg.count} items, capacity {self._rules.capacity}",
+                f"{mission_type.name.title()}: {msg.count} items, capacity {capacity}",
             )
             self._log("upload-rejected", partner, mission_type, msg.count)
             self._ack(partner, mission_type, MissionResult.NO_SPACE)
@@ -302,22 +315,34 @@ class MissionServer:
         up.request.answered()
         problem = self._problem(item)
         if problem is not None:
-            result, text = problem
-            self._upload = None
-            self._event("upload-rejected", up, expected)
-            self._statustext(mavlink.MAV_SEVERITY_ERROR, text)
-            self._ack(partner, up.mission_type, result)
+            self._reject(up, expected, problem)
             return
         up.items.append(item)
         if len(up.items) < up.count:
             self._request(up)
             return
+        firmware = self._rules.firmware
+        if up.mission_type != MissionType.MISSION:
+            problem = firmware.upload_problem(up.mission_type, up.items)
+            if problem is not None:
+                self._reject(up, up.count, problem)
+                return
         self._upload = None
-        items = self._tamper(up.mission_type, list(up.items)) if self._tamper else up.items
+        items = [firmware.kept(i) for i in up.items]
+        if self._tamper:
+            items = self._tamper(up.mission_type, list(items))
         self._store.replace(up.mission_type, items)
         self._completed[(partner, up.mission_type)] = item
         self._event("upload-complete", up, up.count)
         self._ack(partner, up.mission_type, MissionResult.ACCEPTED)
+
+    def _reject(self, up: _Upload, count: int, problem: tuple[MissionResult, str]) -> None:
+        """End the upload with an error ACK, leaving what was stored."""
+        result, text = problem
+        self._upload = None
+        self._event("upload-rejected", up, count)
+        self._statustext(mavlink.MAV_SEVERITY_ERROR, text)
+        self._ack(up.partner, up.mission_type, result)
 
     def _stray_item(self, item: MissionItem, partner: Partner) -> None:
         if self._upload is not None:  # another GCS's upload is open
@@ -338,6 +363,8 @@ class MissionServer:
                 MissionResult.UNSUPPORTED,
                 f"Mission: item {item.seq}: command {item.command} unsupported",
             )
+        if item.mission_type != MissionType.MISSION:
+            return self._rules.firmware.item_problem(item)
         return None
 
     def _on_ack(self, msg: Message, partner: Partner) -> None:

@@ -162,23 +162,35 @@ def item_from(source: Any) -> MissionItem:
     return MissionItem(**{name: getattr(source, name) for name in ITEM_FIELDS})
 
 
-#: The command each mission type's test items use: a waypoint, a fence vertex, a rally point.
-_COMMANDS = {
-    MissionType.MISSION: Command.NAV_WAYPOINT,
-    MissionType.FENCE: 5001,  # MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION
-    MissionType.RALLY: 5100,  # MAV_CMD_NAV_RALLY_POINT
-}
-
-
 def make_items(
     n: int, mission_type: MissionType = MissionType.MISSION, *, variant: int = 0
 ) -> list[MissionItem]:
-    """``n`` distinct items of ``mission_type``; another ``variant`` gives another mission."""
+    """``n`` distinct items of ``mission_type``; another ``variant`` gives another mission.
+
+    Each type's are what both firmwares the mock plays take and keep as they are: waypoints;
+    a fence of exclusion circles (radius > 0, frame GLOBAL, z 0: ArduPilot keeps no fence
+    altitude; no inclusion zone, which PX4 would want around home); rally points."""
+    if mission_type == MissionType.FENCE:
+        return [
+            MissionItem(
+                seq=seq,
+                frame=Frame.GLOBAL,
+                command=Command.NAV_FENCE_CIRCLE_EXCLUSION,
+                param1=5.0 + 0.25 * seq + variant,
+                x=473977418 + 1000 * seq + 7 * variant,
+                y=85455939 - 500 * seq,
+                mission_type=mission_type,
+            )
+            for seq in range(n)
+        ]
+    command = (
+        Command.NAV_WAYPOINT if mission_type == MissionType.MISSION else Command.NAV_RALLY_POINT
+    )
     return [
         MissionItem(
             seq=seq,
             frame=Frame.GLOBAL_RELATIVE_ALT_INT,
-            command=_COMMANDS[mission_type],
+            command=command,
             current=int(seq == 0 and mission_type == MissionType.MISSION),
             param1=0.25 * seq,
             param2=2.0,

@@ -37,12 +37,23 @@ def numbered(items: list[MissionItem], mission_type: int) -> list[MissionItem]:
     ]
 
 
+#: What PX4 (the mock's) stores of each type whatever its params: every flight-plan command in
+#: frames 0, 2, 3 and 6; fence items in global frames that no check of PX4's looks into (an
+#: exclusion circle, a return point: no vertex count, no inclusion zone to hold home); rally
+#: points in global frames.
+_AS_SENT = {
+    MissionType.MISSION: (sorted(mission_commands(common)[MissionType.MISSION]), [0, 2, 3, 6]),
+    MissionType.FENCE: ([5000, 5004], [0, 3, 6]),
+    MissionType.RALLY: ([5100], [0, 3, 6]),
+}
+
+
 @st.composite
 def missions(draw: st.DrawFn) -> tuple[list[MissionItem], MissionType]:
-    """Up to 12 items of one mission type, each a command the mock (PX4's) stores."""
+    """Up to 12 items of one mission type, each a command the mock (PX4's) stores as sent."""
     mission_type = draw(st.sampled_from(STORED_TYPES))
-    stored = sorted(mission_commands(common)[mission_type])
-    items = draw(st.lists(sendable_items(st.just(0), [0, 2, 3, 6]), max_size=12))
+    stored, frames = _AS_SENT[mission_type]
+    items = draw(st.lists(sendable_items(st.just(0), frames), max_size=12))
     commands = draw(st.lists(st.sampled_from(stored), min_size=len(items), max_size=len(items)))
     items = [dataclasses.replace(i, command=c) for i, c in zip(items, commands, strict=True)]
     return numbered(items, mission_type), mission_type

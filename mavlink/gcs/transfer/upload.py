@@ -21,6 +21,7 @@ from mavlink.errors import (
 from mavlink.gcs.transfer.download import download
 from mavlink.gcs.transfer.exchange import Message, Progress, Transfer
 from mavlink.mission.diff import compare_items
+from mavlink.mission.fence import as_vehicles_keep
 from mavlink.mission.items import MissionItem, MissionType
 from mavlink.mission.wire import item_message
 from mavlink.protocol.timing import Retransmission
@@ -37,9 +38,24 @@ def plan_differences(
     of :attr:`mavlink.errors.VerificationFailed.differences`.
 
     ``current`` is left out: it is the vehicle's run-time state (PX4 and ArduPilot report their
-    current item there on download, whatever was uploaded), not part of the plan.
+    current item there on download, whatever was uploaded), not part of the plan. Fence and
+    rally items are compared by what vehicles keep of them
+    (:func:`~mavlink.mission.fence.as_vehicles_keep`: ArduPilot, for one, reads a fence back
+    without its altitudes), each by its own ``mission_type``.
     """
-    return [(d.seq, d.sent, d.received) for d in compare_items(sent, held, ignore=("current",))]
+    kept_sent, kept_held = map(_as_kept, (sent, held))
+    return [
+        (
+            d.seq,
+            None if d.sent is None else sent[d.seq],
+            None if d.received is None else held[d.seq],
+        )
+        for d in compare_items(kept_sent, kept_held, ignore=("current",))
+    ]
+
+
+def _as_kept(items: Sequence[MissionItem]) -> list[MissionItem]:
+    return [as_vehicles_keep(item) for item in items]
 
 
 def upload(

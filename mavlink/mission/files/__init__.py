@@ -8,6 +8,12 @@ one. The readers (``loads_*`` / ``read_*``) return a whole :class:`~mavlink.miss
 raise :class:`MissionFileError` with the line (WPL) or JSON path (``.plan``) of the first fault;
 ``write`` then ``read`` gives back an equal mission (``==``), whatever its items.
 
+Fences and rally points (:mod:`mavlink.mission.fence`) go in a ``.plan`` beside the mission
+(``dumps_plan(mission, fence=..., rally=...)``; :func:`loads_plan_file` / :func:`read_plan_file`
+give back a :class:`PlanFile` of all three) and on a GeoJSON map (``geojson_document(mission,
+fence=..., rally=...)``). QGC WPL 110 holds one flight plan and nothing else (QGroundControl's
+110 reader takes no fence): a fence or rally points for a WPL file are refused, never dropped.
+
 What a reader changes or leaves out of a file it still reads (renumbered lines, a fence, a
 fraction the wire cannot carry) it reports as a :class:`MissionFileWarning`, to the
 ``on_warning`` callable it is given (``on_warning=found.append`` collects them); by default
@@ -36,7 +42,13 @@ from mavlink.mission.files.common import (
     write_atomically,
 )
 from mavlink.mission.files.geojson import dumps_geojson, geojson_document
-from mavlink.mission.files.qgc_plan import dumps_plan, loads_plan, plan_document
+from mavlink.mission.files.qgc_plan import (
+    PlanFile,
+    dumps_plan,
+    loads_plan,
+    loads_plan_file,
+    plan_document,
+)
 from mavlink.mission.files.wpl import WPL_HEADER, dumps_waypoints, loads_waypoints
 from mavlink.mission.model import Mission
 
@@ -45,16 +57,19 @@ PathLike = str | os.PathLike[str]
 __all__ = [
     "MissionFileError",
     "MissionFileWarning",
+    "PlanFile",
     "dumps_geojson",
     "dumps_plan",
     "dumps_waypoints",
     "geojson_document",
     "loads_mission_file",
     "loads_plan",
+    "loads_plan_file",
     "loads_waypoints",
     "plan_document",
     "read_mission_file",
     "read_plan",
+    "read_plan_file",
     "read_waypoints",
     "write_atomically",
     "write_geojson",
@@ -105,6 +120,16 @@ def read_plan(
     return _read(loads_plan, path, flavour=flavour, on_warning=on_warning)
 
 
+def read_plan_file(
+    path: PathLike, *, flavour: str | None = None, on_warning: OnWarning = python_warning
+) -> PlanFile:
+    """Read a ``.plan`` file's mission, fence and rally points with :func:`loads_plan_file`;
+    errors start with the path."""
+    return loads_plan_file(
+        read_text(Path(path)), source=str(path), flavour=flavour, on_warning=on_warning
+    )
+
+
 def read_mission_file(
     path: PathLike, *, flavour: str | None = None, on_warning: OnWarning = python_warning
 ) -> Mission:
@@ -122,9 +147,12 @@ def write_waypoints(path: PathLike, mission: Mission) -> None:
     write_atomically(Path(path), dumps_waypoints(mission))
 
 
-def write_plan(path: PathLike, mission: Mission) -> None:
-    """Write :func:`dumps_plan` to ``path`` atomically."""
-    write_atomically(Path(path), dumps_plan(mission))
+def write_plan(
+    path: PathLike, mission: Mission, *, fence: Mission | None = None, rally: Mission | None = None
+) -> None:
+    """Write :func:`dumps_plan` (the mission, and the fence and rally points if given) to
+    ``path`` atomically."""
+    write_atomically(Path(path), dumps_plan(mission, fence=fence, rally=rally))
 
 
 def write_geojson(path: PathLike, mission: Mission, **curve: Any) -> None:
@@ -132,15 +160,25 @@ def write_geojson(path: PathLike, mission: Mission, **curve: Any) -> None:
     write_atomically(Path(path), dumps_geojson(mission, **curve))
 
 
-def write_mission_file(path: PathLike, mission: Mission) -> None:
+def write_mission_file(
+    path: PathLike, mission: Mission, *, fence: Mission | None = None, rally: Mission | None = None
+) -> None:
     """Write a ``.waypoints`` (or ArduPilot's ``.txt``: the same QGC WPL 110) or ``.plan``
-    file, chosen by extension, atomically."""
+    file, chosen by extension, atomically. Only a ``.plan`` holds a ``fence`` and ``rally``
+    points: given for a WPL file, they are refused (a :class:`MissionFileError`) rather than
+    left out."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix in (".waypoints", ".txt"):
+        if fence is not None or rally is not None:
+            raise MissionFileError(
+                str(path),
+                "",
+                "QGC WPL 110 holds a flight plan only, no fence or rally points: write a .plan",
+            )
         write_waypoints(path, mission)
     elif suffix == ".plan":
-        write_plan(path, mission)
+        write_plan(path, mission, fence=fence, rally=rally)
     else:
         raise MissionFileError(
             str(path),

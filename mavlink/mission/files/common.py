@@ -63,9 +63,14 @@ def python_warning(warning: MissionFileWarning) -> None:
 
 
 def check_writable(mission: Mission) -> Origin:
-    """Files hold missions (not fences) and always carry a home; return it."""
+    """A file's mission is a flight plan (a fence or rally points go beside it, in a ``.plan``)
+    and always carries a home; return it."""
     if mission.mission_type != MissionType.MISSION:
-        raise MissionError("mission.mission_type", "mission files hold missions (type 0) only")
+        raise MissionError(
+            "mission.mission_type",
+            "a mission file's mission is a flight plan (type 0); a fence or rally points go "
+            "beside one, in a .plan",
+        )
     if mission.home is None:
         raise MissionError("mission.home", "unknown: a mission file needs a home position")
     return mission.home

@@ -3,6 +3,10 @@
 A FeatureCollection: the flown curve as a LineString and each positioned item as a Point,
 ``[lon, lat]`` with 8 decimals (about 1 mm); altitudes are properties, not a third
 coordinate, because RFC 7946 heights are above the ellipsoid and mission heights are not.
+Given a fence, each polygon zone is a Polygon (its ring closed, vertices in the fence's order)
+and each circle zone a Point with a ``radius_m`` property (GeoJSON has no circle), both with
+``kind`` ``inclusion`` or ``exclusion``; its return point and each rally point are Points of
+``kind`` ``return_point`` and ``rally_point``.
 A curve that crosses the antimeridian is not cut in two (RFC 7946 section 3.1.9 asks for it);
 missions there are rare enough that this is left to the viewer. GeoJSON is written, never read.
 """
@@ -15,6 +19,7 @@ from typing import Any
 from numpy.typing import ArrayLike
 
 from mavlink.mission.checks import MissionError
+from mavlink.mission.fence import fence_zones, rally_points
 from mavlink.mission.geo import GeoError, Origin, as_points, enu_to_geodetic
 from mavlink.mission.items import Command, Frame, MissionItem
 from mavlink.mission.model import Mission
@@ -34,8 +39,11 @@ def geojson_document(
     origin: Origin | None = None,
     rotation_deg: float = 0.0,
     curve_latlon: ArrayLike | None = None,
+    fence: Mission | None = None,
+    rally: Mission | None = None,
 ) -> dict[str, Any]:
-    """The mission (and the flown curve) as an RFC 7946 FeatureCollection.
+    """The mission (and the flown curve, the ``fence`` and the ``rally`` points, when given) as
+    an RFC 7946 FeatureCollection.
 
     The curve is given either as ``curve_enu`` ``(m, 2|3)`` grid metres around ``origin``
     (default: ``mission.home``) turned by ``rotation_deg``, or as ``curve_latlon`` ``(m, 2)``
@@ -44,6 +52,9 @@ def geojson_document(
     :mod:`mavlink.mission.wire`) becomes a Point with properties ``seq``, ``command`` (number),
     ``name`` (e.g. ``NAV_WAYPOINT``), ``frame``, ``altitude_rel_m`` (above home) and
     ``altitude_amsl_m``; ArduPilot's takeoff at 0, 0 ("here") is left out, it has no position.
+    The fence's zones and points and the rally points follow (see the module docstring), each
+    with ``zone`` (its index among the polygons, the circles, the rally points); zones with
+    ``group``, points with ``altitude_rel_m``.
     """
     if curve_enu is not None and curve_latlon is not None:
         raise MissionError("curve", "give curve_enu or curve_latlon, not both")
@@ -80,7 +91,57 @@ def geojson_document(
         for item in mission.items
         if has_global_position(item.frame, item.command) and (item.x, item.y) != (0, 0)
     )
+    if fence is not None:
+        features.extend(_fence_features(fence))
+    if rally is not None:
+        features.extend(
+            _point("rally_point", lat, lon, {"zone": index, "altitude_rel_m": alt})
+            for index, (lat, lon, alt) in enumerate(rally_points(rally))
+        )
     return {"type": "FeatureCollection", "features": features}
+
+
+def _kind(inclusion: bool) -> str:
+    return "inclusion" if inclusion else "exclusion"
+
+
+def _point(kind: str, lat: float, lon: float, properties: dict[str, Any]) -> dict[str, Any]:
+    return {
+        "type": "Feature",
+        "geometry": {"type": "Point", "coordinates": _lonlat(lat, lon)},
+        "properties": {"kind": kind, **properties},
+    }
+
+
+def _fence_features(fence: Mission) -> list[dict[str, Any]]:
+    zones = fence_zones(fence)
+    features = [
+        {
+            "type": "Feature",
+            "geometry": {
+                "type": "Polygon",
+                # RFC 7946: a linear ring's last position is its first.
+                "coordinates": [
+                    [_lonlat(lat, lon) for lat, lon in (*polygon.vertices, polygon.vertices[0])]
+                ],
+            },
+            "properties": {"kind": _kind(polygon.inclusion), "zone": index, "group": polygon.group},
+        }
+        for index, polygon in enumerate(zones.polygons)
+    ]
+    features.extend(
+        _point(
+            _kind(circle.inclusion),
+            circle.lat,
+            circle.lon,
+            {"zone": index, "radius_m": circle.radius_m, "group": circle.group},
+        )
+        for index, circle in enumerate(zones.circles)
+    )
+    if zones.return_point is not None:
+        lat, lon, alt = zones.return_point
+        features.append(_point("return_point", lat, lon, {"altitude_rel_m": alt}))
+    return features
 
 
 def _point_feature(item: MissionItem, home: Origin | None) -> dict[str, Any]:

@@ -19,15 +19,32 @@ Reading also takes what QGroundControl wrote in other versions and plans: items 
 form (``coordinate`` [lat, lon, alt] and four ``params``); survey and corridor-scan
 ``ComplexItem``\\ s, flown as the simple items QGroundControl stored in them
 (``TransectStyleComplexItem.Items``), as MAVSDK's importer flies them. A complex item that stores
-none (a structure scan) is refused. Fences and rally points are not read: they are left out with
-a warning.
+none (a structure scan) is refused.
+
+Fences and rally points
+    ``geoFence`` (``version`` 2) holds ``polygons`` (``{"inclusion", "polygon": [[lat, lon],
+    ...], "version": 1}``), ``circles`` (``{"circle": {"center": [lat, lon], "radius"},
+    "inclusion", "version": 1}``) and, if there is one, ``breachReturn`` ``[lat, lon, alt]``;
+    ``rallyPoints`` (``version`` 2) holds ``points`` ``[[lat, lon, alt], ...]``; altitudes are
+    above home. That is what QGroundControl's ``GeoFenceController`` (with ``QGCFencePolygon``,
+    ``QGCFenceCircle``) and ``RallyPointController`` save and load. :func:`plan_document` writes
+    them from a fence and a rally :class:`~mavlink.mission.model.Mission` (empty sections
+    without); :func:`loads_plan_file` reads all three into a :class:`PlanFile`, the fence and
+    rally points as :mod:`mavlink.mission.fence` builds them (``None`` for an empty section),
+    so a fence written and read back is equal to one that module built. An inclusion group
+    other than 0 is written as ``"group"`` in its polygon or circle, a key QGroundControl
+    does not read (it has no groups). A section of another version (QGroundControl's older
+    ``geoFence`` version 1, which it no longer loads) is left out with a warning.
+    :func:`loads_plan` reads the mission alone and says what it left out.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 from mavlink.mission.checks import (
@@ -36,6 +53,14 @@ from mavlink.mission.checks import (
     finite_number,
     is_integer,
     is_number,
+)
+from mavlink.mission.fence import (
+    FenceCircle,
+    FencePolygon,
+    build_fence,
+    build_rally,
+    fence_zones,
+    rally_points,
 )
 from mavlink.mission.files.common import (
     FileReader,
@@ -50,7 +75,7 @@ from mavlink.mission.items import Frame, MissionItem
 from mavlink.mission.model import Mission, check_flavour, home_item
 from mavlink.mission.wire import DEG_E7, PARAM_FIELDS, has_global_position, wire_xy, xy_scale
 
-__all__ = ["dumps_plan", "loads_plan", "plan_document"]
+__all__ = ["PlanFile", "dumps_plan", "loads_plan", "loads_plan_file", "plan_document"]
 
 PLAN_FIRMWARE = {"ardupilot": 3, "px4": 12}  # MAV_AUTOPILOT_ARDUPILOTMEGA, MAV_AUTOPILOT_PX4
 PLAN_VEHICLE_QUADROTOR = 2  # MAV_TYPE_QUADROTOR
@@ -129,9 +154,24 @@ def _default_current(seq: int) -> int:
     return int(seq == 0)
 
 
-def plan_document(mission: Mission) -> dict[str, Any]:
+@dataclass(frozen=True, slots=True)
+class PlanFile:
+    """What a ``.plan`` holds: the mission, and the fence and rally points (``None`` where the
+    plan has none), each a :class:`~mavlink.mission.model.Mission` of its type and of the
+    mission's flavour."""
+
+    mission: Mission
+    fence: Mission | None = None
+    rally: Mission | None = None
+
+
+def plan_document(
+    mission: Mission, *, fence: Mission | None = None, rally: Mission | None = None
+) -> dict[str, Any]:
     """The ``.plan`` JSON document as Python data (see :func:`dumps_plan`)."""
     home = check_writable(mission)
+    geo_fence = _geo_fence_section(fence, mission.flavour)
+    rally_section = _rally_section(rally, mission.flavour)
     items = mission.items[1:] if mission.flavour == "ardupilot" else mission.items
     speed = mission.speed_mps
     speeds = (
@@ -159,17 +199,89 @@ def plan_document(mission: Mission) -> dict[str, Any]:
         plan[HOME_ITEM_KEY] = _plan_item(mission.items[0])
     return {
         "fileType": "Plan",
-        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "geoFence": geo_fence,
         "groundStation": "curveplan",
         "mission": plan,
-        "rallyPoints": {"points": [], "version": 2},
+        "rallyPoints": rally_section,
         "version": 1,
     }
 
 
-def dumps_plan(mission: Mission) -> str:
-    """The mission as a QGroundControl ``.plan`` file (keys sorted and indented as QGC does)."""
-    return json.dumps(plan_document(mission), indent=4, sort_keys=True, allow_nan=False) + "\n"
+def dumps_plan(
+    mission: Mission, *, fence: Mission | None = None, rally: Mission | None = None
+) -> str:
+    """The mission, and the ``fence`` and ``rally`` points if given, as a QGroundControl
+    ``.plan`` file (keys sorted and indented as QGC does)."""
+    document = plan_document(mission, fence=fence, rally=rally)
+    return json.dumps(document, indent=4, sort_keys=True, allow_nan=False) + "\n"
+
+
+def _same_flavour(zones: Mission, flavour: str, field: str) -> None:
+    """A plan has one firmware type: the fence's and rally points' flavour is the mission's."""
+    if zones.flavour != flavour:
+        raise MissionError(
+            f"{field}.flavour",
+            f"{zones.flavour!r} differs from the mission's {flavour!r}: a plan has one firmware",
+        )
+
+
+def _degrees(value: float) -> float | int:
+    """Degrees as QGroundControl writes them: integral values as integers."""
+    return int(value) if value.is_integer() else value
+
+
+def _grouped(entry: dict[str, Any], group: int) -> dict[str, Any]:
+    return {**entry, "group": group} if group else entry
+
+
+def _geo_fence_section(fence: Mission | None, flavour: str) -> dict[str, Any]:
+    """``geoFence`` as QGroundControl's GeoFenceController saves it."""
+    section: dict[str, Any] = {"circles": [], "polygons": [], "version": 2}
+    if fence is None:
+        return section
+    zones = fence_zones(fence)
+    _same_flavour(fence, flavour, "fence")
+    section["polygons"] = [
+        _grouped(
+            {
+                "inclusion": polygon.inclusion,
+                "polygon": [[_degrees(lat), _degrees(lon)] for lat, lon in polygon.vertices],
+                "version": 1,
+            },
+            polygon.group,
+        )
+        for polygon in zones.polygons
+    ]
+    section["circles"] = [
+        _grouped(
+            {
+                "circle": {
+                    "center": [_degrees(circle.lat), _degrees(circle.lon)],
+                    "radius": _json_number(circle.radius_m),
+                },
+                "inclusion": circle.inclusion,
+                "version": 1,
+            },
+            circle.group,
+        )
+        for circle in zones.circles
+    ]
+    if zones.return_point is not None:
+        lat, lon, alt = zones.return_point
+        section["breachReturn"] = [_degrees(lat), _degrees(lon), _json_number(alt)]
+    return section
+
+
+def _rally_section(rally: Mission | None, flavour: str) -> dict[str, Any]:
+    """``rallyPoints`` as QGroundControl's RallyPointController saves it."""
+    if rally is None:
+        return {"points": [], "version": 2}
+    points = rally_points(rally)
+    _same_flavour(rally, flavour, "rally")
+    return {
+        "points": [[_degrees(lat), _degrees(lon), _json_number(alt)] for lat, lon, alt in points],
+        "version": 2,
+    }
 
 
 _JSON_KINDS: dict[str, Callable[[Any], bool]] = {
@@ -262,9 +374,39 @@ def loads_plan(
     source: str | None = None,
     on_warning: OnWarning = python_warning,
 ) -> Mission:
-    """Read a QGroundControl ``.plan``. The flavour comes from ``mission.firmwareType`` (3
-    ArduPilot, 12 PX4) unless ``flavour`` overrides it. What reading leaves out (fences, rally
-    points) or changes goes to ``on_warning``, once the file is known to be readable."""
+    """Read the mission of a QGroundControl ``.plan``. The flavour comes from
+    ``mission.firmwareType`` (3 ArduPilot, 12 PX4) unless ``flavour`` overrides it. What reading
+    leaves out (a fence, rally points: :func:`loads_plan_file` reads them) or changes goes to
+    ``on_warning``, once the file is known to be readable."""
+    reader, document, section, flavour = _plan_header(text, flavour, source)
+    _warn_of_fence_and_rally(document, reader)
+    mission = _plan_mission(section, flavour, reader)
+    reader.give_warnings(on_warning)
+    return mission
+
+
+def loads_plan_file(
+    text: str,
+    *,
+    flavour: str | None = None,
+    source: str | None = None,
+    on_warning: OnWarning = python_warning,
+) -> PlanFile:
+    """Read a QGroundControl ``.plan``: its mission as :func:`loads_plan` reads it, and its
+    ``geoFence`` and ``rallyPoints`` (see the module docstring), each of the mission's flavour.
+    Errors name the JSON path (``geoFence.polygons[1].polygon``: fewer than 3 vertices)."""
+    reader, document, section, flavour = _plan_header(text, flavour, source)
+    mission = _plan_mission(section, flavour, reader)
+    fence = _read_fence(document, flavour, reader)
+    rally = _read_rally(document, flavour, reader)
+    reader.give_warnings(on_warning)
+    return PlanFile(mission, fence, rally)
+
+
+def _plan_header(
+    text: str, flavour: str | None, source: str | None
+) -> tuple[_PlanReader, dict[str, Any], dict[str, Any], str]:
+    """The reader, the document, its ``mission`` section and the flavour, all checked."""
     reader = _PlanReader(source)
     document = reader.expect(_parse_json(text.removeprefix("\ufeff"), reader), "", "object")
     if document.get("fileType") != "Plan":
@@ -285,8 +427,10 @@ def loads_plan(
     for key in ("cruiseSpeed", "hoverSpeed"):
         if key in mission:
             reader.expect(mission[key], f"mission.{key}", "number")
-    _warn_of_fence_and_rally(document, reader)
+    return reader, document, mission, flavour
 
+
+def _plan_mission(mission: dict[str, Any], flavour: str, reader: _PlanReader) -> Mission:
     home = _planned_home(mission, reader)
     # Each item, and the JSON path it came from (with its older form or not) for errors.
     items: list[MissionItem] = []
@@ -307,9 +451,131 @@ def loads_plan(
         keys = _OLDER_KEY_OF if older else _PLAN_KEY_OF
         return reader.error(f"{path}.{keys.get(name, name)}" if name else path, reason)
 
-    result = reader.mission(items, flavour, home, locate, "mission.items")
-    reader.give_warnings(on_warning)
-    return result
+    return reader.mission(items, flavour, home, locate, "mission.items")
+
+
+#: The JSON path of each input of the fence and rally builders, for their errors.
+_PLAN_PATH_OF = (
+    (re.compile(r"fence\.polygons\[(\d+)\]\.vertices"), r"geoFence.polygons[\1].polygon"),
+    (re.compile(r"fence\.polygons\[(\d+)\]$"), r"geoFence.polygons[\1].polygon"),
+    (re.compile(r"fence\.circles\[(\d+)\]\.radius_m"), r"geoFence.circles[\1].circle.radius"),
+    (re.compile(r"fence\.circles\[(\d+)\]$"), r"geoFence.circles[\1].circle.center"),
+    (re.compile(r"^fence\.return_point"), "geoFence.breachReturn"),
+    (re.compile(r"^fence\."), "geoFence."),
+    (re.compile(r"^rally\.points"), "rallyPoints.points"),
+)
+
+
+def _plan_path(field: str) -> str:
+    """``fence.polygons[2].vertices[1]`` -> ``geoFence.polygons[2].polygon[1]``."""
+    for pattern, path in _PLAN_PATH_OF:
+        field, found = pattern.subn(path, field, count=1)
+        if found:
+            return field
+    return field
+
+
+def _section(document: dict[str, Any], key: str, reader: _PlanReader) -> dict[str, Any] | None:
+    """A fence or rally section of version 2, or ``None``: absent, or of another version (left
+    out with a warning if it holds anything)."""
+    if key not in document:
+        return None
+    section = reader.expect(document[key], key, "object")
+    version = reader.get(section, "version", key, "int")
+    if version == 2:
+        return section
+    if any(isinstance(value, list) and value for value in section.values()):
+        reader.warn(
+            f"{key}.version",
+            f"{version}: QGroundControl reads version 2 only; the {key} section is left out",
+        )
+    return None
+
+
+def _read_fence(document: dict[str, Any], flavour: str, reader: _PlanReader) -> Mission | None:
+    section = _section(document, "geoFence", reader)
+    if section is None:
+        return None
+    polygons = []
+    for index, entry in enumerate(reader.get(section, "polygons", "geoFence", "list")):
+        path = f"geoFence.polygons[{index}]"
+        entry = reader.expect(entry, path, "object")
+        reader.equal(entry, "version", path, 1)
+        vertices = reader.get(entry, "polygon", path, "list")
+        for number, vertex in enumerate(vertices):
+            _numbers(vertex, 2, f"{path}.polygon[{number}]", "[lat, lon]", reader)
+        polygons.append(
+            FencePolygon(
+                [tuple(vertex) for vertex in vertices],
+                reader.get(entry, "inclusion", path, "bool"),
+                _group(entry, path, reader),
+            )
+        )
+    circles = []
+    for index, entry in enumerate(reader.get(section, "circles", "geoFence", "list")):
+        path = f"geoFence.circles[{index}]"
+        entry = reader.expect(entry, path, "object")
+        reader.equal(entry, "version", path, 1)
+        circle = reader.get(entry, "circle", path, "object")
+        lat, lon = _numbers(
+            reader.get(circle, "center", f"{path}.circle", "list"),
+            2,
+            f"{path}.circle.center",
+            "[lat, lon]",
+            reader,
+        )
+        radius = reader.get(circle, "radius", f"{path}.circle", "number")
+        circles.append(
+            FenceCircle(
+                lat,
+                lon,
+                radius,
+                reader.get(entry, "inclusion", path, "bool"),
+                _group(entry, path, reader),
+            )
+        )
+    breach = section.get("breachReturn")
+    return_point = (
+        None
+        if breach is None
+        else _numbers(breach, 3, "geoFence.breachReturn", "[lat, lon, alt]", reader)
+    )
+    if not (polygons or circles or return_point):
+        return None
+    try:
+        return build_fence(polygons, circles, return_point=return_point, flavour=flavour)
+    except MissionError as exc:
+        raise reader.error(_plan_path(exc.field), exc.reason) from exc
+
+
+def _read_rally(document: dict[str, Any], flavour: str, reader: _PlanReader) -> Mission | None:
+    section = _section(document, "rallyPoints", reader)
+    if section is None:
+        return None
+    points = [
+        _numbers(point, 3, f"rallyPoints.points[{index}]", "[lat, lon, alt]", reader)
+        for index, point in enumerate(reader.get(section, "points", "rallyPoints", "list"))
+    ]
+    if not points:
+        return None
+    try:
+        return build_rally(points, flavour=flavour)
+    except MissionError as exc:
+        raise reader.error(_plan_path(exc.field), exc.reason) from exc
+
+
+def _numbers(value: Any, count: int, where: str, form: str, reader: _PlanReader) -> list[Any]:
+    """A JSON list of ``count`` numbers (``form`` names them for the error)."""
+    if not isinstance(value, list) or len(value) != count:
+        raise reader.error(where, f"expected {form}, got {json.dumps(value)}")
+    for index, number in enumerate(value):
+        reader.expect(number, f"{where}[{index}]", "number")
+    return value
+
+
+def _group(entry: dict[str, Any], path: str, reader: _PlanReader) -> int:
+    """The inclusion group curveplan writes beside QGroundControl's keys (0 without one)."""
+    return reader.expect(entry.get("group", 0), f"{path}.group", "int")
 
 
 def _planned_home(mission: dict[str, Any], reader: _PlanReader) -> Origin:
