@@ -30,10 +30,12 @@ from planner.zones import Closure, Zone, ZoneEffect, zone_effect
 
 @dataclass(frozen=True)
 class ZonedGrid:
-    """``grid`` with ``effect`` applied (see :func:`apply_zones`); ``original`` as it was."""
+    """``grid``: ``original`` with what ``zones`` do to it (their ``effect``) applied (see
+    :func:`apply_zones`)."""
 
     original: Grid
     grid: Grid
+    zones: tuple[Zone, ...]
     effect: ZoneEffect
 
     def closing_zone(self, node_id: int) -> str | None:
@@ -110,7 +112,7 @@ def apply_zones(grid: Grid, zones: Sequence[Zone], margin_m: float = 0.0) -> Zon
         costs[direction] = array
     zoned = Grid(grid.rows, grid.cols, grid.objectives, costs,
                  grid.blocked | effect.closed_nodes, grid.cell_size_m)
-    return ZonedGrid(grid, zoned, effect)
+    return ZonedGrid(grid, zoned, tuple(zones), effect)
 
 
 def _reach(grid: Grid, start: int, open_edges: dict[str, np.ndarray]) -> np.ndarray:

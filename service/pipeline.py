@@ -23,6 +23,13 @@ from planner.curve import CurveError
 from planner.tiebreak import rank_by_curvature
 from service.objectives import planner_objective
 from service.schemas import PlanRequest
+from service.zones import (
+    apply_request_zones,
+    closes_anything,
+    min_turn_radius,
+    solve_around,
+    zones_document,
+)
 
 
 @dataclass(frozen=True)
@@ -130,31 +137,48 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
     watch = _Stopwatch()
     with watch.stage("grid"):
         grid = build_grid(request)
+    zoned = None
+    if request.zones:
+        with watch.stage("zones"):
+            zoned = apply_request_zones(request, grid)
     with watch.stage("solve"):
-        solution = planner.solve(
-            grid,
-            planner_objective(request.objective),
-            request.method,
-            start=request.start,
-            goal=request.goal,
-            moves=request.moves,
-            tie_cap=request.tie_cap,
-            max_permutation_paths=limits.max_permutation_paths,
-        )
+        solve_arguments = {
+            "objective": planner_objective(request.objective),
+            "method": request.method,
+            "tie_cap": request.tie_cap,
+            "max_permutation_paths": limits.max_permutation_paths,
+        }
+        if zoned is None:
+            solution = planner.solve(grid, start=request.start, goal=request.goal,
+                                     moves=request.moves, **solve_arguments)
+        else:
+            solution = solve_around(zoned, request, **solve_arguments)
     with watch.stage("curve"):
         # The paper's section 4.2: equally cheap paths are told apart by their curves.
+        candidates = [node_positions(request, grid, path.nodes) for path in solution.ties]
         tie_break = rank_by_curvature(
-            [node_positions(request, grid, path.nodes) for path in solution.ties],
+            candidates,
             kind=request.curve.kind,
             cell_size_m=grid.cell_size_m,
             profile_samples=request.curve.profile_samples,
         )
-        chosen = tie_break.reports[tie_break.winner]
+        flight = None
+        if zoned is not None and closes_anything(zoned.zones):
+            # A curve cuts corners: it may enter a zone the path keeps out of.
+            flight = planner.fly_clear(
+                tie_break, candidates, zoned.zones, kind=request.curve.kind,
+                cell_size_m=grid.cell_size_m, profile_samples=request.curve.profile_samples,
+                margin_m=request.margin_m,
+            )
+        flown = tie_break.winner if flight is None else flight.tie
+        chosen = tie_break.reports[flown] if flight is None else flight.report
         curve = chosen.as_dict()
         # The flown curve itself, for maps (GeoJSON) and figures: as many points as the profile.
         curve["points"] = chosen.curve.evaluate(
             np.linspace(0.0, 1.0, request.curve.profile_samples)
         ).tolist()
+        vehicle = None if request.vehicle is None else planner.check_turns(
+            chosen, min_turn_radius(request.vehicle), cell_size_m=grid.cell_size_m).as_dict()
     with watch.stage("waypoints"):
         waypoints = chosen.curve.sample(
             spacing_m=request.waypoints.spacing_m,
@@ -168,7 +192,7 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
         for path, report in zip(solution.ties, tie_break.reports, strict=True)
     ]
     return {
-        "path": ties[tie_break.winner],
+        "path": ties[flown],
         "ties": ties,
         "tie_break": {
             "winner": tie_break.winner,
@@ -189,6 +213,8 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
         "origin": None if request.origin is None else request.origin.model_dump(),
         "rotation_deg": request.rotation_deg,
         "mission": None if mission is None else mission_to_dict(mission),
+        "zones": None if zoned is None else zones_document(zoned, flight, request.margin_m),
+        "vehicle": vehicle,
         "timings_ms": watch.ms,
     }
 

@@ -14,7 +14,6 @@ from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import (
-    BaseModel,
     BeforeValidator,
     ConfigDict,
     Field,
@@ -26,6 +25,17 @@ from pydantic import (
 )
 
 from planner.grid import DIRECTIONS
+from service.spec_base import StrictSpec
+from service.zone_specs import (
+    MAX_RALLY_POINTS,
+    MAX_VERTICES,
+    MAX_ZONES,
+    FenceSpec,
+    Point3,
+    VehicleSpec,
+    ZoneSpec,
+    zones_from_geojson,
+)
 
 EXAMPLES_DIR = Path(__file__).parent / "examples"
 PAPER_EXAMPLE = EXAMPLES_DIR / "paper-4x4.json"
@@ -93,14 +103,7 @@ Name = Annotated[
 Height = Annotated[float, Field(ge=-10_000, le=10_000, allow_inf_nan=False)]
 
 
-class _Strict(BaseModel):
-    # Unknown fields are refused rather than ignored: a misspelt "objectve" must not silently
-    # plan with the default objective. strict: nor is a value of another JSON type coerced
-    # ("4" for 4, 0 for false): the request must be what the OpenAPI document says.
-    model_config = ConfigDict(extra="forbid", populate_by_name=True, strict=True)
-
-
-class GridSpec(_Strict):
+class GridSpec(StrictSpec):
     """The lattice: ``rows x cols`` nodes, node 1 at the south-east (start) corner."""
 
     model_config = _example("grid")
@@ -133,7 +136,7 @@ Cost = Annotated[
 ]
 
 
-class EdgeWeight(_Strict):
+class EdgeWeight(StrictSpec):
     """One directed edge of the paper's matrix form: ``matrix[1,2] = {2,3}``."""
 
     model_config = _example("weights", "edges", 0)
@@ -146,7 +149,7 @@ class EdgeWeight(_Strict):
     )
 
 
-class RandomWeights(_Strict):
+class RandomWeights(StrictSpec):
     """Seeded integer weights uniform in ``[low, high]``, as the paper generated them."""
 
     model_config = ConfigDict(
@@ -235,7 +238,7 @@ DenseArray = Annotated[
 ]
 
 
-class WeightsSpec(_Strict):
+class WeightsSpec(StrictSpec):
     """Exactly one of the three ways to give the edge weights."""
 
     model_config = ConfigDict(json_schema_extra={"examples": [{"random": {"seed": 7}}]})
@@ -290,7 +293,7 @@ class WeightsSpec(_Strict):
         )
 
 
-class WeightedObjective(_Strict):
+class WeightedObjective(StrictSpec):
     """A weighted sum of the objectives."""
 
     model_config = ConfigDict(
@@ -307,7 +310,7 @@ class WeightedObjective(_Strict):
 Objective = Name | WeightedObjective
 
 
-class CurveSpec(_Strict):
+class CurveSpec(StrictSpec):
     """The curve flown through the path."""
 
     model_config = _example("curve")
@@ -323,7 +326,7 @@ class CurveSpec(_Strict):
     profile_samples: int = Field(default=200, ge=2, description="Points in the curvature profile.")
 
 
-class WaypointSpec(_Strict):
+class WaypointSpec(StrictSpec):
     """Waypoints equally spaced along the curve by arc length: a spacing or a count."""
 
     model_config = _example("waypoints")
@@ -341,7 +344,7 @@ class WaypointSpec(_Strict):
         return self
 
 
-class OriginSpec(_Strict):
+class OriginSpec(StrictSpec):
     """WGS84 position of node 1."""
 
     model_config = _example("origin")
@@ -353,7 +356,7 @@ class OriginSpec(_Strict):
     )
 
 
-class MissionSpec(_Strict):
+class MissionSpec(StrictSpec):
     """How the waypoints become a MAVLink mission."""
 
     model_config = _example("mission")
@@ -374,7 +377,7 @@ class MissionSpec(_Strict):
     )
 
 
-class PlanRequest(_Strict):
+class PlanRequest(StrictSpec):
     """A grid, its multi-objective edge weights and an objective: everything to plan a mission."""
 
     model_config = ConfigDict(
@@ -414,3 +417,32 @@ class PlanRequest(_Strict):
         default=0.0, allow_inf_nan=False, description="Grid rotation, counter-clockwise."
     )
     mission: MissionSpec = Field(default=MissionSpec(), description="The MAVLink mission.")
+    zones: Annotated[
+        list[ZoneSpec], BeforeValidator(zones_from_geojson), Field(max_length=MAX_ZONES)
+    ] = Field(
+        default=[],
+        description="Exclusion, inclusion and cost zones: a list, or a GeoJSON FeatureCollection "
+        "whose features carry their kind in their properties.",
+    )
+    margin_m: float = Field(
+        default=0.0, ge=0, le=10_000, allow_inf_nan=False,
+        description="How far every node, edge and the flown curve keep from the zones.",
+    )
+    rally: list[Point3] = Field(
+        default=[], max_length=MAX_RALLY_POINTS,
+        description="Rally points [lat, lon, alt_m above home], uploaded as the rally list.",
+    )
+    fence: FenceSpec = Field(
+        default=FenceSpec(), description="The geofence beyond the zones: its return point."
+    )
+    vehicle: VehicleSpec | None = Field(
+        default=None, description="The vehicle's turn limit, checked on the flown curve."
+    )
+
+    @model_validator(mode="after")
+    def _vertices_bounded(self) -> PlanRequest:
+        vertices = sum(len(zone.polygon or zone.polygon_m or ()) for zone in self.zones)
+        if vertices > MAX_VERTICES:
+            raise ValueError(f"zones: {vertices} polygon vertices in all, more than the limit "
+                             f"of {MAX_VERTICES}")
+        return self

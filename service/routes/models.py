@@ -119,6 +119,17 @@ PLAN_EXAMPLE = {
     "mission": MISSION_EXAMPLE,
     "timings_ms": {"grid": 0.6, "solve": 0.9, "curve": 8.2, "waypoints": 0.3, "mission": 0.7},
 }
+ZONE_VIOLATION_EXAMPLE = {"zone": "zones[0]", "kind": "exclusion", "clearance_m": 0.0,
+                          "at_m": 31.4}
+ZONE_ATTEMPT_EXAMPLE = {"tie": 0, "kind": "bezier", "violated": ["zones[0]"]}
+ZONES_EXAMPLE = {
+    "margin_m": 2.0, "closed_nodes": 3, "closed_edges": 8, "clearance_m": 2.6, "violations": [],
+    "fallback": "piecewise",
+    "attempts": [ZONE_ATTEMPT_EXAMPLE, {"tie": 0, "kind": "piecewise", "violated": []}],
+}
+TIGHTER_EXAMPLE = {"from_m": 27.5, "to_m": 32.5, "min_radius_m": 4.7}
+VEHICLE_EXAMPLE = {"min_turn_radius_m": 69.3, "curve_min_radius_m": 4.7, "ok": False,
+                   "tighter": [TIGHTER_EXAMPLE]}
 SUMMARY_EXAMPLE = {
     "id": EXAMPLE_ID,
     "created_at": EXAMPLE_TIME,
@@ -241,6 +252,68 @@ class MissionDocument(BaseModel):
     items: list[MissionItemDocument] = Field(description="The items, seq 0 first.")
 
 
+class ZoneViolationDocument(BaseModel):
+    """Where a curve comes nearer a zone than the margin."""
+
+    model_config = _example(ZONE_VIOLATION_EXAMPLE)
+
+    zone: str = Field(description="The zone, as the request places it (`zones[2]`); "
+                      "`inclusion` for several inclusion zones together.")
+    kind: Literal["exclusion", "inclusion"] = Field(description="What kind of zone it is.")
+    clearance_m: float = Field(description="The curve's distance to it there (0: inside).")
+    at_m: float = Field(description="Arc length along the curve where it is nearest.")
+
+
+class ZoneAttemptDocument(BaseModel):
+    """One curve the planner tried against the zones."""
+
+    model_config = _example(ZONE_ATTEMPT_EXAMPLE)
+
+    tie: int = Field(description="Index into `ties`.")
+    kind: Literal["bezier", "piecewise"] = Field(description="The curve kind tried.")
+    violated: list[str] = Field(description="The zones it came too near; empty for the one flown.")
+
+
+class ZonesDocument(BaseModel):
+    """What the request's zones did: nodes and edges closed, the flown curve's clearance."""
+
+    model_config = _example(ZONES_EXAMPLE)
+
+    margin_m: float = Field(description="The request's margin.")
+    closed_nodes: int = Field(description="Nodes the zones closed.")
+    closed_edges: int = Field(description="Edges the zones closed.")
+    clearance_m: float | None = Field(
+        description="The flown curve's smallest distance to an exclusion zone or, inside the "
+        "inclusion zones, to their boundary; null with cost zones only."
+    )
+    violations: list[ZoneViolationDocument] = Field(description="Empty: the curve is clear.")
+    fallback: Literal["bezier", "piecewise"] | None = Field(
+        description="The curve kind flown when the one asked for cut into a zone."
+    )
+    attempts: list[ZoneAttemptDocument] = Field(description="The curves tried, in order.")
+
+
+class TighterStretchDocument(BaseModel):
+    """A stretch of the curve that turns tighter than the vehicle can."""
+
+    model_config = _example(TIGHTER_EXAMPLE)
+
+    from_m: float = Field(description="Where it starts, metres along the curve.")
+    to_m: float = Field(description="Where it ends.")
+    min_radius_m: float = Field(description="Its tightest radius (sampled).")
+
+
+class VehicleDocument(BaseModel):
+    """The flown curve against the vehicle's smallest turn radius."""
+
+    model_config = _example(VEHICLE_EXAMPLE)
+
+    min_turn_radius_m: float = Field(description="The vehicle's, given or from speed and bank.")
+    curve_min_radius_m: float | None = Field(description="The curve's; null when straight.")
+    ok: bool = Field(description="Whether the curve turns no tighter than the vehicle can.")
+    tighter: list[TighterStretchDocument] = Field(description="Where it turns tighter.")
+
+
 class UploadReportDocument(BaseModel):
     """What a finished upload did."""
 
@@ -319,6 +392,12 @@ class PlanDocument(BaseModel):
     rotation_deg: float = Field(description="Grid rotation, counter-clockwise.")
     mission: MissionDocument | None = Field(
         default=None, description="The MAVLink mission; null without an origin."
+    )
+    zones: ZonesDocument | None = Field(
+        default=None, description="What the zones did; null when the request gave none."
+    )
+    vehicle: VehicleDocument | None = Field(
+        default=None, description="The turn check; null when the request gave no vehicle."
     )
     timings_ms: dict[str, float] = Field(description="Milliseconds per pipeline stage.")
     upload: UploadStatusDocument | None = Field(

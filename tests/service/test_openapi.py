@@ -82,9 +82,12 @@ def assert_agrees(example, real, where: str = "") -> None:
 def test_the_plan_document_example_is_the_papers_request_as_planned():
     (example,) = SCHEMAS["PlanDocument"]["examples"]
     real = make_plan(PlanRequest.model_validate(paper_example()))
-    assert set(example) - {"id", "created_at"} == set(real)
+    # FastAPI writes the document without nulls, so a field the paper's plan leaves null (it
+    # asks for no zones, no vehicle) is absent from the example.
+    shown = {key: value for key, value in real.items() if value is not None}
+    assert set(example) - {"id", "created_at"} == set(shown)
     assert set(example["timings_ms"]) == set(real["timings_ms"])
-    for key in set(real) - {"timings_ms"}:
+    for key in set(shown) - {"timings_ms"}:
         assert_agrees(example[key], real[key], key)
 
 

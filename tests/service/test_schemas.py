@@ -6,6 +6,7 @@ be written; no value of another JSON type is coerced."""
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -20,6 +21,7 @@ from service.schemas import (
     PlanRequest,
     paper_example,
 )
+from service.zone_specs import MAX_RALLY_POINTS, MAX_VERTICES, MAX_ZONES
 
 
 def post_raw(client, text: str):
@@ -41,6 +43,21 @@ def random_grid(**random: Any) -> dict:
 def with_(**fields: Any) -> dict:
     """The paper's request with top-level ``fields`` replaced."""
     return paper_example() | fields
+
+
+def with_zone(**zone: Any) -> dict:
+    """The paper's request with one zone (an exclusion square in metres unless ``zone`` says)."""
+    return with_(zones=[{"kind": "exclusion", "polygon_m": SQUARE} | zone])
+
+
+def polygon_of(count: int) -> list[list[float]]:
+    """``count`` vertices on a circle of 5 m around a cell's middle: a valid polygon."""
+    angles = [2 * math.pi * k / count for k in range(count)]
+    return [[-15 + 5 * math.cos(a), 15 + 5 * math.sin(a)] for a in angles]
+
+
+SQUARE = [[-12.0, 12.0], [-18.0, 12.0], [-18.0, 18.0], [-12.0, 18.0]]
+CENTER = [47.3978, 8.5455]
 
 
 def with_grid(**grid: Any) -> dict:
@@ -164,6 +181,97 @@ BOUNDS: dict[tuple[str, str], tuple[Callable[[Any], dict], Any, Any, str]] = {
     ("mission.acceptance_radius_m", "exclusiveMinimum"): (
         lambda v: with_(mission={"acceptance_radius_m": v}), 1e-9, 0,
         "mission.acceptance_radius_m"),
+    ("zones", "maxItems"): (lambda v: with_(zones=[{"kind": "exclusion", "polygon_m": SQUARE}]
+                                            * v), MAX_ZONES, MAX_ZONES + 1, "zones"),
+    ("zones[].polygon_m", "minItems"): (lambda v: with_zone(polygon_m=SQUARE[:v]), 3, 2,
+                                        "zones[0].polygon_m"),
+    ("zones[].polygon_m", "maxItems"): (lambda v: with_zone(polygon_m=polygon_of(v)), MAX_VERTICES,
+                                        MAX_VERTICES + 1, "zones[0].polygon_m"),
+    ("zones[].polygon_m[]", "minItems"): (
+        lambda v: with_zone(polygon_m=[[-12.0, 12.0][:v], *SQUARE[1:]]), 2, 1,
+        "zones[0].polygon_m[0]"),
+    ("zones[].polygon_m[]", "maxItems"): (
+        lambda v: with_zone(polygon_m=[[-12.0, 12.0, 0.0][:v], *SQUARE[1:]]), 2, 3,
+        "zones[0].polygon_m[0]"),
+    ("zones[].polygon", "minItems"): (
+        lambda v: with_zone(polygon_m=None, polygon=[CENTER] * v), 3, 2, "zones[0].polygon"),
+    ("zones[].polygon", "maxItems"): (
+        lambda v: with_zone(polygon_m=None, polygon=[CENTER] * v), MAX_VERTICES,
+        MAX_VERTICES + 1, "zones[0].polygon"),
+    ("zones[].polygon[]", "minItems"): (
+        lambda v: with_zone(polygon_m=None, polygon=[CENTER[:v]] * 3), 2, 1,
+        "zones[0].polygon[0]"),
+    ("zones[].polygon[]", "maxItems"): (
+        lambda v: with_zone(polygon_m=None, polygon=[[*CENTER, 0.0][:v]] * 3), 2, 3,
+        "zones[0].polygon[0]"),
+    ("zones[].circle.center", "minItems"): (
+        lambda v: with_zone(polygon_m=None, circle={"center": CENTER[:v], "radius_m": 1}), 2, 1,
+        "zones[0].circle.center"),
+    ("zones[].circle.center", "maxItems"): (
+        lambda v: with_zone(polygon_m=None, circle={"center": [*CENTER, 0][:v], "radius_m": 1}),
+        2, 3, "zones[0].circle.center"),
+    ("zones[].circle.radius_m", "exclusiveMinimum"): (
+        lambda v: with_zone(polygon_m=None, circle={"center": CENTER, "radius_m": v}), 1e-9, 0,
+        "zones[0].circle.radius_m"),
+    ("zones[].circle.radius_m", "maximum"): (
+        lambda v: with_zone(polygon_m=None, circle={"center": CENTER, "radius_m": v}), 1e6,
+        1e6 + 1, "zones[0].circle.radius_m"),
+    ("zones[].circle_m.center", "minItems"): (
+        lambda v: with_zone(polygon_m=None, circle_m={"center": [-15, 15][:v], "radius_m": 1}),
+        2, 1, "zones[0].circle_m.center"),
+    ("zones[].circle_m.center", "maxItems"): (
+        lambda v: with_zone(polygon_m=None, circle_m={"center": [-15, 15, 0][:v],
+                                                      "radius_m": 1}),
+        2, 3, "zones[0].circle_m.center"),
+    ("zones[].circle_m.radius_m", "exclusiveMinimum"): (
+        lambda v: with_zone(polygon_m=None, circle_m={"center": [-15, 15], "radius_m": v}),
+        1e-9, 0, "zones[0].circle_m.radius_m"),
+    ("zones[].circle_m.radius_m", "maximum"): (
+        lambda v: with_zone(polygon_m=None, circle_m={"center": [-15, 15], "radius_m": v}),
+        1e6, 1e6 + 1, "zones[0].circle_m.radius_m"),
+    ("zones[].factor", "maxProperties"): (
+        lambda v: with_zone(kind="cost", factor=dict.fromkeys(names(v), 2)), 8, 9,
+        "zones[0].factor"),
+    ("zones[].factor.<name>", "minLength"): (
+        lambda v: with_zone(kind="cost", factor={name(v): 2}), 1, 0, "zones[0].factor"),
+    ("zones[].factor.<name>", "maxLength"): (
+        lambda v: with_zone(kind="cost", factor={name(v): 2}), 64, 65, "zones[0].factor"),
+    ("zones[].factor.*", "minimum"): (
+        lambda v: with_zone(kind="cost", factor={"time": v}), 0, -0.5, "zones[0].factor.time"),
+    ("zones[].factor.*", "maximum"): (
+        lambda v: with_zone(kind="cost", factor={"time": v}), 1e6, 1e6 + 1,
+        "zones[0].factor.time"),
+    ("margin_m", "minimum"): (lambda v: with_(margin_m=v), 0, -0.5, "margin_m"),
+    ("margin_m", "maximum"): (lambda v: with_(margin_m=v), 10_000, 10_000.5, "margin_m"),
+    ("rally", "maxItems"): (lambda v: with_(rally=[[*CENTER, 30.0]] * v), MAX_RALLY_POINTS,
+                            MAX_RALLY_POINTS + 1, "rally"),
+    ("rally[]", "minItems"): (lambda v: with_(rally=[[*CENTER, 30.0][:v]]), 3, 2, "rally[0]"),
+    ("rally[]", "maxItems"): (lambda v: with_(rally=[[*CENTER, 30.0, 0.0][:v]]), 3, 4,
+                              "rally[0]"),
+    ("fence.return_point", "minItems"): (
+        lambda v: with_(fence={"return_point": [*CENTER, 30.0][:v]}), 3, 2,
+        "fence.return_point"),
+    ("fence.return_point", "maxItems"): (
+        lambda v: with_(fence={"return_point": [*CENTER, 30.0, 0.0][:v]}), 3, 4,
+        "fence.return_point"),
+    ("vehicle.min_turn_radius_m", "exclusiveMinimum"): (
+        lambda v: with_(vehicle={"min_turn_radius_m": v}), 1e-9, 0,
+        "vehicle.min_turn_radius_m"),
+    ("vehicle.min_turn_radius_m", "maximum"): (
+        lambda v: with_(vehicle={"min_turn_radius_m": v}), 1e5, 1e5 + 1,
+        "vehicle.min_turn_radius_m"),
+    ("vehicle.speed_mps", "exclusiveMinimum"): (
+        lambda v: with_(vehicle={"speed_mps": v, "max_bank_deg": 30}), 1e-9, 0,
+        "vehicle.speed_mps"),
+    ("vehicle.speed_mps", "maximum"): (
+        lambda v: with_(vehicle={"speed_mps": v, "max_bank_deg": 30}), 500, 500.5,
+        "vehicle.speed_mps"),
+    ("vehicle.max_bank_deg", "exclusiveMinimum"): (
+        lambda v: with_(vehicle={"speed_mps": 10, "max_bank_deg": v}), 1e-9, 0,
+        "vehicle.max_bank_deg"),
+    ("vehicle.max_bank_deg", "exclusiveMaximum"): (
+        lambda v: with_(vehicle={"speed_mps": 10, "max_bank_deg": v}), 89.999, 90,
+        "vehicle.max_bank_deg"),
 }
 
 BOUND_KEYWORDS = ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum", "minLength",

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import schemathesis
 from hypothesis import HealthCheck, settings
+from schemathesis.config import SchemathesisConfig
 from schemathesis.specs.openapi.checks import (
     content_type_conformance,
     ignored_auth,
@@ -45,7 +46,14 @@ APP = create_app(
         max_body_bytes=64 * 1024,
     )
 )
-schema = schemathesis.openapi.from_asgi("/openapi.json", APP)
+# A request past a bound is refused: schemathesis's list of refusals, and 413, for a request
+# past the body limit, refused for its size before it is read (as generated requests past a long
+# list's bound, 1,000 zones, are).
+REFUSALS = ["400", "401", "403", "404", "405", "406", "409", "413", "415", "422", "428", "429",
+            "5xx"]
+CONFIG = SchemathesisConfig.from_dict(
+    {"checks": {"negative_data_rejection": {"expected-statuses": REFUSALS}}})
+schema = schemathesis.openapi.from_asgi("/openapi.json", APP, config=CONFIG)
 
 
 @schema.parametrize()

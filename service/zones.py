@@ -1,0 +1,126 @@
+"""The request's zones, from the map to the grid and to the vehicle's geofence.
+
+A zone is given in WGS84 (``polygon``: ``[[lat, lon], ...]``; ``circle``: ``{"center": [lat,
+lon], "radius_m": r}``) or in the plan's local metres (``polygon_m``, ``circle_m``: east and north
+of node 1 in the grid's own axes, as the plan's waypoints are), or as a GeoJSON
+``FeatureCollection``. The planner takes them in grid metres (:func:`planner_zones`); the
+autopilot takes the exclusion and inclusion zones as its fence, in WGS84 (:func:`fence_shapes`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+import planner
+from mavlink.mission.geo import Origin, enu_to_geodetic, geodetic_to_enu
+from service.schemas import PlanRequest
+from service.zone_specs import VehicleSpec, ZoneSpec
+
+
+@dataclass(frozen=True)
+class Frame:
+    """Where the grid lies on the map: the request's origin (None without one) and rotation."""
+
+    origin: Origin | None
+    rotation_deg: float
+
+    def to_grid(self, lat_lon: Sequence[Sequence[float]], field: str) -> np.ndarray:
+        """``(n, 2)`` grid east/north metres of WGS84 ``[lat, lon]`` points."""
+        if self.origin is None:
+            raise planner.ZoneError(field, "a zone in latitude and longitude needs the "
+                                    "request's origin; give one, or the zone in metres")
+        return geodetic_to_enu(np.asarray(lat_lon, dtype=np.float64), self.origin,
+                               rotation_deg=self.rotation_deg)
+
+    def to_map(self, east_north: np.ndarray) -> np.ndarray:
+        """``(n, 2)`` ``[lat, lon]`` of grid east/north metres."""
+        assert self.origin is not None
+        return enu_to_geodetic(east_north, self.origin, rotation_deg=self.rotation_deg)[:, :2]
+
+
+def planner_zones(specs: Sequence[ZoneSpec], frame: Frame) -> list[planner.Zone]:
+    """The zones in grid metres, each named by its place in the request (``zones[2]``)."""
+    zones = []
+    for index, spec in enumerate(specs):
+        name = f"zones[{index}]"
+        factor = spec.factor
+        if spec.polygon is not None:
+            zone = planner.polygon_zone(name, spec.kind, frame.to_grid(spec.polygon, name),
+                                        factor)
+        elif spec.polygon_m is not None:
+            zone = planner.polygon_zone(name, spec.kind, spec.polygon_m, factor)
+        elif spec.circle is not None:
+            center = frame.to_grid([spec.circle.center], name)[0]
+            zone = planner.circle_zone(name, spec.kind, tuple(center), spec.circle.radius_m,
+                                       factor)
+        else:
+            zone = planner.circle_zone(name, spec.kind, tuple(spec.circle_m.center),
+                                       spec.circle_m.radius_m, factor)
+        zones.append(zone)
+    return zones
+
+
+def request_frame(request: PlanRequest) -> Frame:
+    origin = request.origin
+    return Frame(None if origin is None else Origin(origin.lat, origin.lon, origin.alt_m),
+                 request.rotation_deg)
+
+
+def apply_request_zones(request: PlanRequest, grid: planner.Grid) -> planner.ZonedGrid:
+    """``grid`` with the request's zones applied; the start and goal checked against them."""
+    zoned = planner.apply_zones(grid, planner_zones(request.zones, request_frame(request)),
+                                request.margin_m)
+    start, goal = _endpoints(request, grid)
+    if 1 <= start <= grid.n_nodes and 1 <= goal <= grid.n_nodes:  # else solve names them
+        zoned.check_endpoints(start, goal)
+    return zoned
+
+
+def solve_around(zoned: planner.ZonedGrid, request: PlanRequest,
+                 **solve_arguments: Any) -> planner.Solution:
+    """:func:`planner.solve` on the zoned grid; when the goal is out of reach and one zone alone
+    keeps it away, the :class:`planner.ZoneError` names that zone."""
+    try:
+        return planner.solve(zoned.grid, start=request.start, goal=request.goal,
+                             moves=request.moves, **solve_arguments)
+    except planner.UnreachableError as unreachable:
+        start, goal = _endpoints(request, zoned.grid)
+        zone = zoned.sealing_zone(start, goal, request.moves)
+        if zone is None:
+            raise
+        raise planner.ZoneError(zone, f"closes every path from node {start} to node {goal} "
+                                f"with moves {request.moves!r}") from unreachable
+
+
+def closes_anything(zones: Sequence[planner.Zone]) -> bool:
+    """Whether some zone is a boundary the flown curve must keep clear of (not a cost zone)."""
+    return any(zone.kind != "cost" for zone in zones)
+
+
+def zones_document(zoned: planner.ZonedGrid, flight: planner.Flight | None,
+                   margin_m: float) -> dict[str, Any]:
+    """The plan document's ``"zones"``: what the zones closed, and the flown curve's clearance."""
+    effect = zoned.effect
+    return {
+        "margin_m": margin_m,
+        "closed_nodes": int(effect.closed_nodes.sum()),
+        "closed_edges": int(sum(int(closed.sum()) for closed in effect.closed_edges.values())),
+        **(flight.clearance.as_dict() if flight else {"clearance_m": None, "violations": []}),
+        "fallback": flight.fallback if flight else None,
+        "attempts": [attempt.as_dict() for attempt in flight.attempts] if flight else [],
+    }
+
+
+def min_turn_radius(vehicle: VehicleSpec) -> float:
+    """The vehicle's smallest turn radius, given or from its speed and bank."""
+    if vehicle.min_turn_radius_m is not None:
+        return vehicle.min_turn_radius_m
+    return planner.turn_radius(vehicle.speed_mps, vehicle.max_bank_deg)
+
+
+def _endpoints(request: PlanRequest, grid: planner.Grid) -> tuple[int, int]:
+    return request.start or 1, request.goal or grid.n_nodes
