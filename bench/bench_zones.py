@@ -5,7 +5,7 @@ Prints, in one run:
   pure-Python point-in-polygon loop that classifies the nodes alone (bounding boxes first, then
   a ray cast per vertex: what a hand-written planner would do);
 - the clearance of a 10,000-point curve against the same polygons;
-- the paper's 4 x 4 plan with two zones against the same plan without zones.
+- the paper's 4 x 4 plan with two zones against the same plan without zones (target <= 2x).
 
     python bench/bench_zones.py
 """
@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import statistics
 import time
 
 import numpy as np
@@ -22,6 +23,8 @@ import shapely
 from planner.clearance import curve_clearance
 from planner.moves import DIRECTIONS, MOVE_SETS
 from planner.zones import Zone, zone_effect
+from service.pipeline import make_plan
+from service.schemas import PlanRequest, paper_example
 
 ROWS = COLS = 1000
 
@@ -87,6 +90,32 @@ def main() -> None:
     seconds, clearance = timed(curve_clearance, points, s, 0.0, zones)
     print(f"  clearance of a 10,000-point curve: {seconds * 1000:6.1f} ms "
           f"({len(clearance.violations)} zones violated)")
+    paper_with_and_without_zones()
+
+
+def paper_with_and_without_zones(repeat: int = 300) -> None:
+    """The paper's 4 x 4 plan, whole, with two zones (an exclusion circle on its chosen path,
+    a cost zone over another cell) against the same plan without them."""
+    plain = paper_example()
+    zoned = plain | {"zones": [
+        {"kind": "exclusion", "circle_m": {"center": [-10.0, 10.0], "radius_m": 2.0}},
+        {"kind": "cost", "polygon_m": [[-15, 15], [-25, 15], [-25, 25], [-15, 25]],
+         "factor": {"time": 3}},
+    ]}
+    times = {}
+    for name, body in (("without zones", plain), ("with two zones", zoned)):
+        request = PlanRequest.model_validate(body)
+        make_plan(request)
+        samples = []
+        for _ in range(repeat):
+            started = time.perf_counter()
+            make_plan(request)
+            samples.append(time.perf_counter() - started)
+        times[name] = statistics.median(samples)
+    ratio = times["with two zones"] / times["without zones"]
+    print(f"the paper's 4 x 4 plan, p50 of {repeat}: without zones "
+          f"{times['without zones'] * 1000:.2f} ms, with two zones "
+          f"{times['with two zones'] * 1000:.2f} ms: {ratio:.2f}x (target <= 2x)")
 
 
 if __name__ == "__main__":

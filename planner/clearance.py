@@ -109,8 +109,19 @@ def report_clearance(report: CurveReport, zones: Sequence[Zone], *, cell_size_m:
                      margin_m: float = 0.0) -> Clearance:
     """The clearance of a tie-break candidate's curve (on the map: east and north only)."""
     samples = check_samples(report.curve, cell_size_m)
-    deviation = report.curve.max_deviation(samples.position)
-    return curve_clearance(samples.position[:, :2], samples.s, deviation, zones, margin_m)
+    return curve_clearance(samples.position[:, :2], samples.s, chord_deviation(report, samples),
+                           zones, margin_m)
+
+
+def chord_deviation(report: CurveReport, samples: Waypoints) -> float:
+    """How far the curve strays from the chords between its samples: an arc of length ``h``
+    whose curvature stays within ``k`` lies within ``h**2 * k / 8`` of its chord (the circle's
+    sagitta is the most, while ``h * k`` stays within pi), ``k`` the curve's exact largest
+    curvature; the measured distance where that bound does not hold or is not small."""
+    bound = samples.spacing_m**2 * report.summary.max_abs / 8.0
+    if samples.spacing_m * report.summary.max_abs <= 1.0:
+        return bound
+    return report.curve.max_deviation(samples.position)
 
 
 @dataclass(frozen=True)

@@ -407,26 +407,10 @@ def as_vehicles_keep(item: MissionItem) -> MissionItem:
     keeps its command, param1 and position (frame GLOBAL, no group, z 0); a rally point its
     command, frame (the _INT names read as the others) and position. Neither keeps
     ``autocontinue`` or ``current`` of them (PX4 and MAVSDK mark item 0 current on download)."""
+    # What neither firmware keeps of a fence item or a rally point.
+    dropped = {"current": 0, "autocontinue": 0, "param2": 0.0, "param3": 0.0, "param4": 0.0}
     if item.mission_type == MissionType.FENCE:
-        return replace(
-            item,
-            frame=Frame.GLOBAL,
-            current=0,
-            autocontinue=0,
-            param2=0.0,
-            param3=0.0,
-            param4=0.0,
-            z=0.0,
-        )
+        return replace(item, frame=Frame.GLOBAL, z=0.0, **dropped)
     if item.mission_type == MissionType.RALLY:
-        return replace(
-            item,
-            frame=_SAME_FRAME.get(item.frame, item.frame),
-            current=0,
-            autocontinue=0,
-            param1=0.0,
-            param2=0.0,
-            param3=0.0,
-            param4=0.0,
-        )
+        return replace(item, frame=_SAME_FRAME.get(item.frame, item.frame), param1=0.0, **dropped)
     return item

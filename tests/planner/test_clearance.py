@@ -13,7 +13,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planner import make_curve, rank_by_curvature
-from planner.clearance import check_turns, curve_clearance, fly_clear, report_clearance, turn_radius
+from planner.clearance import (
+    check_samples,
+    check_turns,
+    chord_deviation,
+    curve_clearance,
+    fly_clear,
+    report_clearance,
+    turn_radius,
+)
 from planner.errors import ZoneError
 from planner.tiebreak import CurveReport
 from planner.zones import Zone, circle_zone, polygon_zone
@@ -111,3 +119,12 @@ def test_turns_tighter_than_the_vehicle_are_located_on_the_curve() -> None:
     assert start < 3.0 < stop
     # Sampled every eighth of a cell: no tighter than the exact figure, and near it.
     assert radius <= worst <= radius * 1.05
+
+
+@pytest.mark.parametrize("kind", ["bezier", "piecewise"])
+def test_the_chord_bound_holds_the_measured_deviation_from_the_samples(kind: str) -> None:
+    report = CurveReport(L_PATH, kind, cell_size_m=1.0)
+    samples = check_samples(report.curve, 1.0)
+    measured = report.curve.max_deviation(samples.position)
+    bound = chord_deviation(report, samples)
+    assert measured <= bound <= measured * 1.5 + 1e-12
