@@ -17,10 +17,17 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from mavlink.errors import MissionTransferError
-from mavlink.mission import diff_items, mission_from_dict
-from mavlink.mission.files import read_mission_file, write_atomically
-from service.pipeline import MISSION_FILES, make_plan, mission_file
+from mavlink.mission import diff_items
+from mavlink.mission.files import (
+    MissionFileWarning,
+    PlanFile,
+    read_mission_file,
+    read_plan_file,
+    write_atomically,
+)
+from service.pipeline import MISSION_FILES, make_plan, mission_file, stored_missions
 from service.schemas import PAPER_EXAMPLE, PlanRequest
+from service.uploads import PlanUploadError
 from service.validation_messages import validation_messages
 
 EXIT_TRANSFER = 1  # the autopilot or the link failed; the message says which and why
@@ -117,26 +124,35 @@ def timeout_seconds(text: str) -> float:
     return value
 
 
-def cmd_upload(args: argparse.Namespace) -> None:
-    from mavlink.gcs.vehicles import VehicleLinks, vehicle_at
-    from mavlink.mission.files import MissionFileWarning
-    from service.uploads import report_document, upload_mission
+def read_upload_file(path: str, flavour: str | None) -> PlanFile:
+    """What ``curveplan upload`` sends of ``path``: a ``.plan``'s mission, fence and rally points
+    (:func:`read_plan_file`); any other file's mission alone (:func:`read_mission_file`, which
+    tells QGC WPL 110 from a plan by content: ArduPilot's missions are ``.txt``). What the
+    reader renumbered or left out is said on stderr before anything flies, one line each."""
 
     def say(warning: MissionFileWarning) -> None:
-        # What the file reader renumbered or left out, before anything flies: one line each.
         print(f"curveplan upload: warning: {warning}", file=sys.stderr)
 
-    mission = read_mission_file(args.file, flavour=args.flavour, on_warning=say)
+    if Path(path).suffix.lower() == ".plan":
+        return read_plan_file(path, flavour=flavour, on_warning=say)
+    return PlanFile(read_mission_file(path, flavour=flavour, on_warning=say))
+
+
+def cmd_upload(args: argparse.Namespace) -> None:
+    from mavlink.gcs.vehicles import VehicleLinks, vehicle_at
+    from service.uploads import reports_document, upload_plan
+
+    plan = read_upload_file(args.file, args.flavour)
     with VehicleLinks() as links:
-        report = upload_mission(
-            mission,
+        reports = upload_plan(
+            plan,
             vehicle_at(args.target),
             links,
             verify=args.verify,
             timeout_s=args.timeout,
             progress=ProgressBar(),
         )
-    print(json.dumps(report_document(report), indent=2))
+    print(json.dumps(reports_document(reports), indent=2))
 
 
 def cmd_mock_autopilot(args: argparse.Namespace) -> None:
@@ -168,21 +184,22 @@ def cmd_demo(args: argparse.Namespace) -> None:
     """The paper's 4x4 example end to end: plan, files, upload to a mock autopilot, read back."""
     from mavlink.gcs.vehicles import VehicleLinks, vehicle_at
     from mavlink.mock.autopilot import MockAutopilot
-    from service.uploads import upload_mission
+    from service.uploads import upload_plan
 
     request = PlanRequest.model_validate(json.loads(PAPER_EXAMPLE.read_text()))
     document = make_plan(request)
     out_dir = Path(args.out or tempfile.mkdtemp(prefix="curveplan-demo-"))
     write_outputs(document, request, out_dir)
-    mission = mission_from_dict(document["mission"])
+    missions = stored_missions(document)
+    mission = missions.mission
     with (
         MockAutopilot("udpin:127.0.0.1:0", flavour=request.mission.flavour) as autopilot,
         VehicleLinks() as links,
     ):
         vehicle = vehicle_at(autopilot.gcs_url)
-        report = upload_mission(
-            mission, vehicle, links, verify=True, timeout_s=30, progress=ProgressBar()
-        )
+        report = upload_plan(
+            missions, vehicle, links, verify=True, timeout_s=30, progress=ProgressBar()
+        )["mission"]
         with links.session(vehicle, timeout_s=30) as client:
             held = client.download()
     differences = diff_items(mission.items, held)
@@ -240,9 +257,13 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--port", type=int, default=8000)
     serve.set_defaults(run=cmd_serve)
 
-    upload = commands.add_parser("upload", help="upload a mission file")
+    upload = commands.add_parser(
+        "upload", help="upload a mission file (a .plan: its mission, fence and rally points)"
+    )
     upload.add_argument(
-        "file", help="mission file: QGC WPL 110 (.waypoints, ArduPilot's .txt) or .plan"
+        "file",
+        help="mission file: QGC WPL 110 (.waypoints, ArduPilot's .txt) or .plan (its mission, "
+        "then its fence and rally points, each replaced whole or not at all)",
     )
     upload.add_argument(
         "--target", required=True, help="MAVLink URL, e.g. udpout:127.0.0.1:14550"
@@ -278,6 +299,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MissionTransferError as exc:
         print(f"curveplan {args.command}: {exc}", file=sys.stderr)
         return EXIT_TRANSFER
+    except PlanUploadError as exc:
+        # Which type failed, why, and what was uploaded before it; the status is its cause's.
+        print(f"curveplan {args.command}: {exc}", file=sys.stderr)
+        return EXIT_TRANSFER if isinstance(exc.cause, MissionTransferError) else EXIT_USAGE
     except BrokenPipeError:
         # The reader went away (`curveplan plan | head`): nothing is wrong with the plan. Point
         # stdout at /dev/null so that the interpreter's final flush does not fail again.

@@ -16,7 +16,7 @@ import numpy as np
 
 import planner
 from mavlink.mission import Mission, build_mission, mission_from_dict, mission_to_dict
-from mavlink.mission.files import dumps_geojson, dumps_plan, dumps_waypoints
+from mavlink.mission.files import PlanFile, dumps_geojson, dumps_plan, dumps_waypoints
 from mavlink.mission.geo import Origin
 from planner.arclength import Waypoints
 from planner.curve import CurveError
@@ -27,6 +27,8 @@ from service.zones import (
     apply_request_zones,
     closes_anything,
     min_turn_radius,
+    request_fence,
+    request_rally,
     solve_around,
     zones_document,
 )
@@ -135,6 +137,11 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
         )
     check_heights(request)
     watch = _Stopwatch()
+    fence = rally = None
+    if request.zones or request.rally or request.fence.return_point is not None:
+        # First: a fence the vehicle cannot take is refused before any planning is spent.
+        with watch.stage("fence"):
+            fence, rally = request_fence(request), request_rally(request)
     with watch.stage("grid"):
         grid = build_grid(request)
     zoned = None
@@ -213,6 +220,8 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
         "origin": None if request.origin is None else request.origin.model_dump(),
         "rotation_deg": request.rotation_deg,
         "mission": None if mission is None else mission_to_dict(mission),
+        "fence": None if fence is None else mission_to_dict(fence),
+        "rally": None if rally is None else mission_to_dict(rally),
         "zones": None if zoned is None else zones_document(zoned, flight, request.margin_m),
         "vehicle": vehicle,
         "timings_ms": watch.ms,
@@ -227,23 +236,40 @@ MISSION_FILES = {
 }
 
 
+def stored_missions(document: Mapping[str, Any]) -> PlanFile | None:
+    """A plan document's mission, fence and rally points (what its ``.plan`` holds), or None
+    when it has no mission (its request had no origin). Documents stored before plans carried
+    fences have neither."""
+    if document.get("mission") is None:
+        return None
+    fence, rally = document.get("fence"), document.get("rally")
+    return PlanFile(
+        mission_from_dict(document["mission"]),
+        None if fence is None else mission_from_dict(fence),
+        None if rally is None else mission_from_dict(rally),
+    )
+
+
 def mission_file(document: Mapping[str, Any], fmt: str) -> str | None:
     """A plan document's mission as the text of a ``mission.<fmt>`` file (see
     :data:`MISSION_FILES`), or None when the plan has no mission (its request had no origin).
-    The GeoJSON carries the flown curve as well as the waypoints."""
-    if document.get("mission") is None:
+    The ``.plan`` and the GeoJSON carry the fence and rally points as well (QGC WPL 110 holds a
+    flight plan only), the GeoJSON the flown curve too."""
+    missions = stored_missions(document)
+    if missions is None:
         return None
-    mission = mission_from_dict(document["mission"])
     if fmt == "waypoints":
-        return dumps_waypoints(mission)
+        return dumps_waypoints(missions.mission)
     if fmt == "plan":
-        return dumps_plan(mission)
+        return dumps_plan(missions.mission, fence=missions.fence, rally=missions.rally)
     if fmt == "geojson":
         origin = document["origin"]
         return dumps_geojson(
-            mission,
+            missions.mission,
             curve_enu=document["curve"]["points"],
             origin=Origin(origin["lat"], origin["lon"], origin["alt_m"]),
             rotation_deg=document["rotation_deg"],
+            fence=missions.fence,
+            rally=missions.rally,
         )
     raise ValueError(f"format: unknown mission file format {fmt!r}; known: {list(MISSION_FILES)}")

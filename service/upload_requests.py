@@ -1,4 +1,4 @@
-"""What an API upload of a stored plan's mission asks for, and how it runs as an HTTP request.
+"""What an API upload of a stored plan's missions asks for, and how it runs as an HTTP request.
 
 :class:`UploadRequest` is the body of ``POST /plans/{id}/upload`` (and the ``upload`` of
 ``POST /plan``); :func:`upload_in_pool` runs one in a transfer thread, tracked by the
@@ -14,26 +14,28 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from mavlink.errors import MavlinkError
 from mavlink.gcs.vehicles import Vehicle, VehicleLinks
-from mavlink.mission import Mission, mission_from_dict
+from mavlink.mission.files import PlanFile
+from service.pipeline import stored_missions
 from service.problems.document import ProblemError
 from service.problems.mapping import mavlink_problem, plan_not_found, transfers_busy
 from service.targets import EMBEDDED
 from service.uploads import (
     MAX_TIMEOUT_S,
     MIN_TIMEOUT_S,
+    PlanUploadError,
     TransferPool,
     TransfersBusyError,
     UploadInProgressError,
     UploadTracker,
-    report_document,
-    upload_mission,
+    plan_transfers,
+    reports_document,
+    upload_plan,
 )
 
 
 class UploadRequest(BaseModel):
-    """Where to upload a plan's mission, and how carefully."""
+    """Where to upload a plan's mission (and its fence and rally points), and how carefully."""
 
     model_config = ConfigDict(
         extra="forbid",
@@ -50,21 +52,18 @@ class UploadRequest(BaseModel):
         "`udpin:HOST:PORT`, `tcp:HOST:PORT`, `serial:DEVICE:BAUD`.",
     )
     verify: bool = Field(
-        default=True, description="Read the mission back and compare it item by item."
+        default=True,
+        description="Read each mission type back and compare it item by item (fence and rally "
+        "items by what both ArduPilot and PX4 keep of them).",
     )
     timeout_s: float = Field(
         default=30.0,
         ge=MIN_TIMEOUT_S,
         le=MAX_TIMEOUT_S,
-        description="Give up (and cancel) after this many seconds; at least one mission item's "
-        "wait for an answer, so that one lost message can be asked for again.",
+        description="Give up (and cancel) after this many seconds, for the mission, fence and "
+        "rally points together; at least one mission item's wait for an answer, so that one "
+        "lost message can be asked for again.",
     )
-
-
-def stored_mission(document: dict[str, Any]) -> Mission | None:
-    """The mission of a stored plan document, or ``None`` when it has none (no origin)."""
-    mission = document.get("mission")
-    return None if mission is None else mission_from_dict(mission)
 
 
 def no_mission(plan_id: str, status: int) -> ProblemError:
@@ -76,61 +75,70 @@ def no_mission(plan_id: str, status: int) -> ProblemError:
     )
 
 
-def mission_of(document: dict[str, Any] | None, plan_id: str, status: int) -> Mission:
-    """The plan's mission; 404 for an unknown plan, ``status`` for a plan without one."""
+def missions_of(document: dict[str, Any] | None, plan_id: str, status: int) -> PlanFile:
+    """The plan's mission, fence and rally points; 404 for an unknown plan, ``status`` for a
+    plan without a mission."""
     if document is None:
         raise plan_not_found(plan_id)
-    mission = stored_mission(document)
-    if mission is None:
+    missions = stored_missions(document)
+    if missions is None:
         raise no_mission(plan_id, status)
-    return mission
+    return missions
 
 
 def perform_upload(
     plan_id: str,
-    mission: Mission,
+    missions: PlanFile,
     vehicle: Vehicle,
     spec: UploadRequest,
     links: VehicleLinks,
     uploads: UploadTracker,
     started: float,
 ) -> dict[str, Any]:
-    """Upload ``mission`` to ``vehicle`` within ``spec.timeout_s`` of ``started``, tracked under
-    ``plan_id``; the report as JSON data, or the mavlink failure raised as the problem that
-    answers it (and recorded as the upload's end)."""
+    """Upload ``missions`` to ``vehicle`` within ``spec.timeout_s`` of ``started``, tracked
+    under ``plan_id``; the answer as JSON data, or the mavlink failure raised as the problem
+    that answers it (its detail naming the type that failed and what was uploaded before it),
+    recorded as the upload's end."""
+    transfers = plan_transfers(missions)
+    total = sum(len(mission.items) for _, mission in transfers)
     try:
-        status = uploads.begin(plan_id, vehicle.url, len(mission.items))
+        status = uploads.begin(plan_id, vehicle.url, total, [kind for kind, _ in transfers])
     except UploadInProgressError as exc:
         raise ProblemError(409, "upload-in-progress", "Upload in progress", str(exc)) from exc
     try:
-        report = upload_mission(
-            mission,
+        reports = upload_plan(
+            missions,
             vehicle,
             links,
             verify=spec.verify,
             timeout_s=spec.timeout_s,
             started=started,
             progress=status.advance,
+            on_report=status.record,
         )
-    except MavlinkError as exc:
-        problem = mavlink_problem(exc)
-        status.fail(problem.document(f"/plans/{plan_id}/upload"))
+    except PlanUploadError as exc:
+        cause = mavlink_problem(exc.cause)
+        problem = ProblemError(
+            cause.status_code, cause.kind, cause.title, str(exc), errors=cause.errors,
+            headers=cause.headers,
+        )
+        status.fail(problem.document(f"/plans/{plan_id}/upload"), exc.kind)
         raise problem from exc
-    document = report_document(report)
+    document = reports_document(reports)
     status.succeed(document)
     return document
 
 
 async def upload_in_pool(
-    pool: TransferPool, plan_id: str, mission: Mission, vehicle: Vehicle, spec: UploadRequest,
-    links: VehicleLinks, uploads: UploadTracker,
+    pool: TransferPool, plan_id: str, missions: PlanFile, vehicle: Vehicle,
+    spec: UploadRequest, links: VehicleLinks, uploads: UploadTracker,
 ) -> dict[str, Any]:
     """:func:`perform_upload` in a transfer thread; its time limit runs from now."""
     started = time.monotonic()
     try:
         return await pool.run(
             started + spec.timeout_s,
-            perform_upload, plan_id, mission, vehicle, spec, links, uploads, started,
+            perform_upload, plan_id, missions, vehicle, spec, links, uploads, started,
         )
     except TransfersBusyError as exc:
         raise transfers_busy(exc) from exc

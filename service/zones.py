@@ -4,11 +4,13 @@ A zone is given in WGS84 (``polygon``: ``[[lat, lon], ...]``; ``circle``: ``{"ce
 lon], "radius_m": r}``) or in the plan's local metres (``polygon_m``, ``circle_m``: east and north
 of node 1 in the grid's own axes, as the plan's waypoints are), or as a GeoJSON
 ``FeatureCollection``. The planner takes them in grid metres (:func:`planner_zones`); the
-autopilot takes the exclusion and inclusion zones as its fence, in WGS84 (:func:`fence_shapes`).
+autopilot takes the exclusion and inclusion zones as its fence, in WGS84 (:func:`request_fence`),
+and the rally points as its rally list (:func:`request_rally`).
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -16,6 +18,14 @@ from typing import Any
 import numpy as np
 
 import planner
+from mavlink.mission import (
+    FenceCircle,
+    FencePolygon,
+    Mission,
+    MissionError,
+    build_fence,
+    build_rally,
+)
 from mavlink.mission.geo import Origin, enu_to_geodetic, geodetic_to_enu
 from service.schemas import PlanRequest
 from service.zone_specs import VehicleSpec, ZoneSpec
@@ -120,6 +130,122 @@ def min_turn_radius(vehicle: VehicleSpec) -> float:
     if vehicle.min_turn_radius_m is not None:
         return vehicle.min_turn_radius_m
     return planner.turn_radius(vehicle.speed_mps, vehicle.max_bank_deg)
+
+
+# --- the vehicle's fence and rally points ---------------------------------------------------
+
+#: The fence builder's name of one of its zones (``fence.polygons[2]``) and what follows it.
+_FENCE_ZONE = re.compile(r"fence\.(polygons|circles)\[(\d+)\](.*)")
+
+
+@dataclass(frozen=True)
+class FenceSources:
+    """Where a fence's zones came from: the request's name of its ``k``-th polygon's and
+    circle's shape (``zones[4].polygon_m``), so that a fence error names what the user wrote."""
+
+    polygons: tuple[str, ...]
+    circles: tuple[str, ...]
+
+    def request_field(self, field: str) -> str:
+        """The request's name of the fence builder's ``field``: ``fence.polygons[1]`` (too few
+        vertices) is ``zones[4].polygon_m``, ``fence.polygons[1].vertices[3]``
+        ``zones[4].polygon_m[3]``, ``fence.circles[0]`` (its centre) ``zones[2].circle.center``,
+        ``fence.circles[0].radius_m`` ``zones[2].circle.radius_m``; the return point is the
+        request's ``fence.return_point`` and the flavour its ``mission.flavour``; the fence as
+        a whole (more items than MAVLink counts) is the ``zones``."""
+        if field.startswith("fence.return_point"):
+            return field
+        if field == "fence.flavour":
+            return "mission.flavour"
+        match = _FENCE_ZONE.fullmatch(field)
+        if match is None:
+            return "zones"
+        kind, index, rest = match.groups()
+        shape = (self.polygons if kind == "polygons" else self.circles)[int(index)]
+        if kind == "polygons" and (rest == "" or rest.startswith(".vertices[")):
+            return shape + rest.removeprefix(".vertices")
+        if kind == "circles" and rest in ("", ".radius_m"):
+            return shape + (rest or ".center")
+        return shape.rpartition(".")[0]  # the zone: its kind or group
+
+
+def rally_field(field: str) -> str:
+    """The request's name of the rally builder's ``field``: ``rally.points[4]`` is
+    ``rally[4]``, the flavour ``mission.flavour``, anything else the ``rally`` list."""
+    if field == "rally.flavour":
+        return "mission.flavour"
+    if field.startswith("rally.points["):
+        return "rally" + field.removeprefix("rally.points")
+    return "rally"
+
+
+def _shape(spec: ZoneSpec) -> str:
+    return next(name for name in ("polygon", "circle", "polygon_m", "circle_m")
+                if getattr(spec, name) is not None)
+
+
+def _fence_zone(spec: ZoneSpec, frame: Frame) -> FencePolygon | FenceCircle:
+    """An exclusion or inclusion zone as a fence zone, in WGS84."""
+    inclusion = spec.kind == "inclusion"
+    if spec.polygon is not None:
+        return FencePolygon([tuple(vertex) for vertex in spec.polygon], inclusion)
+    if spec.polygon_m is not None:
+        vertices = frame.to_map(np.asarray(spec.polygon_m, dtype=np.float64)).tolist()
+        return FencePolygon([tuple(vertex) for vertex in vertices], inclusion)
+    if spec.circle is not None:
+        return FenceCircle(*spec.circle.center, spec.circle.radius_m, inclusion)
+    center = frame.to_map(np.asarray([spec.circle_m.center], dtype=np.float64))[0].tolist()
+    return FenceCircle(*center, spec.circle_m.radius_m, inclusion)
+
+
+def request_fence(request: PlanRequest) -> Mission | None:
+    """The vehicle's fence of ``request``: its exclusion and inclusion zones (cost zones are
+    the planner's alone) and ``fence.return_point``, in the request's ``mission.flavour``;
+    None without an origin (no zone in metres can be placed) or with nothing to fence.
+
+    A zone in WGS84 keeps the vertices it was given; one in metres is placed with the origin
+    and rotation, as the waypoints are. Polygons come first, then circles, each in request
+    order (the builder's order). Errors name the request's field (``zones[2].circle_m``)."""
+    frame = request_frame(request)
+    if frame.origin is None:
+        return None
+    polygons: list[FencePolygon] = []
+    circles: list[FenceCircle] = []
+    polygon_fields: list[str] = []
+    circle_fields: list[str] = []
+    for index, spec in enumerate(request.zones):
+        if spec.kind == "cost":
+            continue
+        zone = _fence_zone(spec, frame)
+        field = f"zones[{index}].{_shape(spec)}"
+        if isinstance(zone, FencePolygon):
+            polygons.append(zone)
+            polygon_fields.append(field)
+        else:
+            circles.append(zone)
+            circle_fields.append(field)
+    return_point = request.fence.return_point
+    if not (polygons or circles or return_point):
+        return None
+    try:
+        return build_fence(polygons, circles, return_point=return_point,
+                           flavour=request.mission.flavour)
+    except MissionError as exc:
+        field = FenceSources(tuple(polygon_fields), tuple(circle_fields)).request_field(exc.field)
+        reason = exc.reason if field != "zones" else f"the fence they make: {exc.reason}"
+        raise MissionError(field, reason) from exc
+
+
+def request_rally(request: PlanRequest) -> Mission | None:
+    """The vehicle's rally points of ``request``, in its ``mission.flavour``; None without an
+    origin (the plan has no mission to go with them) or without points. Errors name
+    ``rally[4]``."""
+    if request.origin is None or not request.rally:
+        return None
+    try:
+        return build_rally(request.rally, flavour=request.mission.flavour)
+    except MissionError as exc:
+        raise MissionError(rally_field(exc.field), exc.reason) from exc
 
 
 def _endpoints(request: PlanRequest, grid: planner.Grid) -> tuple[int, int]:

@@ -1,9 +1,11 @@
 """A stored plan's mission: its files, and uploads of it to an autopilot.
 
 ``GET /plans/{id}/mission.{waypoints,plan,geojson}`` write the mission as QGC WPL 110,
-QGroundControl ``.plan`` or GeoJSON. ``POST /plans/{id}/upload`` flies it to the embedded mock
-autopilot or any MAVLink URL and answers when the vehicle has it (and, with ``verify``, when it
-was read back equal); ``GET /plans/{id}/upload`` shows that upload's progress while it runs.
+QGroundControl ``.plan`` or GeoJSON, the last two with the plan's fence and rally points.
+``POST /plans/{id}/upload`` sends the mission, then the fence and the rally points the plan has,
+to the embedded mock autopilot or any MAVLink URL, and answers when the vehicle has them (and,
+with ``verify``, when each was read back equal); ``GET /plans/{id}/upload`` shows that upload's
+progress while it runs.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from service.routes.deps import (
 )
 from service.routes.models import UploadReportDocument, UploadStatusDocument
 from service.security import ApiKey
-from service.upload_requests import UploadRequest, mission_of, no_mission, upload_in_pool
+from service.upload_requests import UploadRequest, missions_of, no_mission, upload_in_pool
 
 router = APIRouter(tags=["missions"])
 
@@ -56,8 +58,9 @@ def get_mission_file(
     plan_id: PlanId,
     fmt: Annotated[
         MissionFormat,
-        Path(description="`waypoints` (QGC WPL 110), `plan` (QGroundControl), `geojson` "
-             "(the mission's points and the flown curve)."),
+        Path(description="`waypoints` (QGC WPL 110: the flight plan alone), `plan` "
+             "(QGroundControl: with the fence and rally points), `geojson` (the mission's "
+             "points, the flown curve, the fence's zones and the rally points)."),
     ],
     store: StoreDep,
 ) -> Response:
@@ -77,7 +80,7 @@ def get_mission_file(
 @router.post(
     "/plans/{plan_id}/upload",
     response_model=UploadReportDocument,
-    summary="Upload a stored plan's mission to an autopilot",
+    summary="Upload a stored plan's mission, fence and rally points to an autopilot",
     responses=problem_responses(401, 403, 404, 409, 422, 502, 503, 504),
 )
 async def upload_plan(
@@ -90,12 +93,16 @@ async def upload_plan(
     uploads: Uploads,
     _: ApiKey,
 ) -> dict[str, Any]:
-    """Answers when the vehicle holds the mission (and, with `verify`, it read back equal).
-    While it runs, `GET /plans/{plan_id}/upload` shows how far it is."""
+    """Answers when the vehicle holds the mission, then the fence and the rally points the
+    plan has (and, with `verify`, each read back equal): one transfer each, in that order, in
+    one turn on the vehicle's link. A type the plan lacks is not sent: the vehicle keeps its
+    own (`reports` shows it null). Each transfer replaces its type whole or not at all; the
+    first that fails ends the upload, and the problem's `detail` names its type, why, and what
+    was uploaded before it. While it runs, `GET /plans/{plan_id}/upload` shows how far it is."""
     document = await anyio.to_thread.run_sync(store.get, plan_id)
-    mission = mission_of(document, plan_id, 409)
+    missions = missions_of(document, plan_id, 409)
     vehicle = targets.vehicle(spec.target, "target")
-    return await upload_in_pool(pool, plan_id, mission, vehicle, spec, links, uploads)
+    return await upload_in_pool(pool, plan_id, missions, vehicle, spec, links, uploads)
 
 
 @router.get(

@@ -1,4 +1,5 @@
-"""What the answers hold, as the OpenAPI document shows it: plans, listings, uploads, missions.
+"""What the answers hold, as the OpenAPI document shows it: plans, listings, uploads, missions,
+fences and rally points.
 
 The routes answer with the documents the pipeline and the store give them, not re-validated
 against these models (``POST /plan`` serves exactly what ``curveplan plan`` prints); the models
@@ -94,6 +95,30 @@ MISSION_EXAMPLE = {
     "speed_mps": 5.0,
     "items": [MISSION_ITEM_EXAMPLE],
 }
+# A circle exclusion zone (`circle_m` around node 7 of the paper's grid) and a return point;
+# fences and rally points have no home and set no speed.
+FENCE_EXAMPLE = {
+    "flavour": "ardupilot",
+    "items": [
+        {"seq": 0, "frame": 0, "command": 5004, "current": 0, "autocontinue": 1,
+         "param1": 4.0, "param2": 0.0, "param3": 0.0, "param4": 0.0,
+         "x": 473978769, "y": 85453953, "z": 0.0, "mission_type": 1,
+         "lat": 47.3978769, "lon": 8.5453953},
+        {"seq": 1, "frame": 3, "command": 5000, "current": 0, "autocontinue": 1,
+         "param1": 0.0, "param2": 0.0, "param3": 0.0, "param4": 0.0,
+         "x": 473977000, "y": 85456000, "z": 30.0, "mission_type": 1,
+         "lat": 47.3977, "lon": 8.5456},
+    ],
+}  # fmt: skip
+RALLY_EXAMPLE = {
+    "flavour": "ardupilot",
+    "items": [
+        {"seq": 0, "frame": 3, "command": 5100, "current": 0, "autocontinue": 1,
+         "param1": 0.0, "param2": 0.0, "param3": 0.0, "param4": 0.0,
+         "x": 473978500, "y": 85454500, "z": 40.0, "mission_type": 2,
+         "lat": 47.39785, "lon": 8.54545},
+    ],
+}  # fmt: skip
 PLAN_EXAMPLE = {
     "id": EXAMPLE_ID,
     "created_at": EXAMPLE_TIME,
@@ -140,7 +165,7 @@ SUMMARY_EXAMPLE = {
     "path_nodes": len(PATH_EXAMPLE["nodes"]),
     "tie_count": 2,
 }
-REPORT_EXAMPLE = {
+TRANSFER_EXAMPLE = {
     "target": "udpout:127.0.0.1:14550",
     "mission_type": 0,
     "items": 28,
@@ -149,6 +174,12 @@ REPORT_EXAMPLE = {
     "verified": True,
     "acknowledged": True,
 }
+REPORTS_EXAMPLE = {
+    "mission": TRANSFER_EXAMPLE,
+    "fence": TRANSFER_EXAMPLE | {"mission_type": 1, "items": 2, "duration_s": 0.012},
+    "rally": TRANSFER_EXAMPLE | {"mission_type": 2, "items": 1, "duration_s": 0.008},
+}
+REPORT_EXAMPLE = TRANSFER_EXAMPLE | {"reports": REPORTS_EXAMPLE}
 
 
 class CurvatureSummary(BaseModel):
@@ -236,7 +267,7 @@ class MissionItemDocument(BaseModel):
     x: int = Field(description="Latitude, degrees x 1e7 (as on the wire).")
     y: int = Field(description="Longitude, degrees x 1e7 (as on the wire).")
     z: float | None = Field(description="Altitude in metres, in `frame`.")
-    mission_type: int = Field(description="MAV_MISSION_TYPE: 0 mission.")
+    mission_type: int = Field(description="MAV_MISSION_TYPE: 0 mission, 1 fence, 2 rally.")
     lat: float = Field(description="Latitude, degrees (`x` / 1e7).")
     lon: float = Field(description="Longitude, degrees (`y` / 1e7).")
 
@@ -250,6 +281,23 @@ class MissionDocument(BaseModel):
     home: OriginSpec | None = Field(default=None, description="Home; null when unknown.")
     speed_mps: float | None = Field(default=None, description="Speed its items set, if any.")
     items: list[MissionItemDocument] = Field(description="The items, seq 0 first.")
+
+
+class FenceDocument(MissionDocument):
+    """The vehicle's geofence (MAV_MISSION_TYPE 1), built from the request's exclusion and
+    inclusion zones and its `fence.return_point`: every polygon's vertices (5001 inclusion,
+    5002 exclusion; param1 the vertex count), then every circle (5003 inclusion, 5004
+    exclusion; param1 the radius in metres), in request order, then the return point (5000,
+    its altitude above home). Cost zones are the planner's alone."""
+
+    model_config = _example(FENCE_EXAMPLE)
+
+
+class RallyDocument(MissionDocument):
+    """The vehicle's rally points (MAV_MISSION_TYPE 2): one NAV_RALLY_POINT (5100) per point
+    of the request's `rally`, its altitude above home."""
+
+    model_config = _example(RALLY_EXAMPLE)
 
 
 class ZoneViolationDocument(BaseModel):
@@ -314,21 +362,50 @@ class VehicleDocument(BaseModel):
     tighter: list[TighterStretchDocument] = Field(description="Where it turns tighter.")
 
 
-class UploadReportDocument(BaseModel):
-    """What a finished upload did."""
+class TransferReportDocument(BaseModel):
+    """What the transfer of one mission type did."""
 
-    model_config = _example(REPORT_EXAMPLE)
+    model_config = _example(TRANSFER_EXAMPLE)
 
-    target: str = Field(description="The link the mission went over.")
+    target: str = Field(description="The link the items went over.")
     mission_type: int = Field(description="MAV_MISSION_TYPE: 0 mission, 1 fence, 2 rally.")
     items: int = Field(description="Items uploaded.")
     retries: int = Field(description="Messages sent again on a lossy link.")
     duration_s: float = Field(description="Seconds from MISSION_COUNT to the last answer.")
     verified: bool | None = Field(
-        description="The mission read back equals the one sent; null when not checked."
+        description="The items read back equal the ones sent; null when not checked."
     )
     acknowledged: bool = Field(
         description="The vehicle's final MISSION_ACK arrived (else a read-back confirmed it)."
+    )
+
+
+class TransferReports(BaseModel):
+    """Each mission type's transfer report; null for a type the plan lacks (not uploaded: the
+    vehicle keeps its own) or, while an upload runs or after it failed, not uploaded yet."""
+
+    model_config = _example(REPORTS_EXAMPLE)
+
+    mission: TransferReportDocument | None = Field(
+        default=None, description="The flight plan's (MAV_MISSION_TYPE 0)."
+    )
+    fence: TransferReportDocument | None = Field(
+        default=None, description="The geofence's (1), uploaded after the flight plan."
+    )
+    rally: TransferReportDocument | None = Field(
+        default=None, description="The rally points' (2), uploaded last."
+    )
+
+
+class UploadReportDocument(TransferReportDocument):
+    """What a finished upload did: the flight plan's transfer report, as before plans carried
+    fences, and every type's in `reports`."""
+
+    model_config = _example(REPORT_EXAMPLE)
+
+    reports: TransferReports = Field(
+        description="The report of each type uploaded: the mission, then the fence and the "
+        "rally points the plan has."
     )
 
 
@@ -339,21 +416,34 @@ class UploadStatusDocument(BaseModel):
         {
             "plan_id": EXAMPLE_ID,
             "target": "udpout:127.0.0.1:14550",
+            "types": ["mission", "fence", "rally"],
             "state": "running",
-            "done": 12,
-            "total": 28,
+            "done": 29,
+            "total": 31,
             "started_at": EXAMPLE_TIME,
+            "reports": {"mission": TRANSFER_EXAMPLE},
         }
     )
 
     plan_id: str = Field(description="The plan uploaded.")
     target: str = Field(description="The link it goes over.")
+    types: list[Literal["mission", "fence", "rally"]] = Field(
+        description="The mission types it uploads, in order: those the plan has."
+    )
     state: Literal["running", "succeeded", "failed"] = Field(description="Where it stands.")
-    done: int = Field(description="Items the vehicle has confirmed.")
-    total: int = Field(description="Items to upload.")
+    done: int = Field(description="Items the vehicle has confirmed, of all types.")
+    total: int = Field(description="Items to upload, of all types.")
     started_at: str = Field(description="When it started (UTC).")
     finished_at: str | None = Field(
         default=None, description="When it ended (UTC); null while running."
+    )
+    reports: TransferReports = Field(
+        description="The report of each type whose transfer has ended, as each ends."
+    )
+    failed: Literal["mission", "fence", "rally"] | None = Field(
+        default=None,
+        description="The type whose transfer failed; the types before it were uploaded, those "
+        "after it were not. Null unless the upload failed.",
     )
     report: UploadReportDocument | None = Field(
         default=None, description="The report, once it succeeded."
@@ -362,7 +452,8 @@ class UploadStatusDocument(BaseModel):
 
 
 class PlanDocument(BaseModel):
-    """A stored plan: the optimum and its ties, the curve, the waypoints and the mission."""
+    """A stored plan: the optimum and its ties, the curve, the waypoints, the mission and the
+    vehicle's fence and rally points."""
 
     model_config = ConfigDict(extra="allow", json_schema_extra={"examples": [PLAN_EXAMPLE]})
 
@@ -392,6 +483,17 @@ class PlanDocument(BaseModel):
     rotation_deg: float = Field(description="Grid rotation, counter-clockwise.")
     mission: MissionDocument | None = Field(
         default=None, description="The MAVLink mission; null without an origin."
+    )
+    fence: FenceDocument | None = Field(
+        default=None,
+        description="The vehicle's geofence, of the mission's flavour: the exclusion and "
+        "inclusion zones (those given in metres placed with `origin` and `rotation_deg`) and "
+        "`fence.return_point`; null without an origin or with neither.",
+    )
+    rally: RallyDocument | None = Field(
+        default=None,
+        description="The vehicle's rally points, of the mission's flavour; null without an "
+        "origin or without `rally`.",
     )
     zones: ZonesDocument | None = Field(
         default=None, description="What the zones did; null when the request gave none."

@@ -34,7 +34,7 @@ from service.routes.models import PlanDocument, PlanPage
 from service.schemas import PlanRequest
 from service.security import ApiKey
 from service.store import PlanPage as StoredPage
-from service.upload_requests import UploadRequest, mission_of, upload_in_pool
+from service.upload_requests import UploadRequest, missions_of, upload_in_pool
 
 router = APIRouter(tags=["plans"])
 
@@ -43,8 +43,8 @@ class PlanCreate(PlanRequest):
 
     upload: UploadRequest | None = Field(
         default=None,
-        description="Upload the mission when planned; the answer's `upload` says how it went. "
-        "Needs an `origin`.",
+        description="Upload the mission (and the fence and rally points) when planned; the "
+        "answer's `upload` says how it went. Needs an `origin`.",
     )
 
 
@@ -74,8 +74,8 @@ async def create_plan(
     _: ApiKey,
 ) -> JSONResponse:
     """Plan the request (the same document `curveplan plan` prints) and store it with the
-    request that made it; with `upload`, then upload its mission (the plan is stored whether
-    or not the upload succeeds)."""
+    request that made it; with `upload`, then upload its mission, fence and rally points (the
+    plan is stored whether or not the upload succeeds)."""
     vehicle = None
     if body.upload is not None:
         if body.origin is None:
@@ -92,9 +92,9 @@ async def create_plan(
         return Response(stored.json, 201, headers, media_type="application/json")
     # A failed upload is recorded as the upload's outcome and shown in `upload`: the plan
     # itself was made and stored, so the answer is still 201.
-    mission = mission_of(stored.document, plan_id, 409)
+    missions = missions_of(stored.document, plan_id, 409)
     with contextlib.suppress(ProblemError):
-        await upload_in_pool(pool, plan_id, mission, vehicle, body.upload, links, uploads)
+        await upload_in_pool(pool, plan_id, missions, vehicle, body.upload, links, uploads)
     answer = stored.document | {"upload": uploads.latest(plan_id)}
     return JSONResponse(answer, status_code=201, headers=headers)
 

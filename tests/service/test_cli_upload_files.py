@@ -1,10 +1,12 @@
 """``curveplan upload`` of mission files as they come: an ArduPilot ``.txt``, a ``.plan`` with
-rally points; what the reader changed or left out is said on stderr, one line each."""
+rally points (uploaded too); what the reader changed or left out is said on stderr, one line
+each."""
 
 from __future__ import annotations
 
 import json
 
+from mavlink.mission.items import Command, MissionType
 from mavlink.mock.autopilot import MockAutopilot
 from service.cli import main
 
@@ -34,9 +36,7 @@ def test_upload_of_an_ardupilot_txt_renumbers_it_and_says_so(tmp_path, capsys):
     ]
 
 
-def test_upload_of_a_plan_with_rally_points_flies_the_mission_and_says_what_is_left(
-    tmp_path, capsys
-):
+def test_upload_of_a_plan_with_rally_points_flies_the_mission_and_the_points(tmp_path, capsys):
     plan = {
         "fileType": "Plan",
         "geoFence": {"circles": [], "polygons": [], "version": 2},
@@ -65,13 +65,18 @@ def test_upload_of_a_plan_with_rally_points_flies_the_mission_and_says_what_is_l
     with MockAutopilot("udpin:127.0.0.1:0", flavour="px4") as autopilot:
         status = main(["upload", str(path), "--target", autopilot.gcs_url])
         held = autopilot.mission()
-    err = capsys.readouterr().err
+        rally = autopilot.mission(MissionType.RALLY)
+        fence = autopilot.mission(MissionType.FENCE)
+    out, err = capsys.readouterr()
     assert status == 0, err
+    assert err == ""  # nothing left out
     assert [item.command for item in held] == [16]
-    assert err.splitlines() == [
-        f"curveplan upload: warning: {path}: rallyPoints: 1 point left out: curveplan reads the "
-        "mission only"
+    assert [(item.command, item.lat_deg, item.lon_deg, item.z) for item in rally] == [
+        (Command.NAV_RALLY_POINT, -35.36, 149.17, 40.0)
     ]
+    assert fence == []  # the plan has none: the vehicle's (none) is left as it is
+    reports = json.loads(out)["reports"]
+    assert (reports["rally"]["items"], reports["fence"]) == (1, None)
 
 
 def test_upload_of_a_file_that_is_no_mission_says_what_was_expected(tmp_path, capsys):
