@@ -2,16 +2,20 @@
 
     python bench/bench_figures.py
 
-Two real plans (``service.pipeline.make_plan``), both with objective ``pareto`` so that all four
-figures apply: the paper's 4 x 4 example and a seeded random 100 x 100 grid (20,000 edges).
-Budgets (issue 6): all four figures of the 4 x 4 plan in <= 0.5 s, of the 100 x 100 plan in
-<= 2 s. Every line prints curveplan's time beside a baseline measured in the same run and the
-ratio (baseline / curveplan: above 1 means curveplan is faster):
+Three real plans (``service.pipeline.make_plan``), all with objective ``pareto`` so that all
+four figures apply: the paper's 4 x 4 example, a seeded random 100 x 100 grid (20,000 edges),
+and that grid with 100 zones (33 exclusion circles, 66 cost squares, an inclusion fence), a
+margin, 5 rally points and a fence return point. Budgets (issue 6): all four figures of the
+4 x 4 plan in <= 0.5 s, of each 100 x 100 plan in <= 2 s. Every line prints curveplan's time
+beside a baseline measured in the same run and the ratio (baseline / curveplan: above 1 means
+curveplan is faster):
 
 - cold, per figure and format: draw and encode with no cache, against the floor any
   matplotlib figure pays (one empty axes with a title and labels, saved the same way);
 - the 100 x 100 grid figure against drawing its 20,000 edges the naive way, one ``plot`` call
   per edge (what a LineCollection and an image avoid);
+- the zoned plan's map figures (grid, curve) against the same figures with its zones, rally
+  points and return point left out of the request: what drawing 100 zones costs;
 - cached: a repeated request for a figure answered by the per-app :class:`FigureCache`, and
   through the real HTTP route in-process, against the cold render it saves;
 - once per process, the first figure also pays matplotlib's one-time start (fonts, caches):
@@ -36,7 +40,9 @@ from service.routes.views import FigureCache
 from service.schemas import PlanRequest, paper_example
 from service.settings import Settings
 
-BUDGET_S = {"paper 4 x 4": 0.5, "random 100 x 100": 2.0}
+BUDGET_S = {"paper 4 x 4": 0.5, "random 100 x 100": 2.0, "random 100 x 100, 100 zones": 2.0}
+#: The figures that draw the zones.
+MAP_FIGURES = ("grid", "curve")
 FORMATS = ("png", "svg")
 
 
@@ -111,6 +117,38 @@ def bench_plan(label: str, document: dict, request: dict, repeat: int) -> None:
     row("grid.png from the cache", cached, "grid.png cold", cold)
 
 
+def hundred_zones() -> list[dict]:
+    """An inclusion fence around the 100 x 100 grid and 99 zones on a 10 x 10 lattice inside
+    it, nudged off the lattice: every third an exclusion circle, the others cost squares."""
+    zones = [{"kind": "inclusion",
+              "polygon_m": [[15, -15], [-1005, -15], [-1005, 1005], [15, 1005]]}]
+    for i in range(99):
+        east = -50.0 - 100.0 * (i % 10) - 3.0 * (i % 7)
+        north = 50.0 + 100.0 * (i // 10) + 2.0 * (i % 5)
+        if i % 3 == 0:
+            zones.append({"kind": "exclusion",
+                          "circle_m": {"center": [east, north], "radius_m": 12.0}})
+        else:
+            zones.append({"kind": "cost", "factor": {"time": 1.0 + i % 6, "distance": 1.5},
+                          "polygon_m": [[east + 20, north - 20], [east - 20, north - 20],
+                                        [east - 20, north + 20], [east + 20, north + 20]]})
+    return zones
+
+
+def bench_zones(document: dict, request: dict, repeat: int) -> None:
+    """The zoned plan's map figures against the same figures without its zones and points."""
+    bare = request | {"zones": [], "rally": [], "fence": {"return_point": None}}
+    print(f"\nthe 100 x 100 plan's {len(request['zones'])} zones, {len(request['rally'])} "
+          "rally points and return point")
+    for fmt in FORMATS:
+        for name in MAP_FIGURES:
+            zoned = seconds(lambda name=name, fmt=fmt: figures.render(name, document, request,
+                                                                      fmt), repeat)
+            plain = seconds(lambda name=name, fmt=fmt: figures.render(name, document, bare, fmt),
+                            repeat)
+            row(f"{name}.{fmt} with its zones", zoned, "the same without them", plain)
+
+
 def bench_route(document_request: dict, repeat: int) -> None:
     """A figure requested twice through the app, in-process: the second comes from the cache."""
     import tempfile
@@ -133,6 +171,12 @@ def main() -> None:
            "weights": {"random": {"seed": 11}}, "objective": "pareto",
            "waypoints": {"spacing_m": 10.0}}
     big_document, big_request = planned(big)
+    origin = paper_example()["origin"]
+    zoned_document, zoned_request = planned(big | {
+        "origin": origin, "zones": hundred_zones(), "margin_m": 2.0,
+        "rally": [[origin["lat"] + 0.001 * k, origin["lon"] - 0.002 * k, 30.0]
+                  for k in range(1, 6)],
+        "fence": {"return_point": [origin["lat"] + 0.004, origin["lon"] - 0.004, 30.0]}})
 
     started = time.perf_counter()
     figures.render("grid", paper_document, paper_request, "png")
@@ -141,6 +185,8 @@ def main() -> None:
 
     bench_plan("paper 4 x 4", paper_document, paper_request, repeat=5)
     bench_plan("random 100 x 100", big_document, big_request, repeat=3)
+    bench_plan("random 100 x 100, 100 zones", zoned_document, zoned_request, repeat=3)
+    bench_zones(zoned_document, zoned_request, repeat=3)
 
     print("\nthe 100 x 100 grid's edges")
     ours = seconds(lambda: figures.render("grid", big_document, big_request, "png"), 3)

@@ -8,6 +8,9 @@ Four figures, each named as the routes and ``--out DIR`` name their files:
   Pareto alternatives in their own styles.
 * ``curve`` (Figures 1, 3 and 6): the curve inside its control polygon and convex hull, and the
   waypoints sampled along it.
+* on both maps (``grid`` and ``curve``), the request's zones: exclusion red and hatched,
+  inclusion outlined, cost shaded by factor, the margin dashed; and the rally points and the
+  fence's return point. A plan without them is drawn exactly as it was before zones existed.
 * ``curvature`` (Figure 7): :math:`\\kappa` against the curve parameter and against arc length,
   one profile per tied path on shared axes with the chosen one highlighted.
 * ``pareto``: the Pareto front, one objective against another, the chosen path labelled.
@@ -21,8 +24,9 @@ edges and stays well under a second to draw.
 
 One job per module: :mod:`.plan` reads the plan once, :mod:`.style` holds the geometry, palette
 and layout every figure shares, :mod:`.grid`, :mod:`.curve`, :mod:`.curvature` and
-:mod:`.pareto` draw one figure each, :mod:`.output` encodes bytes deterministically, and
-:mod:`.catalogue` ties them together. What other modules use is imported from here; the palette
+:mod:`.pareto` draw one figure each, :mod:`.zones` draws the zones and rally points over the
+two maps, :mod:`.output` encodes bytes deterministically, and :mod:`.catalogue` ties them
+together. What other modules use is imported from here; the palette
 and the layout's measures stay in :mod:`.style`.
 """
 

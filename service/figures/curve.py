@@ -1,5 +1,6 @@
 """The ``curve`` figure (the paper's Figures 1, 3 and 6): the curve inside its control
-polygon and convex hull, and the waypoints sampled along it."""
+polygon and convex hull, and the waypoints sampled along it; with the zones it keeps clear of
+and the rally points."""
 
 from __future__ import annotations
 
@@ -22,6 +23,7 @@ from .style import (
     _start_goal_markers,
     drawing_parameters,
 )
+from .zones import draw_zones
 
 #: Waypoints are numbered on the curve figure only when there are few enough to read.
 WAYPOINT_LABEL_MAX = 40
@@ -29,7 +31,8 @@ WAYPOINT_LABEL_MAX = 40
 
 def curve_figure(plan: _Plan) -> Figure:
     """Figures 1, 3 and 6: the curve, its control points and polygon, its convex hull and the
-    waypoints sampled by arc length."""
+    waypoints sampled by arc length; the zones, whose margin the flown curve keeps clear of,
+    and the rally points (:mod:`.zones`)."""
     document = plan.document
     curve_doc = document["curve"]
     bezier = curve_doc["kind"] == "bezier"
@@ -79,6 +82,7 @@ def curve_figure(plan: _Plan) -> Figure:
                             textcoords="offset points", fontsize=7, color="#111111", zorder=6,
                             gid=f"waypoint-label-{w['seq']}")
     handles.extend(_start_goal_markers(ax, plan.chosen.nodes, drawn[[0, -1]]))
+    draw_zones(ax, plan, handles)
     _axes_in_metres(ax)
     degree = f" of degree {len(polygon) - 1}" if bezier else ""
     ax.set_title(f"{kind[0].upper()}{kind[1:]}{degree}: {curve_doc['length_m']:.1f} m long,\n"

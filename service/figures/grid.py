@@ -1,6 +1,7 @@
 """The ``grid`` figure (the paper's Figures 2-5): the weighted grid and the chosen path over
-it. A small grid shows numbered nodes and every edge's weights; a big one a colour map of
-the cost, one image rather than one artist per edge."""
+it, with the request's zones and rally points. A small grid shows numbered nodes and every
+edge's weights; a big one a colour map of the cost, one image rather than one artist per
+edge."""
 
 from __future__ import annotations
 
@@ -35,6 +36,7 @@ from .style import (
     _new_figure,
     _start_goal_markers,
 )
+from .zones import draw_zones
 
 #: Weights are written on the edges only while they stay legible: the paper's 4 x 4 grid has 24
 #: edges, an 8 x 8 one 112; past this many labels they overlap at any sensible figure size.
@@ -154,7 +156,8 @@ def _draw_cost_map(fig: Figure, ax: Any, plan: _Plan, handles: list[Any]) -> Any
 
 
 def grid_figure(plan: _Plan) -> Figure:
-    """Figures 2-5 of the paper: the grid, its weights and the chosen path over them."""
+    """Figures 2-5 of the paper: the grid, its weights and the chosen path over them; the
+    zones the path was planned around and the rally points (:mod:`.zones`)."""
     grid = plan.grid
     fig, (ax,) = _new_figure()
     handles: list[Any] = []
@@ -178,6 +181,7 @@ def grid_figure(plan: _Plan) -> Figure:
                       label=f"chosen path: {_costs_text(plan.chosen.costs, plan.objectives)}")
     handles.insert(0, line)
     handles.extend(_start_goal_markers(ax, plan.chosen.nodes, plan.chosen.points, ring=small))
+    draw_zones(ax, plan, handles)
     _axes_in_metres(ax, over_image=not small)
     if small:  # room for the node circles and the labels beside the outer edges
         pad = 0.4 * grid.cell_size_m

@@ -1,6 +1,7 @@
 """The plan as the figures read it, once: the request's grid, every path as points in
-metres, the curves rebuilt from the document, and how paths and costs are written for a
-person (objectives are read by :mod:`service.objectives`)."""
+metres, the curves rebuilt from the document, the zones and rally points in the grid's metres,
+and how paths and costs are written for a person (objectives are read by
+:mod:`service.objectives`)."""
 
 from __future__ import annotations
 
@@ -11,12 +12,14 @@ from typing import Any
 
 import numpy as np
 
+from planner import Zone
 from planner.bezier import BezierCurve
 from planner.curve import Curve, make_curve
 from planner.smoothing import PiecewiseCurve
 from service.objectives import objective_text, objective_weights
 from service.pipeline import build_grid
 from service.schemas import PlanRequest
+from service.zones import planner_zones, request_frame
 
 
 @dataclass(frozen=True)
@@ -78,6 +81,31 @@ class _Plan:
         # In every dimension the plan has (an altitude too, if any): the figures draw east and
         # north, and the curvature is the flown curve's own.
         return BezierCurve(points) if self.curve_kind == "bezier" else PiecewiseCurve(points)
+
+    @cached_property
+    def zones(self) -> list[Zone]:
+        """The request's zones in grid metres, exactly as the planner took them."""
+        return planner_zones(self.request.zones, request_frame(self.request))
+
+    @cached_property
+    def rally_points(self) -> np.ndarray:
+        """Float64 ``(n, 2)``: the rally points in grid metres. They are given on the map, so a
+        request without an origin has none to draw (nor a mission to fly them with)."""
+        return self._on_grid([point[:2] for point in self.request.rally], "rally")
+
+    @cached_property
+    def return_point(self) -> np.ndarray | None:
+        """The fence's return point in grid metres, ``(2,)``; None when there is none or no
+        origin to place it."""
+        point = self.request.fence.return_point
+        found = self._on_grid([point[:2]] if point else [], "fence.return_point")
+        return found[0] if len(found) else None
+
+    def _on_grid(self, lat_lon: list[tuple[float, float]], field: str) -> np.ndarray:
+        frame = request_frame(self.request)
+        if not lat_lon or frame.origin is None:
+            return np.empty((0, 2))
+        return frame.to_grid(lat_lon, field)
 
     def curve_of(self, route: _Route) -> Curve:
         """The curve through ``route``, built as the pipeline builds the chosen one."""

@@ -43,6 +43,17 @@ BLOCKED_COLOUR = "#303030"
 START_COLOUR = "#2ca02c"
 GOAL_COLOUR = "#111111"
 COST_CMAP = "YlGn"
+#: The request's zones on the map figures (:mod:`.zones`): an exclusion zone (never entered)
+#: red and hatched, an inclusion zone (never left) outlined, a cost zone shaded the darker the
+#: dearer, and the margin the planner keeps from them dashed.
+EXCLUSION_COLOUR = "#c92a2a"
+INCLUSION_COLOUR = "#0b7285"
+COST_ZONE_COLOUR = "#e8590c"
+MARGIN_COLOUR = "#495057"
+#: The vehicle's rally points and its fence's return point, where it goes when it must leave
+#: the mission.
+RALLY_COLOUR = "#f59f00"
+RETURN_POINT_COLOUR = "#862e9c"
 #: Distinct colours for tied profiles other than the chosen one (red is the chosen path's).
 OTHER_PROFILE_COLOUR = "#8a8a8a"
 PROFILE_COLOURS = ("#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",

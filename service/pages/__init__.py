@@ -21,5 +21,6 @@ tables that scroll sideways inside their own box on a narrow screen instead of w
 
 One job per module: :mod:`.templates` renders a template with the stylesheet, :mod:`.text`
 writes numbers and times as a person reads them, :mod:`.shapes` holds the links, cells and
-tables the templates take apart, :mod:`.plan` and :mod:`.plan_list` fill the two pages.
+tables the templates take apart, :mod:`.zones` says what the zones, rally points and vehicle
+check came to, :mod:`.plan` and :mod:`.plan_list` fill the two pages.
 """

@@ -1,5 +1,6 @@
 """The plan page (``GET /plans/{id}/view``): what was asked, the figures, every path's costs,
-the curve's curvature, the waypoints and the mission with its files."""
+the curve's curvature, the zones and the vehicle, the waypoints and the mission with its
+files."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from service.objectives import AnyObjective, objective_text, objective_value
 from service.pages.shapes import Cell, Code, Column, Link, Nodes, Row, Table
 from service.pages.templates import render
 from service.pages.text import fixed, number, timestamp
+from service.pages.zones import on_the_map, summary_facts, zones_section
 from service.pipeline import MISSION_FILES
 
 #: What each figure shows, for its caption and its ``alt`` text.
@@ -25,6 +27,10 @@ FIGURE_CAPTIONS = {
                  "one line per tied path, sign changes marked (the paper's Figure 7).",
     "pareto": "The Pareto front: every non-dominated path's totals, the chosen one labelled.",
 }
+#: Added to the captions of the map figures of a plan with zones or rally points.
+MAP_CAPTION_ZONES = (" Over them, the zones (exclusion hatched red, inclusion outlined, cost "
+                     "shaded by factor), the margin dashed, and the rally points.")
+MAP_FIGURES = ("grid", "curve")
 FIGURE_TITLES = {"grid": "Grid and path", "curve": "Curve", "curvature": "Curvature profile",
                  "pareto": "Pareto front"}
 
@@ -208,8 +214,13 @@ def _mission(document: Mapping[str, Any], links: PageLinks) -> dict[str, Any]:
     }
 
 
-def _figures(document: Mapping[str, Any], links: PageLinks) -> list[dict[str, str]]:
-    return [{"name": name, "title": FIGURE_TITLES[name], "caption": FIGURE_CAPTIONS[name],
+def _figures(document: Mapping[str, Any], links: PageLinks,
+             zoned: bool) -> list[dict[str, str]]:
+    """Each applicable figure's title, caption and links; ``zoned``: the map figures also
+    draw zones or rally points, and their captions say so."""
+    return [{"name": name, "title": FIGURE_TITLES[name],
+             "caption": FIGURE_CAPTIONS[name] + (MAP_CAPTION_ZONES if zoned and name in
+                                                 MAP_FIGURES else ""),
              "svg": links.figure.format(name=name, fmt="svg"),
              "png": links.figure.format(name=name, fmt="png")}
             for name in applicable_figures(document)]
@@ -218,7 +229,7 @@ def _figures(document: Mapping[str, Any], links: PageLinks) -> list[dict[str, st
 def plan_page(document: Mapping[str, Any], request: Mapping[str, Any],
               links: PageLinks = PageLinks()) -> str:
     """The HTML page of one stored plan: what was asked, the figures, every path's costs, the
-    curve's curvature, the waypoints and the mission with its files.
+    curve's curvature, the zones and the vehicle, the waypoints and the mission with its files.
 
     ``document`` is the stored plan (with ``id`` and ``created_at``), ``request`` the request
     it was planned from (as the store keeps it, every default filled in).
@@ -242,6 +253,7 @@ def plan_page(document: Mapping[str, Any], request: Mapping[str, Any],
     ]
     if blocked:
         facts.append(("blocked nodes", number(blocked)))
+    facts += summary_facts(document)
     timings = document.get("timings_ms") or {}
     return render(
         "plan.html",
@@ -251,9 +263,10 @@ def plan_page(document: Mapping[str, Any], request: Mapping[str, Any],
                       Link(links.plan_json.format(id=plan_id), "Plan (JSON)"),
                       Link(links.request_json, "Request (JSON)")],
         header_facts=facts,
-        figures=_figures(document, links),
+        figures=_figures(document, links, zoned=on_the_map(request)),
         **_paths(document, objective),
         curve_facts=_curve_facts(document),
+        zones=zones_section(document, request),
         waypoints_table=_waypoints_table(document),
         **_mission(document, links),
         timings=", ".join(f"{stage} {number(ms, 3)} ms" for stage, ms in timings.items()),

@@ -31,6 +31,7 @@ import uvicorn
 from service.app import create_app
 from service.schemas import paper_example
 from service.settings import Settings
+from tests.service.zoned_plans import zoned_request
 
 pytestmark = pytest.mark.browser
 
@@ -350,3 +351,34 @@ def test_the_plan_list_in_a_browser_links_each_plan_to_its_page(served, browser,
     events = browser.open(f"{served}/plans/{first['id']}/view", PHONE)
     assert problems(events) == []
     assert all(image["width"] > 0 for image in browser.evaluate(IMAGES))
+
+
+#: Every address the page asked the network for, and the zones section's text as shown.
+REQUESTS = "performance.getEntriesByType('resource').map((entry) => entry.name)"
+ZONES_TEXT = "document.querySelector('#zones').innerText"
+
+
+@needs_chromium
+def test_a_plan_page_with_zones_loads_only_its_own_figures(served, browser, shots):
+    plan = post_plan(served, zoned_request())
+    url = f"{served}/plans/{plan['id']}/view"
+    for device, viewport in (("laptop", LAPTOP), ("phone", PHONE)):
+        events = browser.open(url, viewport)
+        assert problems(events) == [], device
+        asked = [event["params"]["request"]["url"] for event in events
+                 if event.get("method") == "Network.requestWillBeSent"]
+        assert asked, device  # the page and its figures were seen being fetched
+        assert [address for address in asked + browser.evaluate(REQUESTS)
+                if not address.startswith(served)] == [], device
+        images = browser.evaluate(IMAGES)
+        assert len(images) == 3
+        assert all(image["complete"] and image["width"] > 0 for image in images), images
+        layout = browser.evaluate(LAYOUT)
+        assert layout["page"] <= layout["viewport"], (device, layout["page"])
+        shown = browser.evaluate(ZONES_TEXT)
+        assert "zones[4]" in shown
+        assert "rally point" in shown
+        summary = browser.evaluate("document.querySelector('header').innerText")
+        assert f"{plan['zones']['clearance_m']:.2f} m" in summary
+        assert "ok: tightest" in summary
+        browser.screenshot(shots / f"paper-4x4-zones-{device}.png")
