@@ -203,12 +203,19 @@ class _Classifier:
         with the exact test ``closes`` only where the ends cannot decide.
 
         A point of an edge of length l is within l of both ends, so the edge's clearance lies
-        between ``(c_a + c_b - l) / 2`` and ``min(c_a, c_b)``."""
+        between ``(c_a + c_b - l) / 2`` and ``min(c_a, c_b)``. An edge and its reverse are one
+        segment: a direction whose reverse is done takes its answer, shifted by one move (the
+        window reaches an edge farther than the zone can, so an edge leaving it is open)."""
         clear = np.where(self.inside, *off_band)
         clear[self.near] = clearance(self.band_points)
         nodes = clear <= margin_m
-        edges = {}
+        edges: dict[str, np.ndarray] = {}
+        done = {step: direction for direction, step in directions.items()}
         for direction, step in directions.items():
+            reverse = done.get((-step[0], -step[1]))
+            if reverse in edges:
+                edges[direction] = _ahead(edges[reverse], step, fill=False)
+                continue
             length = self.lattice.cell * math.hypot(*step)
             ahead = _ahead(clear, step, fill=self.band_width)
             closed = np.minimum(clear, ahead) <= margin_m
@@ -251,7 +258,9 @@ def zone_effect(rows: int, cols: int, cell_size_m: float, directions: Directions
     for zone in zones:
         if zone.kind == "exclusion":
             shape = zone.shape
-            closures[zone.name] = _Classifier(lattice, shape, band, reach=band).closure(
+            # One edge beyond the band: every edge that leaves the window is open.
+            reach = band + lattice.edge_length
+            closures[zone.name] = _Classifier(lattice, shape, band, reach=reach).closure(
                 directions,
                 clearance=lambda g, shape=shape: shapely.distance(g, shape),
                 off_band=(0.0, band),

@@ -17,7 +17,9 @@ from planner.zones import Zone, ZoneError, circle_zone, polygon_zone, zone_effec
 
 def brute_force(rows: int, cols: int, cell: float, zones: list[Zone], margin_m: float
                 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Closed nodes and edges by the rules of planner.zones, one shapely call per geometry."""
+    """Closed nodes and edges by the rules of planner.zones, one shapely call per geometry. An
+    edge and its reverse are one segment, drawn from its lower node id to its higher (GEOS may
+    round a distance of 1e-16 differently for the two orientations)."""
     exclusions = [zone.shape for zone in zones if zone.kind == "exclusion"]
     inclusions = [zone.shape for zone in zones if zone.kind == "inclusion"]
     union = shapely.union_all(inclusions) if inclusions else None
@@ -37,7 +39,8 @@ def brute_force(rows: int, cols: int, cell: float, zones: list[Zone], margin_m: 
     for direction, (dr, dc) in DIRECTIONS.items():
         edges[direction] = np.array([
             [0 <= r + dr < rows and 0 <= c + dc < cols
-             and closed(shapely.LineString([at(r, c), at(r + dr, c + dc)]))
+             and closed(shapely.LineString(sorted([at(r, c), at(r + dr, c + dc)],
+                                                  key=lambda xy: (xy[1], -xy[0]))))
              for c in range(cols)] for r in range(rows)])
     return nodes, edges
 
