@@ -193,6 +193,11 @@ def test_every_readable_file_reaches_mavsdks_autopilot_side_as_the_file_says() -
                         None, lambda m=mission: client.upload(m.items, verify=False)
                     )
                     result, plan = await asyncio.wait_for(arrival, 10)
+                    # BUSY is MAVSDK's word for a MISSION_COUNT that came again during the
+                    # transfer it started (the client resends it when the first request is
+                    # slow, as on a loaded machine); the transfer's own result follows.
+                    while result.name == "BUSY":
+                        result, plan = await asyncio.wait_for(incoming.__anext__(), 10)
                     assert result.name == "SUCCESS", (path.name, result)
                     received[path] = [item_from(raw) for raw in plan.mission_items]
             await incoming.aclose()
