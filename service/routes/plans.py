@@ -8,6 +8,7 @@ it holds is :class:`service.routes.models.PlanDocument`.
 from __future__ import annotations
 
 import contextlib
+from collections.abc import Callable
 from typing import Annotated
 
 import anyio
@@ -158,28 +159,25 @@ def stored_json(text: str | None, plan_id: str) -> Response:
     return Response(text, media_type="application/json")
 
 
-@router.get(
-    "/plans/{plan_id}",
-    response_class=JSONResponse,
-    summary="Read a stored plan",
-    responses={
-        200: {"model": PlanDocument, "description": "The plan document, as `POST /plan` gave it."},
-        **problem_responses(404, 422, 503),
-    },
-)
+def stored_json_route(path: str, summary: str, model: type, description: str) -> Callable:
+    """``GET path``, answered with JSON text the store holds (see :func:`stored_json`)."""
+    return router.get(
+        path,
+        response_class=JSONResponse,
+        summary=summary,
+        responses={200: {"model": model, "description": description},
+                   **problem_responses(404, 422, 503)},
+    )
+
+
+@stored_json_route("/plans/{plan_id}", "Read a stored plan", PlanDocument,
+                   "The plan document, as `POST /plan` gave it.")
 def get_plan(plan_id: PlanId, store: StoreDep) -> Response:
     return stored_json(store.get_json(plan_id), plan_id)
 
 
-@router.get(
-    "/plans/{plan_id}/request",
-    response_class=JSONResponse,
-    summary="Read the request a stored plan was made from",
-    responses={
-        200: {"model": PlanRequest, "description": "The request, every default filled in."},
-        **problem_responses(404, 422, 503),
-    },
-)
+@stored_json_route("/plans/{plan_id}/request", "Read the request a stored plan was made from",
+                   PlanRequest, "The request, every default filled in.")
 def get_plan_request(plan_id: PlanId, store: StoreDep) -> Response:
     """The request as it was planned, so a plan can be redrawn or planned again."""
     return stored_json(store.get_request_json(plan_id), plan_id)
