@@ -90,17 +90,19 @@ class ZonedGrid:
 MAX_SUSPECTS = 8
 
 
-def apply_zones(grid: Grid, zones: Sequence[Zone], margin_m: float = 0.0) -> ZonedGrid:
+def apply_zones(grid: Grid, zones: Sequence[Zone], margin_m: float = 0.0,
+                max_window_nodes: int | None = None) -> ZonedGrid:
     """``grid`` with the nodes and edges ``zones`` close removed and the weights under cost
-    zones multiplied (see :mod:`planner.zones`); raises :class:`ZoneError` for a cost zone
-    naming an objective the grid does not have."""
+    zones multiplied (see :mod:`planner.zones`, also for ``max_window_nodes``); raises
+    :class:`ZoneError` for a cost zone naming an objective the grid does not have."""
     for zone in zones:
         for objective in zone.factor:
             if objective not in grid.objectives:
                 raise ZoneError(f"{zone.name}.factor.{objective}", "not an objective of the grid; "
                                 f"it has {', '.join(grid.objectives)}")
     directions = {d: DIRECTIONS[d] for d in grid.edge_costs}
-    effect = zone_effect(grid.rows, grid.cols, grid.cell_size_m, directions, zones, margin_m)
+    effect = zone_effect(grid.rows, grid.cols, grid.cell_size_m, directions, zones, margin_m,
+                         max_window_nodes)
     costs = {}
     for direction, original in grid.edge_costs.items():
         array = original.copy()

@@ -40,8 +40,11 @@ from planner.errors import ZoneError
 ZONE_KINDS = ("exclusion", "inclusion", "cost")
 
 #: How far a circle's polygon may stray from the circle (outward for exclusion, inward for
-#: inclusion): a centimetre, far below any GNSS error.
+#: inclusion): a centimetre, far below any GNSS error...
 CIRCLE_TOLERANCE_M = 0.01
+#: ...up to this many sides, which hold it to 500 m of radius; a larger circle strays at most
+#: 1/50,000 of its radius (2 cm at 1 km), still on the safe side, and costs no more to test.
+MAX_CIRCLE_SIDES = 512
 
 #: Moves by name, as (drow, dcol): planner.moves.DIRECTIONS or some of them.
 Directions = Mapping[str, tuple[int, int]]
@@ -59,11 +62,12 @@ class Zone:
 
 
 def circle(center: tuple[float, float], radius_m: float, *, outward: bool) -> shapely.Polygon:
-    """A regular polygon within :data:`CIRCLE_TOLERANCE_M` of the circle: around it
-    (``outward``, its edges touch the circle) or inside it (its vertices on the circle)."""
+    """A regular polygon within :data:`CIRCLE_TOLERANCE_M` of the circle (see
+    :data:`MAX_CIRCLE_SIDES`): around it (``outward``, its edges touch the circle) or inside it
+    (its vertices on the circle)."""
     # A chord of angle 2a lies r * (1 - cos a) inside the circle.
     half_angle = math.acos(max(-1.0, 1.0 - CIRCLE_TOLERANCE_M / radius_m))
-    sides = max(16, math.ceil(math.pi / half_angle))
+    sides = min(MAX_CIRCLE_SIDES, max(16, math.ceil(math.pi / half_angle)))
     vertex_radius = radius_m / math.cos(math.pi / sides) if outward else radius_m
     angles = np.linspace(0.0, 2.0 * math.pi, sides, endpoint=False)
     return shapely.Polygon(
@@ -249,17 +253,24 @@ def _ahead(values: np.ndarray, step: tuple[int, int], fill: float) -> np.ndarray
 # segments) whose results are right; numpy would report each flag as a RuntimeWarning.
 @np.errstate(divide="ignore", invalid="ignore")
 def zone_effect(rows: int, cols: int, cell_size_m: float, directions: Directions,
-                zones: Sequence[Zone], margin_m: float = 0.0) -> ZoneEffect:
+                zones: Sequence[Zone], margin_m: float = 0.0,
+                max_window_nodes: int | None = None) -> ZoneEffect:
     """What ``zones`` do to the grid's nodes and to its edges in ``directions`` (see the module
-    docstring for the rules)."""
+    docstring for the rules).
+
+    Each zone is tested over the window of nodes it can reach (the inclusion zones together over
+    the whole grid): the work and the memory grow with the windows' sizes, so with
+    ``max_window_nodes`` a request whose windows hold more nodes in all is refused with a
+    :class:`ZoneError` before any is tested."""
     lattice = _Lattice(rows, cols, cell_size_m, directions)
     band = margin_m + lattice.edge_length
+    if max_window_nodes is not None:
+        _check_windows(lattice, zones, band, max_window_nodes)
     closures: dict[str, Closure] = {}
     for zone in zones:
         if zone.kind == "exclusion":
             shape = zone.shape
-            # One edge beyond the band: every edge that leaves the window is open.
-            reach = band + lattice.edge_length
+            reach = _reach("exclusion", lattice, band)
             closures[zone.name] = _Classifier(lattice, shape, band, reach=reach).closure(
                 directions,
                 clearance=lambda g, shape=shape: shapely.distance(g, shape),
@@ -294,7 +305,8 @@ def zone_effect(rows: int, cols: int, cell_size_m: float, directions: Directions
 
     cost_factors: dict[str, dict[str, np.ndarray]] = {}
     for zone in (zone for zone in zones if zone.kind == "cost"):
-        test = _Classifier(lattice, zone.shape, lattice.edge_length, reach=lattice.edge_length)
+        test = _Classifier(lattice, zone.shape, lattice.edge_length,
+                           reach=_reach("cost", lattice, band))
         for d, step in directions.items():
             fraction = test.fraction(step, zone.shape)
             for objective, factor in zone.factor.items():
@@ -302,6 +314,27 @@ def zone_effect(rows: int, cols: int, cell_size_m: float, directions: Directions
                     objective, np.ones((rows, cols)))
                 multiplier[test.rows, test.cols] *= 1.0 + (factor - 1.0) * fraction
     return ZoneEffect(closed_nodes, closed_edges, cost_factors, closures)
+
+
+def _reach(kind: str, lattice: _Lattice, band: float) -> float | None:
+    """How far from its bounds a zone of ``kind`` is tested (None: over the whole grid)."""
+    if kind == "exclusion":
+        # One edge beyond the band: every edge that leaves the window is open.
+        return band + lattice.edge_length
+    return None if kind == "inclusion" else lattice.edge_length
+
+
+def _check_windows(lattice: _Lattice, zones: Sequence[Zone], band: float, limit: int) -> None:
+    """Refuse zones whose windows hold more than ``limit`` nodes in all."""
+    total = lattice.rows * lattice.cols if any(z.kind == "inclusion" for z in zones) else 0
+    for zone in zones:
+        reach = _reach(zone.kind, lattice, band)
+        if reach is not None:
+            rows, cols = lattice.window(zone.shape.bounds, reach)
+            total += (rows.stop - rows.start) * (cols.stop - cols.start)
+    if total > limit:
+        raise ZoneError("zones", f"cover {total} grid nodes in all (a zone counts every node "
+                        f"near its bounding box), more than the limit of {limit}")
 
 
 def polygon_zone(name: str, kind: str, vertices: ArrayLike,

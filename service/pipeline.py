@@ -45,6 +45,16 @@ class Limits:
     # their document some 0.8 MB (10**6 took 6 s and 82 MB).
     max_profile_samples: int = 10_000
 
+    @property
+    def max_zone_nodes(self) -> int:
+        """The grid nodes the zones' windows may hold in all: each zone is tested over the nodes
+        near it, so ten zones as large as the largest grid cost some ten times its planning."""
+        return ZONE_COVER * self.max_grid_nodes
+
+
+#: How many times over the zones may cover the largest grid (see Limits.max_zone_nodes).
+ZONE_COVER = 10
+
 
 def build_grid(request: PlanRequest) -> planner.Grid:
     """The request's grid and weights as a :class:`planner.Grid` (which validates them)."""
@@ -147,7 +157,7 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
     zoned = None
     if request.zones:
         with watch.stage("zones"):
-            zoned = apply_request_zones(request, grid)
+            zoned = apply_request_zones(request, grid, limits.max_zone_nodes)
     with watch.stage("solve"):
         solve_arguments = {
             "objective": planner_objective(request.objective),

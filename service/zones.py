@@ -80,10 +80,12 @@ def request_frame(request: PlanRequest) -> Frame:
                  request.rotation_deg)
 
 
-def apply_request_zones(request: PlanRequest, grid: planner.Grid) -> planner.ZonedGrid:
-    """``grid`` with the request's zones applied; the start and goal checked against them."""
+def apply_request_zones(request: PlanRequest, grid: planner.Grid,
+                        max_zone_nodes: int) -> planner.ZonedGrid:
+    """``grid`` with the request's zones applied (their windows holding at most
+    ``max_zone_nodes`` nodes in all); the start and goal checked against them."""
     zoned = planner.apply_zones(grid, planner_zones(request.zones, request_frame(request)),
-                                request.margin_m)
+                                request.margin_m, max_zone_nodes)
     start, goal = _endpoints(request, grid)
     if 1 <= start <= grid.n_nodes and 1 <= goal <= grid.n_nodes:  # else solve names them
         zoned.check_endpoints(start, goal)

@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planner.grid import DIRECTIONS
-from planner.zones import Zone, ZoneError, circle_zone, polygon_zone, zone_effect
+from planner.zones import MAX_CIRCLE_SIDES, Zone, ZoneError, circle_zone, polygon_zone, zone_effect
 
 
 def brute_force(rows: int, cols: int, cell: float, zones: list[Zone], margin_m: float
@@ -173,3 +173,24 @@ def test_factors_belong_to_cost_zones_and_are_finite_and_not_negative() -> None:
     assert raised.value.field == "zones[0].factor.time"
     with pytest.raises(ZoneError, match="kind"):
         polygon_zone("zones[0]", "forbidden", square(0, 0, 1, 1))
+
+
+def test_zones_covering_more_nodes_than_the_limit_are_refused_before_any_is_tested() -> None:
+    # Each square covers the whole 10 x 10 grid: its window is the 100 nodes.
+    big = [polygon_zone(f"zones[{k}]", "cost", square(1.0, -1.0, -10.0, 10.0), {"time": 2.0})
+           for k in range(3)]
+    zone_effect(10, 10, 1.0, {"N": (1, 0)}, big, max_window_nodes=300)
+    with pytest.raises(ZoneError, match="cover 300 grid nodes in all") as raised:
+        zone_effect(10, 10, 1.0, {"N": (1, 0)}, big, max_window_nodes=299)
+    assert raised.value.field == "zones"
+
+
+def test_a_huge_circle_has_a_bounded_number_of_sides_and_stays_on_the_safe_side() -> None:
+    outer = circle_zone("zones[0]", "exclusion", (0.0, 0.0), 1e6).shape
+    inner = circle_zone("zones[1]", "inclusion", (0.0, 0.0), 1e6).shape
+    assert len(outer.exterior.coords) - 1 == MAX_CIRCLE_SIDES
+    ring = shapely.get_coordinates(outer.exterior)
+    midpoints = (ring[:-1] + ring[1:]) / 2
+    assert np.hypot(*midpoints.T).min() >= 1e6 * (1 - 1e-12)  # around the circle
+    assert np.hypot(*shapely.get_coordinates(inner.exterior).T).max() <= 1e6 * (1 + 1e-12)
+    assert np.hypot(*midpoints.T).max() - 1e6 <= 1e6 / 50_000

@@ -163,3 +163,15 @@ def test_a_zone_with_holes_is_refused(client, assert_problem) -> None:
     problem = assert_problem(client.post("/plan", json=paper_example() | {"zones": collection}),
                              422, "zones")
     assert "holes" in problem["detail"]
+
+
+def test_zones_covering_the_grid_too_many_times_over_are_refused(make_client, assert_problem
+                                                                 ) -> None:
+    # At most 10 x 16 nodes of zone windows on a 16-node limit; eleven grid-wide zones hold more.
+    client = make_client(max_grid_nodes=16)
+    everywhere = {"kind": "cost", "factor": {"time": 2},
+                  "polygon_m": [(5, -5), (-35, -5), (-35, 35), (5, 35)]}
+    assert client.post("/plan", json=with_zones(*[everywhere] * 10)).status_code == 201
+    problem = assert_problem(client.post("/plan", json=with_zones(*[everywhere] * 11)), 422,
+                             "zones")
+    assert "more than the limit of 160" in problem["detail"]
