@@ -99,6 +99,13 @@ def refused(sim, items, mission_type, error, result, said):
     return caught.value
 
 
+def full_and_one_more(sim, mission_type: MissionType, limit: int) -> None:
+    """``limit`` items of ``mission_type`` are taken; one more is refused for space."""
+    assert sim.client.upload(make_items(limit, mission_type), mission_type).verified
+    refused(sim, make_items(limit + 1, mission_type), mission_type, NoSpace,
+            MissionResult.NO_SPACE, f"capacity {limit}")
+
+
 def with_changes(items, index, **changes):
     items = list(items)
     items[index] = dataclasses.replace(items[index], **changes)
@@ -164,16 +171,7 @@ class TestArduPilotChecks:
         ("mission_type", "limit"), [(MissionType.FENCE, 84), (MissionType.RALLY, 50)]
     )
     def test_item_limits_are_a_pixhawks(self, make_sim, mission_type, limit) -> None:
-        sim = make_sim(flavour="ardupilot")
-        assert sim.client.upload(make_items(limit, mission_type), mission_type).verified
-        refused(
-            sim,
-            make_items(limit + 1, mission_type),
-            mission_type,
-            NoSpace,
-            MissionResult.NO_SPACE,
-            f"capacity {limit}",
-        )
+        full_and_one_more(make_sim(flavour="ardupilot"), mission_type, limit)
 
 
 class TestPx4Checks:
@@ -183,16 +181,7 @@ class TestPx4Checks:
         ("mission_type", "limit"), [(MissionType.FENCE, 64), (MissionType.RALLY, 32)]
     )
     def test_item_limits_are_datamans(self, make_sim, mission_type, limit) -> None:
-        sim = make_sim(flavour="px4")
-        assert sim.client.upload(make_items(limit, mission_type), mission_type).verified
-        refused(
-            sim,
-            make_items(limit + 1, mission_type),
-            mission_type,
-            NoSpace,
-            MissionResult.NO_SPACE,
-            f"capacity {limit}",
-        )
+        full_and_one_more(make_sim(flavour="px4"), mission_type, limit)
 
     def test_an_inclusion_fence_must_contain_home(self, make_sim) -> None:
         sim = make_sim(flavour="px4")

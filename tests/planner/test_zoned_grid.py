@@ -65,14 +65,12 @@ def test_a_cost_zone_makes_the_paths_through_it_dearer_by_the_length_inside() ->
                         {"time": 4.0})
     zoned = apply_zones(grid, [zone])
     for path in monotone_paths(grid):
-        line = shapely.LineString([node_xy(grid, n) for n in path])
         expected = math.fsum(
             grid.edge_cost(a, b)["time"] * (1 + 3 * shapely.LineString(
                 [node_xy(grid, a), node_xy(grid, b)]).intersection(zone.shape).length)
             for a, b in itertools.pairwise(path))
         assert cost(zoned.grid, path, "time") == pytest.approx(expected, rel=1e-12)
         assert cost(zoned.grid, path, "distance") == cost(grid, path, "distance")
-        assert line.length > 0
 
 
 def test_a_zone_across_the_grid_is_named_as_the_one_that_closes_every_path() -> None:

@@ -50,6 +50,18 @@ def make_client(settings: Settings) -> Iterator[Callable[..., TestClient]]:
 
 
 @pytest.fixture
+def embedded(make_client):
+    """A client of an app whose embedded autopilot listens on a port the OS chose."""
+    return make_client(autopilot_embedded=True, autopilot_address="udpin:127.0.0.1:0")
+
+
+@pytest.fixture
+def allowing(make_client):
+    """``allowing(*urls)``: a client of an app that may upload to the vehicles at ``urls``."""
+    return lambda *urls: make_client(autopilot_targets=list(urls))
+
+
+@pytest.fixture
 def client(make_client: Callable[..., TestClient]) -> TestClient:
     return make_client()
 

@@ -33,18 +33,6 @@ def held_items(answer: dict):
 
 
 @pytest.fixture
-def embedded(make_client):
-    """A client of an app whose embedded autopilot listens on a port the OS chose."""
-    return make_client(autopilot_embedded=True, autopilot_address="udpin:127.0.0.1:0")
-
-
-@pytest.fixture
-def allowing(make_client):
-    """``allowing(*urls)``: a client of an app that may upload to the vehicles at ``urls``."""
-    return lambda *urls: make_client(autopilot_targets=list(urls))
-
-
-@pytest.fixture
 def slow_autopilot():
     """A mock autopilot whose every answer takes 40 ms: an upload of 40 items takes seconds."""
     with MockAutopilot("udpin:127.0.0.1:0", send_faults=Faults(delay=0.04)) as autopilot:

@@ -52,16 +52,6 @@ def assert_holds(held: dict[str, list], missions: dict[str, Mission]) -> None:
         assert diff_items(kept(mission.items), kept(held[kind]), ignore={"current"}) == [], kind
 
 
-@pytest.fixture
-def embedded(make_client):
-    return make_client(autopilot_embedded=True, autopilot_address="udpin:127.0.0.1:0")
-
-
-@pytest.fixture
-def allowing(make_client):
-    return lambda *urls: make_client(autopilot_targets=list(urls))
-
-
 def test_an_upload_puts_the_mission_fence_and_rally_on_the_vehicle(embedded):
     plan_id, missions = planned(embedded, zoned_body())
     response = embedded.post(f"/plans/{plan_id}/upload", json={"target": "embedded"})

@@ -35,11 +35,6 @@ def plan(client, headers=None, **changes) -> tuple[str, list]:
     return document["id"], list(mission_from_dict(document["mission"]).items)
 
 
-@pytest.fixture
-def embedded(make_client):
-    return make_client(autopilot_embedded=True, autopilot_address="udpin:127.0.0.1:0")
-
-
 def test_two_spellings_of_one_vehicle_never_splice_two_uploads(embedded):
     mock = embedded.app.state.autopilot
     port = mock.gcs_url.rsplit(":", 1)[1]
