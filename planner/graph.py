@@ -1,13 +1,15 @@
-"""Dijkstra over any move set (``"NW"``, ``"4"``, ``"8"``) with :mod:`scipy.sparse.csgraph`.
+"""Dijkstra over any move set with :mod:`scipy.sparse.csgraph`, on any lattice: the plane
+(``"NW"``, ``"4"``, ``"8"``) or the voxel lattice (``"NWU"``, ``"NWUD"``, ``"6"``, ``"26"``).
 
-The grid is laid out *densely by direction*: for node index ``u = r * cols + c`` (0-based) and the
-``j``-th direction of the move set, ``cost[u, j]`` is the scalarised edge weight (``inf`` if the
-edge cannot be travelled) and ``target[u, j]`` the node it leads to. Those two arrays, flattened,
-*are* a CSR matrix with one slot per ``(node, direction)``: no selection, no sort. It is built from
-``(data, indices, indptr)`` because csgraph treats every *stored* entry of a sparse matrix as an
-edge, explicit zeros included, so zero-cost edges survive (a conversion through scipy.sparse
-arithmetic or ``eliminate_zeros`` would drop them; none happens here), and an ``inf`` entry is an
-edge Dijkstra can never relax, i.e. no edge.
+The lattice (:class:`planner.paths.Lattice`) is laid out *densely by direction*: for the 0-based
+row-major node index ``u`` (``r * cols + c`` on the plane, ``(l * rows + r) * cols + c`` in space)
+and the ``j``-th direction of the move set, ``cost[u, j]`` is the scalarised edge weight (``inf``
+if the edge cannot be travelled) and ``target[u, j]`` the node it leads to. Those two arrays,
+flattened, *are* a CSR matrix with one slot per ``(node, direction)``: no selection, no sort. It is
+built from ``(data, indices, indptr)`` because csgraph treats every *stored* entry of a sparse
+matrix as an edge, explicit zeros included, so zero-cost edges survive (a conversion through
+scipy.sparse arithmetic or ``eliminate_zeros`` would drop them; none happens here), and an ``inf``
+entry is an edge Dijkstra can never relax, i.e. no edge.
 
 Ties. With ``F`` the Dijkstra costs from the start and ``slack = TIE_RTOL * F(goal)``, an edge
 ``u -> v`` is tight when
@@ -31,35 +33,38 @@ the start, which excludes every zero-cost loop and always keeps a path with the 
 from __future__ import annotations
 
 import itertools
+import math
+import operator
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse import csgraph
 
-from planner.grid import Grid
-from planner.moves import DIRECTION_ORDER, DIRECTIONS, shifted
-from planner.paths import TIE_RTOL, Optimum, first_paths
+from planner.moves import shifted_nd
+from planner.paths import TIE_RTOL, Lattice, Optimum, first_paths, strides
 
 _EXACT_FLOAT_INTEGERS = 2.0**53  # counts below this are exact in float64
 
 
-def _layout(grid: Grid, weights: np.ndarray,
+def _layout(grid: Lattice, weights: np.ndarray,
             directions: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
     """Dense by-direction layout: cost float64 ``(n, j)`` (``inf``: no edge) and target int32
     ``(n, j)``. The target of an ``inf`` slot is any valid index (it is never followed)."""
-    n = grid.rows * grid.cols
+    n = math.prod(grid.shape)
     cost = np.empty((n, len(directions)))
     for j, direction in enumerate(directions):
         cost[:, j] = grid.scalar_costs(direction, weights).reshape(n)
     return cost, _neighbours(grid, directions, +1)
 
 
-def _neighbours(grid: Grid, directions: tuple[str, ...], sign: int) -> np.ndarray:
-    """Int32 ``(n, j)``: node index ``u + sign * (drow * cols + dcol)`` for each direction,
-    clipped into ``[0, n)``; where the move leaves the grid the slot's weight is ``inf``."""
-    n = grid.rows * grid.cols
-    steps = np.array([sign * (DIRECTIONS[d][0] * grid.cols + DIRECTIONS[d][1])
-                      for d in directions], dtype=np.int32)
+def _neighbours(grid: Lattice, directions: tuple[str, ...], sign: int) -> np.ndarray:
+    """Int32 ``(n, j)``: node index ``u + sign * (delta . strides)`` for each direction
+    (``drow * cols + dcol`` on the plane), clipped into ``[0, n)``; where the move leaves the
+    lattice the slot's weight is ``inf``."""
+    n = math.prod(grid.shape)
+    along = strides(grid.shape)
+    steps = np.array([sign * sum(map(operator.mul, grid.deltas[name], along))
+                      for name in directions], dtype=np.int32)
     neighbours = np.arange(n, dtype=np.int32)[:, None] + steps
     return np.clip(neighbours, 0, n - 1, out=neighbours)
 
@@ -74,31 +79,33 @@ def _slots(weight: np.ndarray, target: np.ndarray) -> sp.csr_array:
     return sp.csr_array((weight.reshape(-1), target.reshape(-1), indptr), shape=(n, n))
 
 
-def _ancestors(grid: Grid, tight: np.ndarray, goal: int,
+def _ancestors(grid: Lattice, tight: np.ndarray, goal: int,
                directions: tuple[str, ...]) -> np.ndarray:
     """Bool ``(n,)``: the nodes from which ``goal`` can be reached along ``tight`` edges.
 
-    The edges are turned around by shifting each direction's ``(rows, cols)`` mask one step, and
+    The edges are turned around by shifting each direction's ``shape`` mask one step back, and
     a Dijkstra from the goal over zero weights (``inf`` for non-tight slots) finds the nodes at
     distance 0: csgraph has no reverse search, and a transposed CSR would need a sort.
     """
-    n = grid.rows * grid.cols
-    ahead = tight.reshape(grid.rows, grid.cols, len(directions))
+    n = math.prod(grid.shape)
+    ahead = tight.reshape(*grid.shape, len(directions))
     back = np.empty((n, len(directions)), dtype=bool)
     for j, direction in enumerate(directions):
-        drow, dcol = DIRECTIONS[direction]
-        # back[(r, c), j]: the tight edge into (r, c) from (r - drow, c - dcol), if any.
-        back[:, j] = shifted(ahead[:, :, j], -drow, -dcol, fill=False).reshape(n)
+        delta = grid.deltas[direction]
+        # back[x, j]: the tight edge into node x from x - delta, if any.
+        back[:, j] = shifted_nd(ahead[..., j], tuple(-d for d in delta), fill=False).reshape(n)
     reverse = _slots(np.where(back, 0.0, np.inf), _neighbours(grid, directions, -1))
     return np.isfinite(csgraph.dijkstra(reverse, directed=True, indices=goal, limit=0.0))
 
 
-def optimum(grid: Grid, weights: np.ndarray, start: int, goal: int,
+def optimum(grid: Lattice, weights: np.ndarray, start: int, goal: int,
             directions: tuple[str, ...], tie_cap: int) -> Optimum:
-    """Dijkstra from 0-based ``start``; the optimum at ``goal``, its ties and their exact count.
+    """Dijkstra from 0-based node index ``start``; the optimum at ``goal``, its ties and their
+    exact count.
 
-    Codes index :data:`~planner.moves.DIRECTION_ORDER`; ``edges_relaxed`` is the number of edges
-    leaving a reached node, each of which Dijkstra relaxes once.
+    Codes index ``list(grid.deltas)`` (:data:`~planner.moves.DIRECTION_ORDER` on the plane);
+    ``edges_relaxed`` is the number of edges leaving a reached node, each of which Dijkstra
+    relaxes once.
     """
     cost, target = _layout(grid, weights, directions)
     reach = csgraph.dijkstra(_slots(cost, target), directed=True, indices=start)
@@ -107,13 +114,13 @@ def optimum(grid: Grid, weights: np.ndarray, start: int, goal: int,
     if not np.isfinite(best):
         return Optimum(best, [], 0, None, relaxed)
 
-    # gain[u, j] = F(head) - F(u), by shifting F on the grid (a move is a shift); NaN off the
-    # grid, NaN or -inf from an unreached node: all compare False below.
+    # gain[u, j] = F(head) - F(u), by shifting F on the lattice (a move is a shift); NaN off
+    # the lattice, NaN or -inf from an unreached node: all compare False below.
     gain = np.empty_like(cost)
-    on_grid = reach.reshape(grid.rows, grid.cols)
+    on_grid = reach.reshape(grid.shape)
     with np.errstate(invalid="ignore"):
         for j, direction in enumerate(directions):
-            ahead = shifted(on_grid, *DIRECTIONS[direction], fill=np.nan).reshape(-1)
+            ahead = shifted_nd(on_grid, grid.deltas[direction], fill=np.nan).reshape(-1)
             np.subtract(ahead, reach, out=gain[:, j])
     tight = (gain >= 0) & (cost <= gain + TIE_RTOL * best)
     level = np.zeros(len(reach))
@@ -130,7 +137,8 @@ def optimum(grid: Grid, weights: np.ndarray, start: int, goal: int,
     if not count[start] < _EXACT_FLOAT_INTEGERS:
         count = _count_paths(reach, level, ancestors, tight, target, goal, object)
 
-    codes = [DIRECTION_ORDER.index(d) for d in directions]
+    listing = list(grid.deltas)
+    codes = [listing.index(d) for d in directions]
 
     def successors(u: int) -> list[tuple[int, int]]:
         return [(code, v) for code, v, ok

@@ -20,6 +20,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property, partial
 from types import MappingProxyType
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -185,6 +186,15 @@ class Grid:
         return cls(rows, cols, objectives, costs, weights.blocked_mask(rows, cols, blocked), cell)
 
     # ----------------------------------------------------------------- node numbering
+
+    #: The lattice's moves, as every lattice names them (:class:`planner.space.SpaceGrid` too):
+    #: direction name -> delta over the axes of :attr:`shape`, in listing order.
+    deltas: ClassVar[Mapping[str, tuple[int, ...]]] = DIRECTIONS
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """The lattice's axes, ``(rows, cols)``: node index ``u = r * cols + c`` is row-major."""
+        return self.rows, self.cols
 
     @property
     def n_nodes(self) -> int:

@@ -1,4 +1,4 @@
-"""Exact dynamic programming over the monotone (north/west) lattice.
+"""Exact dynamic programming over the monotone (north/west) lattice, and its parts for stacks.
 
 With only ``N`` and ``W`` moves the grid between start and goal is a DAG whose nodes can be swept
 row by row. In window coordinates (start at ``(0, 0)``, goal at ``(R-1, C-1)``) the cheapest cost
@@ -39,12 +39,20 @@ that is a thin ribbon along the optimum, a few thousand of a million nodes, so
 suffix sums over runs of tight ``W`` edges: in float64, again in uint64 when a row sum may exceed
 2**52, and in exact Python integers only when the count itself may exceed 2**62. Either way the
 first tied paths come from one depth-first walk along the band (:func:`lexicographic_paths`).
+
+The same parts serve a stack of planes, the voxel lattice of :mod:`planner.space.lattice` with
+``U`` (+layer) moves too: :func:`monotone_costs` and :func:`count_to_goal` take a *source*, what
+enters each node from outside the plane (the layer below, the layer above), so a stack is swept
+as planes; :func:`tight_edges`, :func:`count_on_band`, :func:`exact_count`, :func:`band_flags` and
+:func:`band_budget` work on any number of axes. The moves and their axes, in move order: ``N``
+along the rows (axis -2), ``W`` along the columns (axis -1), ``U`` along the layers (axis -3).
 """
 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Mapping, Sequence
+import math
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -53,21 +61,31 @@ from planner.paths import TIE_RTOL, Optimum
 _CODE_N = 0  # index of "N" in DIRECTION_ORDER
 _CODE_W = 1  # index of "W"
 _MOVE_N = 1  # flag of a node whose tight N edge enters the band of optimal paths
-_MOVE_W = 2  # the same for its W edge
+_MOVE_W = 2  # the same for its W edge (and 4 for its U edge: move k has flag 1 << k)
+_AXES = (-2, -1, -3)  # the axis each move advances, in move order N, W, U
+_TAIL = slice(None, -1)  # the nodes an edge along an axis leaves: all but the last
+_HEAD = slice(1, None)  # the nodes it enters: all but the first
 _EXACT_FLOAT = 2.0**52  # row sums of counts below this are exact in float64 (with a margin)
 _EXACT_UINT64 = 2.0**62  # float estimates of counts below this are surely below 2**64
 
 
-def monotone_costs(north: np.ndarray, west: np.ndarray) -> np.ndarray:
+def monotone_costs(north: np.ndarray, west: np.ndarray,
+                   source: np.ndarray | None = None) -> np.ndarray:
     """Float64 ``(R, C)``: the cheapest cost from ``(0, 0)`` to every node of the window.
 
     ``north`` is ``(R-1, C)``, the cost of the ``N`` edge leaving ``(r, c)``; ``west`` is
     ``(R, C-1)``, the cost of the ``W`` edge leaving ``(r, c)``; ``inf`` marks an edge that cannot
     be travelled. Unreachable nodes get ``inf``. The inputs are not modified.
 
+    ``source`` (float64 ``(R, C)``), if given, is the cost of entering each node from outside the
+    plane (in a stack, from the layer below), and the recurrence becomes
+    :math:`F_{r,c} = \\min(S_{r,c}, F_{r-1,c} + n_{r-1,c}, F_{r,c-1} + w_{r,c-1})`; without it
+    the plane is entered at the start alone (:math:`S_{0,0} = 0`, ``inf`` elsewhere).
+
     The sweep carries :math:`Q_r = F_r - P_r`, so that a row costs two numpy calls:
     :math:`Q_{r,c} = \\min_{j \\le c} (Q_{r-1,j} + D_{r-1,j})` with the precomputed
-    :math:`D_{r-1} = P_{r-1} + n_{r-1} - P_r`.
+    :math:`D_{r-1} = P_{r-1} + n_{r-1} - P_r`; a source adds one, the minimum with
+    :math:`S_r - P_r` before the scan.
     """
     rows, cols = west.shape[0], north.shape[1]
     prefix = np.zeros((rows, cols))
@@ -84,16 +102,22 @@ def monotone_costs(north: np.ndarray, west: np.ndarray) -> np.ndarray:
     offset = np.empty((rows, cols))  # Q; rows 1.. hold D until the sweep reaches them
     np.add(prefix[:-1], north, out=offset[1:])
     offset[1:] -= prefix[1:]
-    offset[0].fill(np.inf)
-    offset[0, 0] = 0.0
-    # With every P finite no NaN can arise (D is finite or +inf, Q never -inf nor -0.0), and then
-    # fmin, which does not look for NaN to propagate, gives minimum's bits. Sums that overflow
-    # to inf (weights near 1e308) can make NaN, which minimum propagates to the answer.
+    entry = None if source is None else source - prefix  # S - P, inf where nothing enters
+    if entry is None:
+        offset[0].fill(np.inf)
+        offset[0, 0] = 0.0
+    else:
+        offset[0] = entry[0]
+    # With every P finite no NaN can arise (D and S - P are finite or +inf, Q never -inf nor
+    # -0.0), and then fmin, which does not look for NaN to propagate, gives minimum's bits. Sums
+    # that overflow to inf (weights near 1e308) can make NaN, which minimum propagates.
     scan = (np.fmin if np.isfinite(prefix[:, -1]).all() else np.minimum).accumulate
     below = itertools.chain([None], offset[:-1])  # the row before; none for the start's row
     for r, (row, before) in enumerate(zip(offset, below, strict=True)):
         if before is not None:
             np.add(before, row, out=row)  # Q_{r-1} + D_{r-1}
+            if entry is not None:
+                np.minimum(row, entry[r], out=row)  # propagates a NaN, as the scan may
         segments = cuts.get(r)
         if segments is None:
             scan(row, out=row)
@@ -104,25 +128,51 @@ def monotone_costs(north: np.ndarray, west: np.ndarray) -> np.ndarray:
     return offset
 
 
-def tight_edges(cost: np.ndarray, north: np.ndarray,
-                west: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _moves(north: np.ndarray, west: np.ndarray,
+           up: np.ndarray | None) -> tuple[np.ndarray, ...]:
+    """The edge arrays in move order: N, W, and U on a stack."""
+    return (north, west) if up is None else (north, west, up)
+
+
+def _part(axis: int, part: slice) -> tuple[object, ...]:
+    """The index that takes ``part`` of ``axis`` (counted from the end) and all of later axes."""
+    return (Ellipsis, part, *[slice(None)] * (-axis - 1))
+
+
+def tight_edges(cost: np.ndarray, north: np.ndarray, west: np.ndarray,
+                up: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
     """Bool ``(R-1, C)`` and ``(R, C-1)``: the N and W edges that lie on a cheapest path from the
-    start to their head node (within :data:`~planner.paths.TIE_RTOL` of the goal's cost)."""
-    slack = TIE_RTOL * cost[-1, -1]
+    start to their head node (within :data:`~planner.paths.TIE_RTOL` of the goal's cost).
+
+    On a stack (``cost`` ``(L, R, C)``, with ``up``) the same per move along its axis:
+    ``(L, R-1, C)``, ``(L, R, C-1)`` and ``(L-1, R, C)`` for the U edges. Each edge array is
+    one shorter than ``cost`` along its move's axis, or of ``cost``'s shape (the entries whose
+    edge leaves the lattice are then not read).
+    """
+    slack = TIE_RTOL * cost.flat[-1]
     reached = np.isfinite(cost)
-    tight_north = reached[:-1] & (cost[:-1] + north <= cost[1:] + slack)
-    tight_west = reached[:, :-1] & (cost[:, :-1] + west <= cost[:, 1:] + slack)
-    return tight_north, tight_west
+    tight = []
+    for edges, axis in zip(_moves(north, west, up), _AXES, strict=False):
+        tail, head = _part(axis, _TAIL), _part(axis, _HEAD)
+        if edges.shape[axis] == cost.shape[axis]:
+            edges = edges[tail]
+        tight.append(reached[tail] & (cost[tail] + edges <= cost[head] + slack))
+    return tuple(tight)
 
 
-def count_to_goal(tight_north: np.ndarray, tight_west: np.ndarray,
-                  dtype: type = np.float64) -> tuple[np.ndarray, object]:
+def count_to_goal(tight_north: np.ndarray, tight_west: np.ndarray, dtype: type = np.float64,
+                  source: np.ndarray | None = None) -> tuple[np.ndarray, object]:
     """The number of tight paths from each node to the goal, ``(R, C)`` of ``dtype``, and the
     largest row sum of those counts (a ``dtype`` value; meaningless for uint64 if it wrapped).
 
     Each row is a suffix sum minus a suffix sum, so a dtype is exact while every row sum is:
     float64 below 2**53; uint64 always, for counts below 2**64 (the subtraction is modulo 2**64,
     so an overflowing intermediate sum cancels); ``object`` (Python ints) always.
+
+    ``source`` (``(R, C)`` of ``dtype``), if given, is the number of tight paths to the goal that
+    leave each node out of the plane (in a stack, by its tight U edge into the layer above), added
+    to those through its N edge: :math:`K = [\\text{N}] K_{r+1} + [\\text{W}] K_{c+1} + S`.
+    Without it the goal is in the plane, at ``(R-1, C-1)``, and :math:`S` is 1 there, 0 elsewhere.
     """
     rows, cols = tight_west.shape[0], tight_north.shape[1]
     # run_end[r, c]: the last column reachable from c along tight W edges of row r.
@@ -132,13 +182,18 @@ def count_to_goal(tight_north: np.ndarray, tight_west: np.ndarray,
     past_index = cols - run_end - 1  # suffix[cols - e - 1]: the sum of entering[e + 1:]
     count = np.zeros((rows, cols), dtype=dtype)
     entering = np.zeros(cols, dtype=dtype)  # paths to the goal through the N edge of each node
-    entering[-1] = 1  # the goal itself
+    if source is None:
+        entering[-1] = 1  # the goal itself
+    else:
+        entering[:] = source[-1]
     suffix = np.zeros(cols + 1, dtype=dtype)  # suffix[k]: sum of the last k entries of entering
     past = np.empty(cols, dtype=dtype)
     largest_row = suffix[0]
     for r in range(rows - 1, -1, -1):
         if r < rows - 1:
             np.multiply(tight_north[r], count[r + 1], out=entering)
+            if source is not None:
+                entering += source[r]
         np.cumsum(entering[::-1], out=suffix[1:])
         largest_row = max(largest_row, suffix[-1])
         np.take(suffix, past_index[r], out=past)
@@ -146,49 +201,52 @@ def count_to_goal(tight_north: np.ndarray, tight_west: np.ndarray,
     return count, largest_row
 
 
-def count_on_band(cost: np.ndarray, north: np.ndarray, west: np.ndarray,
-                  max_nodes: int) -> tuple[int, dict[int, int]] | None:
+def count_on_band(cost: np.ndarray, north: np.ndarray, west: np.ndarray, max_nodes: int,
+                  up: np.ndarray | None = None) -> tuple[int, dict[int, int]] | None:
     """The exact number of tight start-to-goal paths and the tight moves of the nodes they cross,
     visiting only those nodes; ``None`` once they number more than ``max_nodes``.
 
-    ``cost`` is :func:`monotone_costs` of ``north`` and ``west``, with a finite goal. The walk goes
-    backwards from the goal one anti-diagonal (:math:`r + c = d`) at a time, keeping the nodes of
-    the band, those with :math:`K_{r,c} > 0`, with their counts as Python ints: exact at any size.
+    ``cost`` is :func:`monotone_costs` of ``north`` and ``west``, with a finite goal; or, with
+    ``up``, the ``(L, R, C)`` costs of a stack (edge arrays as :func:`tight_edges` takes them).
+    The walk goes backwards from the goal one anti-diagonal (:math:`r + c = d`, on a stack the
+    plane :math:`l + r + c = d`) at a time, keeping the nodes of the band, those with
+    :math:`K > 0`, with their counts as Python ints: exact at any size.
     Tightness is the test of :func:`tight_edges`, in the same float64 operations (its reached
     test holds by itself: only a finite :math:`F_u` can be tight into a finite one). On random
     weights the band is a thin ribbon along the optimum (some 2,400 of 10**6 nodes at 1000 x 1000
     for 10**15 ties), so this beats any sweep of the whole lattice; a band too wide for a Python
     loop (uniform weights: every node) is left to :func:`count_on_lattice`.
 
-    Returns ``(K at the start, moves)``: ``moves[r * C + c]`` has bit ``1`` when the ``N`` edge
-    of ``(r, c)`` is tight and enters the band, bit ``2`` for the ``W`` edge; the goal and the
-    nodes off the band have no entry.
+    Returns ``(K at the start, moves)``: ``moves[i]``, ``i`` the node's flat index
+    (:math:`r C + c`, on a stack :math:`(l R + r) C + c`), has bit ``1`` when the ``N`` edge
+    of the node is tight and enters the band, bit ``2`` for the ``W`` edge, bit ``4`` for the
+    ``U`` edge; the goal and the nodes off the band have no entry.
     """
-    rows, cols = cost.shape
-    goal = rows * cols - 1
+    shape = cost.shape
     # memoryview items are Python floats, the same IEEE doubles: the walk below is plain Python.
     f = memoryview(np.ascontiguousarray(cost).reshape(-1))
-    n = memoryview(np.ascontiguousarray(north).reshape(-1))  # index r * C + c, the node's own
-    w = memoryview(np.ascontiguousarray(west).reshape(-1))  # index r * (C - 1) + c
+    steps = []  # per move: stride, axis size, block, cut, flag, edge costs (see below)
+    for k, (edges, axis) in enumerate(zip(_moves(north, west, up), _AXES, strict=False)):
+        stride = math.prod(shape[axis:][1:])
+        # An edge array one shorter along its axis holds node i at i - (i // block) * cut.
+        cut = 0 if edges.shape[axis] == shape[axis] else stride
+        steps.append((stride, shape[axis], stride * shape[axis], cut, 1 << k,
+                      memoryview(np.ascontiguousarray(edges).reshape(-1))))
+    goal = cost.size - 1
     slack = TIE_RTOL * f[goal]
     moves: dict[int, int] = {}
     level = {goal: 1}  # node -> K on the current anti-diagonal
     visited = 1
-    for _ in range(rows + cols - 2):
+    for _ in range(sum(shape) - len(shape)):
         below: dict[int, int] = {}
         for v, paths in level.items():
-            r, c = divmod(v, cols)
             limit = f[v] + slack
-            if r:
-                u = v - cols
-                if f[u] + n[u] <= limit:
-                    below[u] = below.get(u, 0) + paths
-                    moves[u] = moves.get(u, 0) | _MOVE_N
-            if c:
-                u = v - 1
-                if f[u] + w[u - r] <= limit:
-                    below[u] = below.get(u, 0) + paths
-                    moves[u] = moves.get(u, 0) | _MOVE_W
+            for stride, size, block, cut, flag, edges in steps:
+                if v // stride % size:  # v is not on the lattice's first plane of this axis
+                    u = v - stride
+                    if f[u] + edges[u - u // block * cut] <= limit:
+                        below[u] = below.get(u, 0) + paths
+                        moves[u] = moves.get(u, 0) | flag
         visited += len(below)
         if visited > max_nodes:
             return None
@@ -196,24 +254,44 @@ def count_on_band(cost: np.ndarray, north: np.ndarray, west: np.ndarray,
     return level.get(0, 0), moves
 
 
+def exact_count(count_paths: Callable[[type], tuple[np.ndarray, object]]) -> np.ndarray:
+    """The counts ``count_paths(dtype)`` finds (with the largest row sum, as
+    :func:`count_to_goal` returns them), exact: in float64 while every row sum is below 2**52,
+    else again in uint64, or in Python ints when the count at the start may pass 2**64.
+
+    The float count that is inexact is still off by a tiny fraction (the rounding of at most one
+    addition per node), far inside the factor 4 between 2**62 and 2**64: enough to choose. A float
+    count that overflows (inf, NaN) chooses Python ints.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow only sends us to a wider type
+        count, largest_row = count_paths(np.float64)
+    if not largest_row < _EXACT_FLOAT:
+        exact = np.uint64 if count.flat[0] < _EXACT_UINT64 else object
+        count, _ = count_paths(exact)
+    return count
+
+
+def band_flags(tight: Sequence[np.ndarray], count: np.ndarray) -> memoryview:
+    """Uint8 flags, one per node in flat order, of the tight moves (``tight`` in move order, as
+    :func:`tight_edges` returns them) that enter a node with a positive ``count``: the moves of
+    :func:`count_on_band`, ``0`` off the band."""
+    on_band = count > 0
+    flags = np.zeros(count.shape, dtype=np.uint8)
+    for k, (edges, axis) in enumerate(zip(tight, _AXES, strict=False)):
+        tail = _part(axis, _TAIL)
+        np.bitwise_or(flags[tail], 1 << k, out=flags[tail],
+                      where=edges & on_band[_part(axis, _HEAD)])
+    return memoryview(flags.reshape(-1))
+
+
 def count_on_lattice(cost: np.ndarray, north: np.ndarray,
                      west: np.ndarray) -> tuple[int, memoryview]:
     """What :func:`count_on_band` returns, from sweeps of the whole lattice: :func:`count_to_goal`
-    in float64 while exact, else in uint64 or Python ints. ``moves`` is a memoryview of uint8
-    flags, one per node (``0`` off the band)."""
-    rows, cols = cost.shape
-    tight_north, tight_west = tight_edges(cost, north, west)
-    count, largest_row = count_to_goal(tight_north, tight_west)
-    if not largest_row < _EXACT_FLOAT:
-        # The float count is inexact now but off by a tiny fraction (the rounding of at most
-        # rows * cols additions), far inside the factor 4 between 2**62 and 2**64: enough to choose.
-        exact = np.uint64 if count[0, 0] < _EXACT_UINT64 else object
-        count, _ = count_to_goal(tight_north, tight_west, dtype=exact)
-    on_band = count > 0
-    flags = np.zeros((rows, cols), dtype=np.uint8)
-    np.bitwise_or(flags[:-1], _MOVE_N, out=flags[:-1], where=tight_north & on_band[1:])
-    np.bitwise_or(flags[:, :-1], _MOVE_W, out=flags[:, :-1], where=tight_west & on_band[:, 1:])
-    return int(count[0, 0]), memoryview(flags.reshape(-1))
+    made exact by :func:`exact_count`. ``moves`` is a memoryview of uint8 flags, one per node
+    (``0`` off the band)."""
+    tight = tight_edges(cost, north, west)
+    count = exact_count(lambda dtype: count_to_goal(*tight, dtype))
+    return int(count[0, 0]), band_flags(tight, count)
 
 
 def lexicographic_paths(moves: Mapping[int, int] | Sequence[int], cols: int, goal: int,
@@ -268,13 +346,14 @@ def optimum(north: np.ndarray, west: np.ndarray, tie_cap: int) -> Optimum:
     return Optimum(best, first, count, None, edges)
 
 
-def band_budget(rows: int, cols: int) -> int:
-    """How many band nodes :func:`optimum` lets :func:`count_on_band` visit on a ``rows x cols``
-    window before it sweeps the whole lattice instead.
+def band_budget(*sizes: int) -> int:
+    """How many band nodes :func:`optimum` lets :func:`count_on_band` visit on a window of
+    ``sizes`` (``rows, cols``; ``layers, rows, cols`` for a stack) before it sweeps the whole
+    lattice instead.
 
     A band node costs about 0.5 us of Python; the sweeps about 16 ns a node plus 10 us a row
     (measured from 100 x 100 to 1000 x 1000). The budget, four path lengths plus one node in 64,
     costs under half the sweeps, so a band that turns out too wide costs at most 1.5 times them;
     windows up to 8 x 8, and thin ones, always take the band.
     """
-    return 4 * (rows + cols) + rows * cols // 64
+    return 4 * sum(sizes) + math.prod(sizes) // 64

@@ -4,9 +4,10 @@ A path's cost vector :math:`c \\in \\mathbb{R}^K` (one total per objective) *dom
 :math:`c'`, when :math:`c_k \\le c'_k` for every ``k`` and :math:`c \\ne c'`. The front is the
 set of paths no other path dominates, with their cost vectors. Several paths can share a cost
 vector; the front keeps **one representative per cost vector**: the lexicographically first by moves
-(the listing order of :mod:`planner.paths`). For the 4- and 8-neighbourhoods that holds when no
-edge costs zero in every objective; with such edges the representative is still a simple path
-with that vector, the first one the search settles. Cost vectors compare exactly in float64.
+(the listing order of :mod:`planner.paths`). For the 4- and 8-neighbourhoods and every move set
+of the voxel lattice that holds when no edge costs zero in every objective; with such edges the
+representative is still a simple path with that vector, the first one the search settles. Cost
+vectors compare exactly in float64.
 
 ``"NW"`` moves (:func:`front` dispatches on the move set). The window is a DAG whose
 anti-diagonals ``r + c = d`` are topological layers. The labels (cost vector, parent label, last
@@ -18,7 +19,8 @@ objectives the filter is a sort and a running minimum (a label survives when its
 below every earlier label of its node, sorted by first cost); for three or more it compares the
 labels of each node pairwise.
 
-``"4"`` / ``"8"`` moves: Martins' multi-objective label-setting. Labels are settled in
+Every other move set (``"4"`` / ``"8"``, and any on the voxel lattice, where the plane's ``"NW"``
+sweep does not apply): Martins' multi-objective label-setting. Labels are settled in
 lexicographic order of their cost vectors from a heap; a new label is dropped when a label of its
 node dominates or equals it, and it drops the unsettled labels it dominates. Every settled label
 is Pareto-optimal for its node, so the settled labels of the goal are the front.
@@ -30,14 +32,14 @@ hold more labels than allowed (the front of a large grid with many objectives ca
 from __future__ import annotations
 
 import heapq
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from planner.errors import PlannerError
 from planner.grid import Grid
-from planner.moves import DIRECTION_ORDER, DIRECTIONS
-from planner.paths import monotone_children, trace_back
+from planner.paths import Lattice, flat_index, monotone_children, trace_back
 
 DEFAULT_MAX_LABELS = 5_000_000
 
@@ -51,13 +53,14 @@ class Front:
     labels_created: int
 
 
-def front(grid: Grid, start_rc: tuple[int, int], goal_rc: tuple[int, int],
+def front(grid: Lattice, start: tuple[int, ...], goal: tuple[int, ...],
           directions: tuple[str, ...], max_labels: int) -> Front:
-    """The Pareto front from ``start_rc`` to ``goal_rc`` with moves ``directions``; empty when
-    the goal cannot be reached."""
-    if directions == ("N", "W"):
-        return _monotone_front(grid, start_rc, goal_rc, max_labels)
-    return _label_setting_front(grid, start_rc, goal_rc, directions, max_labels)
+    """The Pareto front from lattice position ``start`` to ``goal`` (``(row, col)`` on the
+    plane, ``(layer, row, col)`` in space) with moves ``directions``; empty when the goal cannot
+    be reached. Codes index ``list(grid.deltas)``."""
+    if isinstance(grid, Grid) and directions == ("N", "W"):
+        return _monotone_front(grid, start, goal, max_labels)
+    return _label_setting_front(grid, start, goal, directions, max_labels)
 
 
 def _too_many(max_labels: int) -> PlannerError:
@@ -155,21 +158,28 @@ def _monotone_front(grid: Grid, start_rc: tuple[int, int], goal_rc: tuple[int, i
     return _sorted_front(codes.tolist(), cost, created)
 
 
-# ------------------------------------------------------------------ "4" / "8": Martins
+# ------------------------------------------------------------------ Martins
 
-def _label_setting_front(grid: Grid, start_rc: tuple[int, int], goal_rc: tuple[int, int],
+def _label_setting_front(grid: Lattice, start: tuple[int, ...], goal: tuple[int, ...],
                          directions: tuple[str, ...], max_labels: int) -> Front:
-    travel = {d: grid.travel_costs(d) for d in directions}
-    code_of = {d: DIRECTION_ORDER.index(d) for d in directions}
     n_objectives = len(grid.objectives)
+    n_nodes = math.prod(grid.shape)
+    # travel[j, k, u]: objective k of the edge leaving node u by directions[j] (inf: closed),
+    # so that one label's moves are read at once.
+    travel = np.stack([grid.travel_costs(d).reshape(n_objectives, n_nodes) for d in directions])
+    listing = list(grid.deltas)
+    # (slot, code, node index step): flat_index is linear, so a delta's index is its step.
+    moves_here = [(j, listing.index(d), flat_index(grid.shape, grid.deltas[d]))
+                  for j, d in enumerate(directions)]
+    start_u, goal_u = flat_index(grid.shape, start), flat_index(grid.shape, goal)
     # Label arrays, indexed by label id.
     vector: list[tuple[float, ...]] = [(0.0,) * n_objectives]
-    node_of: list[tuple[int, int]] = [start_rc]
+    node_of: list[int] = [start_u]
     parent: list[int] = [-1]
     move: list[int] = [-1]
     settled: list[bool] = [False]
     alive: list[bool] = [True]
-    at_node: dict[tuple[int, int], list[int]] = {start_rc: [0]}
+    at_node: dict[int, list[int]] = {start_u: [0]}
     heap: list[tuple[tuple[float, ...], int]] = [(vector[0], 0)]
 
     def moves_of(label: int) -> list[int]:
@@ -185,24 +195,25 @@ def _label_setting_front(grid: Grid, start_rc: tuple[int, int], goal_rc: tuple[i
             continue
         settled[label] = True
         here = node_of[label]
-        if here == goal_rc:
+        if here == goal_u:
             continue  # leaving the goal and coming back can only cost more
-        for direction in directions:
-            weights = travel[direction][:, here[0], here[1]]
-            if not np.all(np.isfinite(weights)):
+        weights = travel[:, :, here]  # (j, K)
+        open_moves = np.isfinite(weights).all(axis=1).tolist()
+        reached = (weights + vector[label]).tolist()  # the vector after each move
+        for j, code, step in moves_here:
+            if not open_moves[j]:
                 continue
-            drow, dcol = DIRECTIONS[direction]
-            there = (here[0] + drow, here[1] + dcol)
-            new = tuple((np.asarray(vector[label]) + weights).tolist())
+            there = here + step
+            new = tuple(reached[j])
             labels_there = at_node.setdefault(there, [])
             beaten = False
             for other in labels_there:
                 old = vector[other]
                 if all(o <= n for o, n in zip(old, new, strict=True)):
                     if old == new and not settled[other]:
-                        candidate = [*moves_of(label), code_of[direction]]
+                        candidate = [*moves_of(label), code]
                         if candidate < moves_of(other):
-                            parent[other], move[other] = label, code_of[direction]
+                            parent[other], move[other] = label, code
                     beaten = True
                     break
             if beaten:
@@ -219,11 +230,11 @@ def _label_setting_front(grid: Grid, start_rc: tuple[int, int], goal_rc: tuple[i
             vector.append(new)
             node_of.append(there)
             parent.append(label)
-            move.append(code_of[direction])
+            move.append(code)
             settled.append(False)
             alive.append(True)
             labels_there.append(len(vector) - 1)
             heapq.heappush(heap, (new, len(vector) - 1))
-    at_goal = at_node.get(goal_rc, [])
+    at_goal = at_node.get(goal_u, [])
     costs = np.array([vector[label] for label in at_goal]).reshape(len(at_goal), n_objectives)
     return _sorted_front([moves_of(label) for label in at_goal], costs, len(vector))

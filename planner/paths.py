@@ -1,25 +1,36 @@
 """Optimal paths: the :class:`Path` record, the tie tolerance, and listing tied paths in order.
 
-Every solver describes a path as its start node plus a sequence of *direction codes*, indices
-into :data:`planner.moves.DIRECTION_ORDER` (``N=0, W=1, S=2, E=3, NW=4, NE=5, SW=6, SE=7``).
-Paths are listed in lexicographic order of those codes, so ``"NNW" < "NWN" < "WNN"`` and, for
-the 4- and 8-neighbourhoods, a path goes before every other path that agrees with it up to a move
-where it moves earlier in that order. :func:`make_path` turns codes into a :class:`Path` with its
-nodes, its move string and its totals, computed the same way whichever solver found it.
+Every solver describes a path as its start node plus a sequence of *direction codes*: the code of
+a move is its index in ``list(lattice.deltas)``, the lattice's listing order. On the plane that is
+:data:`planner.moves.DIRECTION_ORDER` (``N=0, W=1, S=2, E=3, NW=4, NE=5, SW=6, SE=7``); on the
+voxel lattice :data:`planner.space.moves.DIRECTION_ORDER_3D`, whose first eight codes are the
+plane's. Paths are listed in lexicographic order of those codes, so ``"NNW" < "NWN" < "WNN"`` and,
+for the 4- and 8-neighbourhoods, a path goes before every other path that agrees with it up to a
+move where it moves earlier in that order. :func:`make_path` turns codes into a :class:`Path` with
+its nodes, its move string and its totals, computed the same way whichever solver found it.
 :func:`monotone_children` and :func:`trace_back` build and read the monotone prefix trees that
 the permutation method and the monotone Pareto sweep both grow level by level.
+
+A *lattice* is what the solvers read, :class:`planner.Grid` (axes ``(rows, cols)``) and
+:class:`planner.space.grid.SpaceGrid` (axes ``(layers, rows, cols)``) alike: ``shape`` (its axes),
+the class attribute ``deltas`` (direction name -> step over those axes, in listing order),
+``objectives``, ``edge_costs[direction]`` (``(K, *shape)``), ``travel_costs(direction)`` and
+``scalar_costs(direction, weights)`` (the whole lattice) and ``_flat_costs`` (per code a flat
+memoryview of ``edge_costs``, or ``None``). Nodes are numbered row-major over ``shape``: the
+0-based index of the node at ``(i_0, ..., i_{d-1})`` is :math:`\\sum_a i_a s_a` with strides
+:math:`s_a = \\prod_{b > a} \\mathrm{shape}_b` (:func:`strides`), its id that plus one.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Hashable, Iterable, Sequence
+import operator
+from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
+from typing import NamedTuple, Protocol
 
 import numpy as np
-
-from planner.grid import Grid
-from planner.moves import DIRECTION_ORDER, DIRECTIONS
 
 #: Relative tolerance under which two path totals count as equal (a tie). Totals are float64
 #: sums: a weighted sum such as 0.1 * distance + 0.2 * time, or the same edges added in another
@@ -28,16 +39,69 @@ from planner.moves import DIRECTION_ORDER, DIRECTIONS
 #: below any difference a user means (integer weights differ by at least 1 in ~1e6).
 TIE_RTOL = 1e-9
 
-_DELTAS = np.array([DIRECTIONS[name] for name in DIRECTION_ORDER], dtype=np.int64)
-_DELTA_PAIRS = tuple(DIRECTIONS[name] for name in DIRECTION_ORDER)
 #: Paths of at most this many moves are walked in plain Python (:func:`_make_short_path`), longer
 #: ones with numpy. Walked with numpy, a small grid's tied paths (the paper's 4 x 4) would take
 #: nearly half its solving time, the fixed cost of a dozen numpy calls each; walked in Python, a
 #: long path would cost more than those calls. Both give the same Path (see test_paths.py).
 SHORT_PATH = 40
-_TOKENS = tuple(name if len(name) == 1 else f"[{name}]" for name in DIRECTION_ORDER)
-#: Spells codes written as the characters chr(code): str.translate maps each to its token.
-_TOKEN_TABLE = str.maketrans({chr(code): token for code, token in enumerate(_TOKENS)})
+
+class Lattice(Protocol):
+    """What the solvers read of a lattice (module docstring): planner.Grid or SpaceGrid."""
+
+    deltas: Mapping[str, tuple[int, ...]]
+    objectives: tuple[str, ...]
+    edge_costs: Mapping[str, np.ndarray]
+    blocked: np.ndarray  # bool shape; with node_id, read by the entry points' checks
+
+    @property
+    def shape(self) -> tuple[int, ...]: ...
+
+    @property
+    def _flat_costs(self) -> tuple[memoryview | None, ...]: ...
+
+    def travel_costs(self, direction: str) -> np.ndarray: ...
+
+    def scalar_costs(self, direction: str, weights: np.ndarray) -> np.ndarray: ...
+
+    def node_id(self, *index: int) -> int: ...
+
+
+def strides(shape: Sequence[int]) -> tuple[int, ...]:
+    """Row-major node strides of a lattice of axes ``shape``: ``(cols, 1)`` on the plane,
+    ``(rows * cols, cols, 1)`` in space."""
+    out = [1]
+    for size in reversed(shape[1:]):
+        out.append(out[-1] * size)
+    return tuple(reversed(out))
+
+
+def flat_index(shape: Sequence[int], index: Sequence[int]) -> int:
+    """The 0-based node index of lattice position ``index`` (the node's id less one)."""
+    return sum(i * s for i, s in zip(index, strides(shape), strict=True))
+
+
+class _Walk(NamedTuple):
+    """What walking codes over one lattice class and shape needs, derived once (see _walk)."""
+
+    strides: tuple[int, ...]      # strides(shape)
+    n_nodes: int                  # prod(shape)
+    names: tuple[str, ...]        # direction of each code
+    id_steps: tuple[int, ...]     # node index change of each code's move
+    id_step_array: np.ndarray     # the same, int64
+    spelling: dict[int, str]      # str.translate table: chr(code) -> its token in Path.moves
+
+
+@lru_cache(maxsize=64)
+def _walk(lattice_class: type, shape: tuple[int, ...]) -> _Walk:
+    """The walk tables of a lattice class (its ``deltas`` are a class attribute) and shape.
+    Cached: building them costs about as much as walking a short path."""
+    deltas = lattice_class.deltas
+    names = tuple(deltas)
+    along = strides(shape)
+    steps = np.array([deltas[name] for name in names], dtype=np.int64) @ np.array(along)
+    tokens = {code: name if len(name) == 1 else f"[{name}]" for code, name in enumerate(names)}
+    return _Walk(along, math.prod(shape), names, tuple(steps.tolist()), steps, str.maketrans(
+        {chr(code): token for code, token in tokens.items()}))
 
 
 @dataclass(frozen=True)
@@ -67,29 +131,32 @@ class Optimum:
     edges_relaxed: int             # work measure, see each solver
 
 
-def make_path(grid: Grid, start_rc: tuple[int, int], codes: Sequence[int],
+def make_path(grid: Lattice, start: Sequence[int], codes: Sequence[int],
               weights: np.ndarray) -> Path:
-    """The :class:`Path` that leaves ``start_rc`` with the moves ``codes``.
+    """The :class:`Path` that leaves lattice position ``start`` (``(row, col)`` on the plane,
+    ``(layer, row, col)`` in space) with the moves ``codes``.
 
     ``weights`` (float64 ``(n_objectives,)``) defines ``scalar``. Totals are summed from the
     grid's own weights, exactly rounded (:func:`math.fsum`), so they do not depend on the solver.
-    Node ids come from one cumulative sum of id steps: a move ``(dr, dc)`` adds
-    :math:`dr \\cdot \\mathrm{cols} + dc` to the id. Paths of at most :data:`SHORT_PATH` moves
-    take :func:`_make_short_path`, the same values from a plain Python walk.
+    Node ids come from one cumulative sum of id steps: a move ``delta`` adds
+    :math:`\\sum_a \\delta_a s_a` to the id (strides ``s``: ``(cols, 1)`` on the plane).
+    Paths of at most :data:`SHORT_PATH` moves take :func:`_make_short_path`, the same values
+    from a plain Python walk.
     """
     if len(codes) <= SHORT_PATH:
-        return _make_short_path(grid, start_rc, codes, weights)
+        return _make_short_path(grid, start, codes, weights)
+    walk = _walk(type(grid), grid.shape)
     code_array = np.fromiter(codes, dtype=np.uint8, count=len(codes))
     steps = np.empty(len(code_array) + 1, dtype=np.int64)
-    steps[0] = start_rc[0] * grid.cols + start_rc[1] + 1
-    np.take(_DELTAS.dot((grid.cols, 1)), code_array, out=steps[1:])
+    steps[0] = sum(map(operator.mul, start, walk.strides)) + 1
+    np.take(walk.id_step_array, code_array, out=steps[1:])
     ids = np.cumsum(steps)
-    sources = ids[:-1] - 1  # flat (row, col) index of the node each move leaves
+    sources = ids[:-1] - 1  # flat index of the node each move leaves
     n_objectives = len(grid.objectives)
     values = np.empty((n_objectives, len(code_array)))
-    used = np.flatnonzero(np.bincount(code_array, minlength=len(DIRECTION_ORDER))).tolist()
+    used = np.flatnonzero(np.bincount(code_array, minlength=len(walk.names))).tolist()
     for code in used:
-        costs = grid.edge_costs[DIRECTION_ORDER[code]].reshape(n_objectives, -1)
+        costs = grid.edge_costs[walk.names[code]].reshape(n_objectives, -1)
         if code == used[0]:  # every move takes the first direction's weight, then the moves
             costs.take(sources, axis=1, out=values)  # of each other direction take theirs
         else:
@@ -98,34 +165,34 @@ def make_path(grid: Grid, start_rc: tuple[int, int], codes: Sequence[int],
     totals = [math.fsum(row) for row in values.tolist()]
     return Path(
         nodes=tuple(ids.tolist()),
-        moves=code_array.tobytes().decode("ascii").translate(_TOKEN_TABLE),
+        moves=code_array.tobytes().decode("ascii").translate(walk.spelling),
         costs=dict(zip(grid.objectives, totals, strict=True)),
         scalar=math.fsum(w * total for w, total in zip(weights.tolist(), totals, strict=True)),
     )
 
 
-def _make_short_path(grid: Grid, start_rc: tuple[int, int], codes: Sequence[int],
+def _make_short_path(grid: Lattice, start: Sequence[int], codes: Sequence[int],
                      weights: np.ndarray) -> Path:
     """:func:`make_path` of a short path (see :data:`SHORT_PATH`), walked move by move in
     Python over the grid's weights as Python floats; the same nodes, moves and totals."""
     if isinstance(codes, np.ndarray):
         codes = codes.tolist()
-    cols, plane = grid.cols, grid.rows * grid.cols
+    walk = _walk(type(grid), grid.shape)
+    id_steps, n = walk.id_steps, walk.n_nodes
     flat = grid._flat_costs
-    node = start_rc[0] * cols + start_rc[1]  # 0-based: the id less one
+    node = sum(map(operator.mul, start, walk.strides))  # 0-based: the id less one
     ids = [node + 1]
     per_objective: list[list[float]] = [[] for _ in grid.objectives]
     for code in codes:
         costs = flat[code]
         for k, values in enumerate(per_objective):
-            values.append(costs[k * plane + node])
-        drow, dcol = _DELTA_PAIRS[code]
-        node += drow * cols + dcol
+            values.append(costs[k * n + node])
+        node += id_steps[code]
         ids.append(node + 1)
     totals = [math.fsum(values) for values in per_objective]
     return Path(
         nodes=tuple(ids),
-        moves=bytes(codes).decode("ascii").translate(_TOKEN_TABLE),
+        moves=bytes(codes).decode("ascii").translate(walk.spelling),
         costs=dict(zip(grid.objectives, totals, strict=True)),
         scalar=math.fsum(w * total for w, total in zip(weights.tolist(), totals, strict=True)),
     )
@@ -161,25 +228,30 @@ def first_paths(start: Hashable, goal: Hashable,
     return found
 
 
-def monotone_children(can_north: np.ndarray,
-                      can_west: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def monotone_children(can_north: np.ndarray, can_west: np.ndarray,
+                      *can_more: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """One level of a monotone prefix tree: ``(parent, code)`` int64 arrays of the children.
 
     ``can_north`` / ``can_west`` (bool ``(P,)``) say which of the ``P`` nodes of a level have an
-    ``N`` / ``W`` child. The children come node by node, the ``N`` child (code 0) before the ``W``
-    child (code 1), so a level listed in lexicographic order begets one in lexicographic order.
+    ``N`` / ``W`` child; ``can_more`` the same for further moves (``U`` in a stack of layers).
+    The children come node by node, in the order the moves are given, and ``code`` is the
+    move's position in that order: the ``N`` child (code 0) before the ``W`` child (code 1), and
+    so on. So a level listed in lexicographic order begets one in lexicographic order.
     """
-    width = can_north.astype(np.int64) + can_west
+    can = (can_north, can_west, *can_more)
+    width = can_north.astype(np.int64)
+    for move in can[1:]:
+        width += move
     first_child = np.cumsum(width) - width
     size = int(first_child[-1] + width[-1]) if len(width) else 0
     parent = np.empty(size, dtype=np.int64)
     code = np.empty(size, dtype=np.int64)
-    north_at = first_child[can_north]
-    west_at = first_child[can_west] + can_north[can_west]
-    parent[north_at] = np.flatnonzero(can_north)
-    parent[west_at] = np.flatnonzero(can_west)
-    code[north_at] = 0
-    code[west_at] = 1
+    for k, move in enumerate(can):
+        if k:
+            first_child += can[k - 1]  # past the node's children by the moves before this one
+        at = first_child[move]
+        parent[at] = np.flatnonzero(move)
+        code[at] = k
     return parent, code
 
 

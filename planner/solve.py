@@ -15,22 +15,27 @@ Methods: ``"permutation"`` is the paper's enumeration of every monotone path (``
 fastest exact one (dp for ``"NW"``, dijkstra otherwise). Every method returns the same optimum,
 the same tie count and the same first tied paths; they differ in speed and in what they report
 (``paths_examined`` only for the permutation method).
+
+The checks of a request's start, goal, objective and method, and ``_optimise`` (run a method,
+tell overflow from unreachability, make the paths and the front), take any lattice
+(:class:`planner.paths.Lattice`): :func:`planner.space.solve.solve_space` runs them on the voxel
+lattice.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from planner import graph, lattice, pareto, permutation
-from planner.checks import check_integer, is_integer, is_number
+from planner.checks import check_integer, is_number
 from planner.errors import GridError, PlannerError, UnreachableError
 from planner.grid import Grid
-from planner.moves import check_moves
-from planner.paths import Optimum, Path, make_path
+from planner.moves import check_moves, lattice_name, node_index
+from planner.paths import Lattice, Optimum, Path, make_path
 
 __all__ = ["METHODS", "Path", "Solution", "pareto_front", "solve"]
 
@@ -90,49 +95,13 @@ def solve(
     """
     _check_grid(grid)
     directions = check_moves(moves)
-    start_rc, goal_rc = _endpoints(grid, start, goal, moves)
+    start_rc, goal_rc = _endpoints(grid, start, goal, directions, _NOT_NORTH_WEST)
     tie_cap = check_integer("tie_cap", tie_cap, 1)
     max_permutation_paths = check_integer("max_permutation_paths", max_permutation_paths, 1)
-    if isinstance(objective, str) and objective == "pareto":
-        weights, label = np.ones(len(grid.objectives)), "pareto"
-    else:
-        weights, label = _objective_weights(grid, objective)
+    weights, label = _objective(grid, objective)
     chosen = _choose_method(method, moves)
-    # Sums beyond the largest float are an answer, not a fault: they leave an infinite (or,
-    # as inf - inf, NaN) optimum, which is named below; numpy need not warn of them.
-    with np.errstate(over="ignore", invalid="ignore"):
-        best = _run(chosen, grid, weights, start_rc, goal_rc, directions, tie_cap,
-                    max_permutation_paths)
-    if not np.isfinite(best.value):
-        # Scaled down, every open edge's cost and every sum is finite, and closed edges stay
-        # infinite: a finite optimum then means the sums overflowed, not that no path exists.
-        scaled = _run(chosen, grid, weights * OVERFLOW_SCALE, start_rc, goal_rc, directions, 1,
-                      max_permutation_paths)
-        if np.isfinite(scaled.value):
-            raise GridError(
-                "weights", f"every path from node {grid.node_id(*start_rc)} to node "
-                f"{grid.node_id(*goal_rc)} costs more than the largest float (about 1.8e308); "
-                "scale the weights down"
-            )
-        raise _unreachable(grid, start_rc, goal_rc, moves)
-    ties = tuple(make_path(grid, start_rc, codes, weights) for codes in best.first)
-    front: tuple[Path, ...] = ()
-    work = best.edges_relaxed
-    if label == "pareto":
-        found = pareto.front(grid, start_rc, goal_rc, directions, pareto.DEFAULT_MAX_LABELS)
-        front = tuple(make_path(grid, start_rc, codes, weights) for codes in found.codes)
-        chosen, work = PARETO_METHOD, work + found.labels_created
-    return Solution(
-        path=ties[0],
-        ties=ties,
-        tie_count=best.count,
-        ties_capped=best.count > len(ties),
-        pareto=front,
-        method=chosen,
-        objective=label,
-        paths_examined=best.paths_examined,
-        edges_relaxed=work,
-    )
+    return _optimise(_run, grid, weights, label, chosen, start_rc, goal_rc, directions, moves,
+                     tie_cap, max_permutation_paths)
 
 
 def pareto_front(
@@ -147,13 +116,78 @@ def pareto_front(
     vector; ``Path.scalar`` is the combined sum. See :mod:`planner.pareto`."""
     _check_grid(grid)
     directions = check_moves(moves)
-    start_rc, goal_rc = _endpoints(grid, start, goal, moves)
+    start_rc, goal_rc = _endpoints(grid, start, goal, directions, _NOT_NORTH_WEST)
     max_labels = check_integer("max_labels", max_labels, 1)
-    found = pareto.front(grid, start_rc, goal_rc, directions, max_labels)
+    return _front(grid, start_rc, goal_rc, directions, moves, max_labels)
+
+
+# --------------------------------------------------------------------- shared by every lattice
+
+#: Runs one scalar method: ``run(method, grid, weights, start, goal, directions, tie_cap,
+#: max_permutation_paths) -> Optimum`` (:func:`_run` on the plane).
+Runner = Callable[[str, Lattice, np.ndarray, tuple[int, ...], tuple[int, ...], tuple[str, ...],
+                   int, int], Optimum]
+
+
+def _objective(grid: Lattice, objective: object) -> tuple[np.ndarray, str]:
+    """``(weights, label)`` of a checked objective, ``"pareto"`` included (its paths and ties
+    are those of the combined objective)."""
+    if isinstance(objective, str) and objective == "pareto":
+        return np.ones(len(grid.objectives)), "pareto"
+    return _objective_weights(grid, objective)
+
+
+def _optimise(run: Runner, grid: Lattice, weights: np.ndarray, label: str, chosen: str,
+              start: tuple[int, ...], goal: tuple[int, ...], directions: tuple[str, ...],
+              moves: str, tie_cap: int, max_permutation_paths: int) -> Solution:
+    """The :class:`Solution` of a checked request on any lattice (:mod:`planner.paths`):
+    ``run`` finds the optimum, overflow and unreachability are told apart, and the paths (and
+    for ``label == "pareto"`` the front) are made. ``moves`` names the move set in errors."""
+    # Sums beyond the largest float are an answer, not a fault: they leave an infinite (or,
+    # as inf - inf, NaN) optimum, which is named below; numpy need not warn of them.
+    with np.errstate(over="ignore", invalid="ignore"):
+        best = run(chosen, grid, weights, start, goal, directions, tie_cap,
+                   max_permutation_paths)
+    if not np.isfinite(best.value):
+        # Scaled down, every open edge's cost and every sum is finite, and closed edges stay
+        # infinite: a finite optimum then means the sums overflowed, not that no path exists.
+        scaled = run(chosen, grid, weights * OVERFLOW_SCALE, start, goal, directions, 1,
+                     max_permutation_paths)
+        if np.isfinite(scaled.value):
+            raise GridError(
+                "weights", f"every path from node {grid.node_id(*start)} to node "
+                f"{grid.node_id(*goal)} costs more than the largest float (about 1.8e308); "
+                "scale the weights down"
+            )
+        raise _unreachable(grid, start, goal, moves)
+    ties = tuple(make_path(grid, start, codes, weights) for codes in best.first)
+    front: tuple[Path, ...] = ()
+    work = best.edges_relaxed
+    if label == "pareto":
+        found = pareto.front(grid, start, goal, directions, pareto.DEFAULT_MAX_LABELS)
+        front = tuple(make_path(grid, start, codes, weights) for codes in found.codes)
+        chosen, work = PARETO_METHOD, work + found.labels_created
+    return Solution(
+        path=ties[0],
+        ties=ties,
+        tie_count=best.count,
+        ties_capped=best.count > len(ties),
+        pareto=front,
+        method=chosen,
+        objective=label,
+        paths_examined=best.paths_examined,
+        edges_relaxed=work,
+    )
+
+
+def _front(grid: Lattice, start: tuple[int, ...], goal: tuple[int, ...],
+           directions: tuple[str, ...], moves: str, max_labels: int) -> tuple[Path, ...]:
+    """:func:`pareto_front` of a checked request on any lattice."""
+    found = pareto.front(grid, start, goal, directions, max_labels)
     if not found.codes:
-        raise _unreachable(grid, start_rc, goal_rc, moves)
+        raise _unreachable(grid, start, goal, moves)
     weights = np.ones(len(grid.objectives))
-    return tuple(make_path(grid, start_rc, codes, weights) for codes in found.codes)
+    return tuple(make_path(grid, start, codes, weights) for codes in found.codes)
 
 
 # --------------------------------------------------------------------- running a method
@@ -175,11 +209,11 @@ def _run(method: str, grid: Grid, weights: np.ndarray, start_rc: tuple[int, int]
                          tie_cap)
 
 
-def _unreachable(grid: Grid, start_rc: tuple[int, int], goal_rc: tuple[int, int],
+def _unreachable(grid: Lattice, start: tuple[int, ...], goal: tuple[int, ...],
                  moves: str) -> UnreachableError:
     return UnreachableError(
-        "goal", f"node {grid.node_id(*goal_rc)} is unreachable from start node "
-        f"{grid.node_id(*start_rc)} with moves {moves!r}"
+        "goal", f"node {grid.node_id(*goal)} is unreachable from start node "
+        f"{grid.node_id(*start)} with moves {moves!r}"
     )
 
 
@@ -190,36 +224,47 @@ def _check_grid(grid: object) -> None:
         raise PlannerError("grid", f"must be a planner.Grid, got {type(grid).__name__}")
 
 
-def _endpoint(grid: Grid, name: str, node_id: object) -> tuple[int, int]:
-    if not is_integer(node_id) or not 1 <= node_id <= grid.n_nodes:
+#: The goal of a monotone move set behind its start, on the plane.
+_NOT_NORTH_WEST = (
+    "node {goal} is not north-west of start node {start} (row and column at least the start's); "
+    "moves 'NW' only go north and west, use moves '4' or '8'"
+)
+
+
+def _endpoint(grid: Lattice, name: str, node_id: object) -> tuple[int, ...]:
+    """The lattice position (``(row, col)``, ``(layer, row, col)``) of a start or goal id."""
+    try:
+        index = node_index(grid.shape, name, node_id)
+    except GridError:
         raise PlannerError(
-            name, f"must be a node id of the {grid.rows} x {grid.cols} grid "
-            f"(1..{grid.n_nodes}), got {node_id!r}"
-        )
-    row, col = divmod(int(node_id) - 1, grid.cols)
-    if grid.blocked[row, col]:
+            name, f"must be a node id of the {lattice_name(grid.shape)} "
+            f"(1..{math.prod(grid.shape)}), got {node_id!r}"
+        ) from None
+    if grid.blocked[index]:
         raise PlannerError(name, f"node {node_id} is blocked")
-    return row, col
+    return index
 
 
-def _endpoints(grid: Grid, start: object, goal: object,
-               moves: str) -> tuple[tuple[int, int], tuple[int, int]]:
-    start_rc = _endpoint(grid, "start", 1 if start is None else start)
-    goal_rc = _endpoint(grid, "goal", grid.n_nodes if goal is None else goal)
-    start_id, goal_id = grid.node_id(*start_rc), grid.node_id(*goal_rc)
-    if start_rc == goal_rc:
+def _endpoints(grid: Lattice, start: object, goal: object, directions: tuple[str, ...],
+               not_ahead: str) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """Start and goal positions (defaults: the first and the last node), checked: ids of the
+    lattice, not blocked, distinct, and the goal at or past the start along every axis that no
+    move of ``directions`` goes back on (``not_ahead``, formatted with both ids, says why not)."""
+    start_at = _endpoint(grid, "start", 1 if start is None else start)
+    goal_at = _endpoint(grid, "goal", math.prod(grid.shape) if goal is None else goal)
+    if start_at == goal_at:
         raise PlannerError(
-            "goal", f"equals start (node {start_id}); a path needs two different nodes"
+            "goal", f"equals start (node {grid.node_id(*start_at)}); a path needs two different "
+            "nodes"
         )
-    if moves == "NW" and (goal_rc[0] < start_rc[0] or goal_rc[1] < start_rc[1]):
-        raise PlannerError(
-            "goal", f"node {goal_id} is not north-west of start node {start_id} (row and column "
-            "at least the start's); moves 'NW' only go north and west, use moves '4' or '8'"
-        )
-    return start_rc, goal_rc
+    for axis, (a, b) in enumerate(zip(start_at, goal_at, strict=True)):
+        if b < a and all(grid.deltas[direction][axis] >= 0 for direction in directions):
+            raise PlannerError("goal", not_ahead.format(goal=grid.node_id(*goal_at),
+                                                        start=grid.node_id(*start_at)))
+    return start_at, goal_at
 
 
-def _objective_weights(grid: Grid, objective: object) -> tuple[np.ndarray, str]:
+def _objective_weights(grid: Lattice, objective: object) -> tuple[np.ndarray, str]:
     """``(weights (n_objectives,), label)`` of a scalar objective."""
     names = grid.objectives
     if isinstance(objective, str):
@@ -254,15 +299,19 @@ def _objective_weights(grid: Grid, objective: object) -> tuple[np.ndarray, str]:
     return weights, "weighted"
 
 
-def _choose_method(method: object, moves: str) -> str:
+def _choose_method(method: object, moves: str, monotone: str = "NW",
+                   about: str = "the paper's monotone moves") -> str:
+    """The method to run: ``"auto"`` is the DP for the ``monotone`` move set (described as
+    ``about`` in errors) and Dijkstra for any other; the permutation method and the DP take only
+    the monotone move set."""
     if not isinstance(method, str) or method not in METHODS:
         known = ", ".join(repr(m) for m in METHODS)
         raise PlannerError("method", f"unknown method {method!r}; expected one of {known}")
     if method == "auto":
-        return "dp" if moves == "NW" else "dijkstra"
-    if method in ("permutation", "dp") and moves != "NW":
+        return "dp" if moves == monotone else "dijkstra"
+    if method in ("permutation", "dp") and moves != monotone:
         raise PlannerError(
-            "method", f"{method!r} works only with moves 'NW' (the paper's monotone moves), "
+            "method", f"{method!r} works only with moves {monotone!r} ({about}), "
             f"got moves {moves!r}; use method 'dijkstra' or 'auto'"
         )
     return method
