@@ -14,6 +14,9 @@ with named baselines measured in the same run.
    waypoints) vs the same work on the paper's single Bézier.
 4. The 4 x 4 plan's curve work for a 7-node path (two tied candidates: curves, tie-break,
    the winner's report and waypoints) against the 1 ms budget.
+5. Degree 1000 in space, 1000 points, curvature + torsion (issue 15: <= 100 ms, 1e-9 against
+   mpmath): curveplan vs the same degree in the plane (curvature only) vs the ``bezier``
+   package (de Casteljau on the curve's three hodographs).
 """
 
 from __future__ import annotations
@@ -28,7 +31,12 @@ from scipy import integrate
 from scipy.special import comb
 
 from planner.bezier import BezierCurve
-from planner.curvature import curvature_from_derivatives, summarize_curvature
+from planner.curvature import (
+    curvature_and_torsion,
+    curvature_from_derivatives,
+    summarize_curvature,
+    torsion_from_derivatives,
+)
 from planner.curve import make_curve
 from planner.tiebreak import rank_by_curvature
 
@@ -228,8 +236,84 @@ def small_plan() -> None:
         row(f"{kind}", seconds, f"vs the 1 ms budget: {seconds / 1e-3:.2f}x")
 
 
+def space_path(edges: int, seed: int) -> np.ndarray:
+    """A monotone 3-D lattice path (north, west, up one cell each), metres."""
+    moves = np.random.default_rng(seed).integers(0, 3, edges)
+    steps = np.eye(3)[moves] * [-1.0, 1.0, 1.0]
+    return np.cumsum(np.vstack([np.zeros(3), steps]), axis=0)
+
+
+def mp_curvature_and_torsion(points: np.ndarray, t: float) -> tuple[float, float]:
+    """60-digit reference: curvature and torsion from the Bernstein form of the first three
+    derivatives (the path's differences are small integers, exact in any precision)."""
+    with mpmath.workdps(60):
+        n, tt = len(points) - 1, mpmath.mpf(t)
+
+        def derivative(order: int) -> list[mpmath.mpf]:
+            degree, values, ratio = n - order, [(1 - tt) ** (n - order)], tt / (1 - tt)
+            for i in range(1, degree + 1):
+                values.append(values[-1] * ratio * (degree - i + 1) / i)
+            steps = np.diff(points, n=order, axis=0)
+            return [mpmath.ff(n, order) * mpmath.fdot(values, [mpmath.mpf(float(v)) for v in c])
+                    for c in steps.T]
+
+        a, b, c = derivative(1), derivative(2), derivative(3)
+        cross = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+        square = mpmath.fsum(x * x for x in cross)
+        speed = mpmath.sqrt(mpmath.fsum(x * x for x in a))
+        torsion = mpmath.fsum(x * y for x, y in zip(cross, c, strict=True)) / square
+        return float(mpmath.sqrt(square) / speed**3), float(torsion)
+
+
+def space_degree() -> None:
+    print("5. Degree 1000 Bezier in space, 1000 points, curvature + torsion (budget 100 ms)")
+    points = space_path(1000, seed=15)
+    t = np.linspace(0.0, 1.0, 1000)
+    curve = BezierCurve(points)
+    curvature_and_torsion(curve, t[:2])  # the third hodograph, built once per curve
+    ours_s = best_of(lambda: curvature_and_torsion(curve, t), 5)
+    kappa, tau = curvature_and_torsion(curve, t)
+
+    plane = BezierCurve(points[:, :2])
+    plane_s = best_of(lambda: plane.curvature(t), 5)
+
+    def package() -> tuple[np.ndarray, np.ndarray]:
+        n = len(points) - 1
+        hodographs = [
+            bezier.Curve(np.asfortranarray(mpmath.ff(n, k) * np.diff(points, n=k, axis=0).T),
+                         degree=n - k).evaluate_multi(t).T
+            for k in (1, 2, 3)
+        ]
+        ones = np.ones(len(t))
+        return (curvature_from_derivatives(*hodographs[:2], 0.0),
+                torsion_from_derivatives(*hodographs, (ones, ones, ones), 0.0)[0])
+
+    package_s, (package_kappa, package_tau) = once(package)
+
+    probes = np.linspace(0, len(t) - 1, 12).astype(int)[1:-1]  # inner points: the ends are exact
+    reference = np.array([mp_curvature_and_torsion(points, float(t[i])) for i in probes])
+    kappa_error = np.max(np.abs(kappa[probes] - reference[:, 0]) / np.abs(reference[:, 0]))
+    tau_error = np.max(np.abs(tau[probes] - reference[:, 1]) / np.abs(reference[:, 1]))
+    package_tau_error = np.max(
+        np.abs(package_tau[probes] - reference[:, 1]) / np.abs(reference[:, 1])
+    )
+    # Undefined where the path's first nodes line up (N N ...: no bend at t = 0).
+    undefined = int(np.count_nonzero(np.isnan(tau)))
+    bends = kappa > 0
+    row("curveplan 3-D (curvature + torsion)", ours_s,
+        f"vs mpmath at {len(probes)} points: curvature {kappa_error:.1e}, torsion {tau_error:.1e} "
+        f"rel; {undefined} of {len(t)} torsions undefined; budget {ours_s / 0.1:.2f}x")
+    row("curveplan 2-D, same degree (curvature)", plane_s, "the plane's figure, for scale")
+    row("bezier package (de Casteljau, run once)", package_s,
+        f"torsion err {package_tau_error:.1e} rel vs mpmath; curvature agrees to "
+        f"{np.max(np.abs(package_kappa - kappa)[bends] / kappa[bends]):.1e}")
+    print(f"  ratio: bezier package / curveplan = {package_s / ours_s:,.0f}x slower;"
+          f" 3-D / 2-D = {ours_s / plane_s:.2f}x")
+
+
 if __name__ == "__main__":
     high_degree()
     waypoint_sampling()
     long_path()
     small_plan()
+    space_degree()

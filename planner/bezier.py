@@ -11,26 +11,28 @@ evaluates every basis function in log space,
 
 .. math::
 
-    \log B_i^n(t) = \log\Gamma(n + 1) - \log\Gamma(i + 1) - \log\Gamma(n - i + 1)
-                    + i \log t + (n - i) \log(1 - t),
+    \log B_i^n(t) = \log \binom{n}{i} + i \log t + (n - i) \log(1 - t),
 
-which is accurate to about ``1e-12`` relative at degree 2000 (the error of ``gammaln`` near
-:math:`\log\Gamma(2001) \approx 13\,200`), and sets the rows at ``t = 0`` and ``t = 1`` to
-the unit vectors, so the ends interpolate exactly (eq. 9).
+with the binomials exact (Python integers) and their logarithms correctly rounded, so each
+basis function is accurate to a few units of :math:`10^{-13}` relative at degree 2000 (the
+rounding of three logarithms of a few hundred), and sets the rows at ``t = 0`` and ``t = 1``
+to the unit vectors, so the ends interpolate exactly (eq. 9). (``gammaln`` for the binomials
+would be ten times less accurate: its values near :math:`\log\Gamma(2001) \approx 13\,200`
+round at ``2e-12``, and the random errors of the basis are what a third derivative, summed
+with heavy cancellation, loses first: the torsion at degree 1000 to ``3e-9``.)
 
 Derivatives come from the hodograph :math:`z' = n \sum (P_{i+1} - P_i) B_i^{n-1}`, raised back
 to degree ``n`` (degree elevation, a convex combination, so no accuracy is lost): one basis
-matrix then gives position, first and second derivative in a single matrix product.
+matrix then gives position and derivatives in a single matrix product.
 """
 
 from __future__ import annotations
 
 import math
-from functools import cache, lru_cache
+from functools import cache, cached_property, lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.special import gammaln
 
 from planner.checks import as_parameters, as_points
 from planner.curvebase import CurveMethods
@@ -66,9 +68,14 @@ LOG_UNDERFLOW = -700.0
 
 @cache
 def _log_binomials(degree: int) -> np.ndarray:
-    """``log C(degree, i)`` for ``i = 0 .. degree``, read-only (cached per degree)."""
-    i = np.arange(degree + 1)
-    logs = gammaln(degree + 1.0) - gammaln(i + 1.0) - gammaln(degree - i + 1.0)
+    """``log C(degree, i)`` for ``i = 0 .. degree``, read-only (cached per degree): the exact
+    integers ``C(degree, i + 1) = C(degree, i) (degree - i) / (i + 1)``, then their logarithms
+    (``math.log`` takes an integer of any size; some 2 ms at degree 2000, 0.13 s at 20,000)."""
+    binomial, logs = 1, [0.0]
+    for i in range(degree):
+        binomial = binomial * (degree - i) // (i + 1)
+        logs.append(math.log(binomial))
+    logs = np.array(logs)
     logs.flags.writeable = False
     return logs
 
@@ -186,24 +193,34 @@ def _elevation_weights(m: int) -> tuple[np.ndarray, np.ndarray]:
     return w, rest
 
 
-def derivative_nodes(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    r"""First and second derivative of the curve as Bézier nodes of the curve's own degree.
+def derivative_nodes(nodes: np.ndarray, order: int = 2) -> tuple[np.ndarray, ...]:
+    r"""The curve's first ``order`` derivatives as Bézier nodes of the curve's own degree.
 
     .. math::
+
+        z^{(k)} = \frac{n!}{(n - k)!} \sum_{i=0}^{n-k} \Delta^k P_i \, B_i^{n-k}, \qquad
+        \Delta P_i = P_{i+1} - P_i,
 
         z' = \sum_{i=0}^{n-1} n (P_{i+1} - P_i) B_i^{n-1}, \qquad
         z'' = \sum_{i=0}^{n-2} n (n - 1) (P_{i+2} - 2 P_{i+1} + P_i) B_i^{n-2},
 
-    each elevated back to degree ``n``. ``nodes`` ``(..., n + 1, d)``; returns two arrays of
-    that shape.
+    each elevated ``k`` times back to degree ``n`` (a derivative of order above ``n`` is 0).
+    ``nodes`` ``(..., n + 1, d)``; returns ``order`` arrays of that shape.
     """
     n = nodes.shape[-2] - 1
     # Differences of neighbouring nodes: np.diff's formula, written out for the node axis.
-    steps = nodes[..., 1:, :] - nodes[..., :-1, :]
-    first = elevate(n * steps)
-    if n < 2:
-        return first, np.zeros_like(nodes)
-    return first, elevate(elevate(n * (n - 1) * (steps[..., 1:, :] - steps[..., :-1, :])))
+    differences, factor, derivatives = nodes, 1, []
+    for k in range(1, order + 1):
+        if k > n:
+            derivatives.append(np.zeros_like(nodes))
+            continue
+        differences = differences[..., 1:, :] - differences[..., :-1, :]
+        factor *= n - k + 1  # n! / (n - k)!, an exact integer
+        raised = factor * differences
+        for _ in range(k):
+            raised = elevate(raised)
+        derivatives.append(raised)
+    return tuple(derivatives)
 
 
 def evaluate_stacked(nodes: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -237,6 +254,12 @@ def _chebyshev_breakpoints(degree: int) -> np.ndarray:
     return breaks
 
 
+def _largest_norm(nodes: np.ndarray) -> float:
+    """The largest row norm of ``nodes`` ``(k, d)``: the root of the largest square (sqrt is
+    monotone and correctly rounded, so this is the largest norm exactly)."""
+    return float(np.sqrt((nodes * nodes).sum(axis=1).max()))
+
+
 class BezierCurve(CurveMethods):
     """The Bézier curve with control points ``P_0 .. P_n`` (eq. 5), in 2D or 3D.
 
@@ -257,12 +280,17 @@ class BezierCurve(CurveMethods):
         first, second = derivative_nodes(self._nodes)
         d = self.dimension
         self._stacked = np.concatenate([self._nodes, first, second], axis=1)
-        self._slices = (slice(0, d), slice(d, 2 * d), slice(2 * d, 3 * d))
-        # Convex hull property of the hodographs: |z'| and |z''| never exceed these. (The root
-        # of the largest square: sqrt is monotone and correctly rounded, so this is the
-        # largest norm exactly.)
-        self._bounds = tuple(float(np.sqrt((n * n).sum(axis=1).max())) for n in (first, second))
+        self._slices = tuple(slice(k * d, (k + 1) * d) for k in range(4))
+        # Convex hull property of the hodographs: |z'| and |z''| never exceed these.
+        self._bounds = (_largest_norm(first), _largest_norm(second))
         self.stationary_speed = STATIONARY_RTOL * self._bounds[0]
+
+    @cached_property
+    def _with_third(self) -> tuple[np.ndarray, float]:
+        """Position and three derivatives stacked ``(n + 1, 4 d)``, and the bound on the third
+        derivative's size: built when torsion is first asked for."""
+        third = derivative_nodes(self._nodes, 3)[2]
+        return np.concatenate([self._stacked, third], axis=1), _largest_norm(third)
 
     @property
     def control_points(self) -> np.ndarray:
@@ -286,17 +314,19 @@ class BezierCurve(CurveMethods):
         """Points ``(m, d)`` at parameters ``t`` ``(m,)``."""
         return evaluate_stacked(self._nodes, as_parameters(t))
 
-    def derivatives(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Position, first and second derivative ``(m, d)`` each, from one basis matrix."""
-        values = evaluate_stacked(self._stacked, as_parameters(t))
-        position, first, second = (values[:, s] for s in self._slices)
-        return position, first, second
+    def derivatives(self, t: ArrayLike, order: int = 2) -> tuple[np.ndarray, ...]:
+        """Position and the first ``order`` (2 or 3) derivatives, ``(m, d)`` each, from one
+        basis matrix."""
+        stacked = self._stacked if order == 2 else self._with_third[0]
+        values = evaluate_stacked(stacked, as_parameters(t))
+        return tuple(values[:, s] for s in self._slices[: order + 1])
 
-    def derivative_bounds(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        r"""Bounds on :math:`\lVert z' \rVert` and :math:`\lVert z'' \rVert` near ``t``,
-        ``(m,)`` each: the largest derivative control point (the same for every ``t``)."""
+    def derivative_bounds(self, t: ArrayLike, order: int = 2) -> tuple[np.ndarray, ...]:
+        r"""Bounds ``(m,)`` on the size of the first ``order`` (2 or 3) derivatives near ``t``:
+        the largest derivative control point (the same for every ``t``)."""
         m = np.atleast_1d(t).shape[0]
-        return np.full(m, self._bounds[0]), np.full(m, self._bounds[1])
+        bounds = np.full(m, self._bounds[0]), np.full(m, self._bounds[1])
+        return bounds if order == 2 else (*bounds, np.full(m, self._with_third[1]))
 
     def __repr__(self) -> str:
         return f"BezierCurve(degree={self.degree}, dimension={self.dimension})"

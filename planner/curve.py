@@ -32,6 +32,7 @@ before it here (``tests/planner/test_layering.py`` holds them to it)::
     planner.curve       this module: the Curve protocol and make_curve
     planner.tiebreak    the paper's tie-break among equally cheap paths' curves
     planner.clearance   the flown curve against the zones and the vehicle's turn radius
+    planner.climb       the flown curve against the vehicle's climb and descent limits
 
 They may also import the grid's modules that import no curve module (``planner.zones``, whose
 zones the clearance measures against). A lower module that names :class:`Curve` in an
@@ -109,21 +110,29 @@ class Curve(Protocol):
         """Points ``(m, d)`` at parameters ``t`` of shape ``(m,)``."""
         ...
 
-    def derivatives(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Position, first and second derivative with respect to ``t``, each ``(m, d)``."""
+    def derivatives(self, t: ArrayLike, order: int = 2) -> tuple[np.ndarray, ...]:
+        """Position and the derivatives with respect to ``t`` up to ``order`` (2 or 3), each
+        ``(m, d)``."""
         ...
 
     def curvature(self, t: ArrayLike) -> np.ndarray:
-        """Curvature ``(m,)`` in 1/m: signed in 2D (left turn positive), magnitude in 3D."""
+        """Curvature ``(m,)`` in 1/m: signed in 2D and on a level 3D curve (left turn
+        positive), its magnitude on any other 3D curve."""
+        ...
+
+    def torsion(self, t: ArrayLike) -> np.ndarray:
+        """Torsion ``(m,)`` in 1/m of a 3D curve; NaN where it is undefined (where
+        :math:`z' \\times z''` vanishes: a straight stretch, or where the curve stops)."""
         ...
 
     def position_and_curvature(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`evaluate` and :meth:`curvature` together, for the price of one evaluation."""
         ...
 
-    def derivative_bounds(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Upper bounds ``(m,)`` on the size of the first and second derivative near ``t``, from
-        the control points; they set the rounding error of the computed curvature."""
+    def derivative_bounds(self, t: ArrayLike, order: int = 2) -> tuple[np.ndarray, ...]:
+        """Upper bounds ``(m,)`` on the size of the derivatives up to ``order`` near ``t``, from
+        the control points; they set the rounding error of the computed curvature (and
+        torsion)."""
         ...
 
     def sample(

@@ -2,8 +2,8 @@
 
 A curve kind supplies what only it knows: ``evaluate``, ``derivatives``, ``derivative_bounds``,
 ``breakpoints``, ``dimension``, ``control_points`` and ``stationary_speed``. From those,
-:class:`CurveMethods` builds the rest (curvature, the cached analysis, arc length, waypoints
-and the deviation from a path) once, for :class:`planner.bezier.BezierCurve` and
+:class:`CurveMethods` builds the rest (curvature, torsion, the cached analysis, arc length,
+waypoints and the deviation from a path) once, for :class:`planner.bezier.BezierCurve` and
 :class:`planner.smoothing.PiecewiseCurve` alike.
 
 It lives in a module of its own because it needs :mod:`planner.arclength`,
@@ -25,7 +25,7 @@ from planner.arclength import (
     Waypoints,
     sample_by_arclength,
 )
-from planner.curvature import CurveAnalysis, analyse, curvature_from_derivatives
+from planner.curvature import CurveAnalysis, analyse, curvature_and_torsion, curve_curvature
 from planner.deviation import max_deviation
 
 
@@ -38,15 +38,20 @@ class CurveMethods:
     stationary_speed: float
 
     def curvature(self, t: ArrayLike) -> np.ndarray:
-        """Curvature ``(m,)``, 1/m: signed in 2D (left turn positive), magnitude in 3D, NaN
-        where the curve stops."""
+        """Curvature ``(m,)``, 1/m: signed in 2D and on a level 3D curve (left turn positive),
+        a magnitude otherwise; NaN where the curve stops."""
         _, first, second = self.derivatives(t)
-        return curvature_from_derivatives(first, second, self.stationary_speed)
+        return curve_curvature(self, first, second)
 
     def position_and_curvature(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Points ``(m, d)`` and curvature ``(m,)`` at ``t`` from one evaluation."""
         position, first, second = self.derivatives(t)
-        return position, curvature_from_derivatives(first, second, self.stationary_speed)
+        return position, curve_curvature(self, first, second)
+
+    def torsion(self, t: ArrayLike) -> np.ndarray:
+        """Torsion ``(m,)``, 1/m; NaN where it is undefined (straight stretches, stops), 0 on a
+        plane curve (:func:`planner.curvature.curvature_and_torsion`)."""
+        return curvature_and_torsion(self, t)[1]
 
     @cached_property
     def analysis(self) -> CurveAnalysis:

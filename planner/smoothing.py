@@ -27,7 +27,7 @@ and last), so neighbouring corners never overlap.
 
 from __future__ import annotations
 
-from functools import cache
+from functools import cache, cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -132,7 +132,7 @@ class PiecewiseCurve(CurveMethods):
         first, second = derivative_nodes(array)
         self._stacked_rows = np.concatenate([array, first, second], axis=2)
         d = self.dimension
-        self._slices = (slice(0, d), slice(d, 2 * d), slice(2 * d, 3 * d))
+        self._slices = tuple(slice(k * d, (k + 1) * d) for k in range(4))
         lengths = self._segment_lengths(first)
         self._knots = np.concatenate([[0.0], np.cumsum(lengths)]) / lengths.sum()
         self._knots[-1] = 1.0
@@ -143,6 +143,17 @@ class PiecewiseCurve(CurveMethods):
             np.linalg.norm(second, axis=2).max(axis=1) / self._spans**2,
         )
         self.stationary_speed = STATIONARY_RTOL * float(self._bounds[0].max())
+
+    @cached_property
+    def _with_third(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every segment's control points and three derivatives stacked ``(s, 4, 4 d)``, and the
+        bound ``(s,)`` on the third derivative's size in the global ``t``: built when torsion is
+        first asked for."""
+        third = derivative_nodes(self._segments, 3)[2]
+        return (
+            np.concatenate([self._stacked_rows, third], axis=2),
+            np.linalg.norm(third, axis=2).max(axis=1) / self._spans**3,
+        )
 
     @classmethod
     def through(cls, nodes: ArrayLike, *, cell_size_m: float) -> PiecewiseCurve:
@@ -212,19 +223,23 @@ class PiecewiseCurve(CurveMethods):
         nodes = self._stacked_rows[segment][:, :, : self.dimension]
         return np.einsum("mj,mjd->md", bernstein_basis(3, u), nodes)
 
-    def derivatives(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Position, first and second derivative with respect to the global ``t``."""
+    def derivatives(self, t: ArrayLike, order: int = 2) -> tuple[np.ndarray, ...]:
+        """Position and the first ``order`` (2 or 3) derivatives with respect to the global
+        ``t``, ``(m, d)`` each."""
         segment, u = self._locate(t)
-        values = np.einsum("mj,mjk->mk", bernstein_basis(3, u), self._stacked_rows[segment])
+        rows = self._stacked_rows if order == 2 else self._with_third[0]
+        values = np.einsum("mj,mjk->mk", bernstein_basis(3, u), rows[segment])
         scale = 1.0 / self._spans[segment][:, None]
-        position, first, second = (values[:, s] for s in self._slices)
-        return position, first * scale, second * scale**2
+        position, first, second, *third = (values[:, s] for s in self._slices[: order + 1])
+        derivatives = position, first * scale, second * scale**2
+        return derivatives if order == 2 else (*derivatives, third[0] * scale**3)
 
-    def derivative_bounds(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        r"""Bounds ``(m,)`` on :math:`\lVert z' \rVert` and :math:`\lVert z'' \rVert` on the
+    def derivative_bounds(self, t: ArrayLike, order: int = 2) -> tuple[np.ndarray, ...]:
+        r"""Bounds ``(m,)`` on the size of the first ``order`` (2 or 3) derivatives on the
         segment of each ``t``."""
         segment, _ = self._locate(t)
-        return self._bounds[0][segment], self._bounds[1][segment]
+        bounds = self._bounds[0][segment], self._bounds[1][segment]
+        return bounds if order == 2 else (*bounds, self._with_third[1][segment])
 
     def __repr__(self) -> str:
         return f"PiecewiseCurve(segments={len(self._segments)}, dimension={self.dimension})"

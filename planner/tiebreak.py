@@ -2,21 +2,33 @@
 
 Equal cost does not mean equal flight: the paper compares the curvature profiles of tied
 paths and prefers the one that turns one way only, with the smaller swing of curvature. The
-ranking, criterion by criterion:
+ranking of level candidates (2D paths, or 3D paths all at one altitude: plane curves, whose
+curvature is signed), criterion by criterion (:data:`CRITERIA`):
 
 1. fewest curvature sign changes (inflections: switches between left and right turns),
 2. smallest curvature range ``max - min``,
 3. smallest peak ``max |kappa|``,
 4. the candidate's index (a deterministic last resort).
 
+Off the plane signed curvature has no meaning (a left turn seen from above is a right turn
+seen from below), so as soon as one candidate leaves its altitude every candidate is ranked by
+the space criteria (:data:`SPACE_CRITERIA`):
+
+1. smallest peak ``max |kappa|``,
+2. smallest bending energy ``int kappa^2 ds``,
+3. smallest integral of the torsion squared ``int tau^2 ds`` (the less the curve twists),
+4. the candidate's index.
+
 Floats compare equal within :data:`RANK_RTOL`, so two mirror images (which have the same
-figures up to rounding) are tied and the index decides. Every candidate's report is kept, so a
-user sees why one won (:attr:`TieBreak.decided_by`).
+figures up to rounding) are tied and the index decides; a figure no number gives (NaN: a curve
+that never moves) ranks last. Every candidate's report is kept, so a user sees why one won
+(:attr:`TieBreak.decided_by`).
 """
 
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -31,6 +43,7 @@ from planner.curvature import (
     CurvatureSummary,
     check_profile_samples,
     curvature_profile,
+    is_level,
     summarize_curvature,
 )
 from planner.curve import make_curve
@@ -39,8 +52,10 @@ from planner.errors import CurveError
 #: Relative tolerance for comparing curvature figures: far above their numerical error
 #: (~1e-12 relative) and far below any difference a pilot would feel.
 RANK_RTOL = 1e-9
-#: The criteria in order, as :attr:`TieBreak.decided_by` names them.
+#: The criteria for level candidates in order, as :attr:`TieBreak.decided_by` names them.
 CRITERIA = ("sign_changes", "curvature_range", "max_abs")
+#: The criteria when a candidate climbs or descends, in order.
+SPACE_CRITERIA = ("max_abs", "bending_energy", "torsion_squared")
 
 
 class CurveReport:
@@ -105,7 +120,8 @@ class TieBreak:
         order: every candidate's index, best first.
         reports: one :class:`CurveReport` per candidate, in the candidates' order.
         decided_by: the criterion that put the winner ahead of the runner-up (one of
-            :data:`CRITERIA`, ``"index"`` when all figures tie, ``"single candidate"``).
+            :data:`CRITERIA` or :data:`SPACE_CRITERIA`, ``"index"`` when all figures tie,
+            ``"single candidate"``).
     """
 
     winner: int
@@ -126,19 +142,27 @@ class TieBreak:
         }
 
 
-def _figures(summary: CurvatureSummary) -> tuple[float, ...]:
-    return (summary.sign_changes, summary.curvature_range, summary.max_abs)
+def _figures(summary: CurvatureSummary, level: bool) -> tuple[float, ...]:
+    """The figures :data:`CRITERIA` (``level``) or :data:`SPACE_CRITERIA` name, NaN as inf."""
+    if level:
+        figures = (summary.sign_changes, summary.curvature_range, summary.max_abs)
+    else:
+        assert summary.space is not None  # one is not level: all are 3D (rank_by_curvature)
+        figures = (summary.max_abs, summary.bending_energy,
+                   summary.space.torsion_squared_integral)
+    return tuple(math.inf if math.isnan(f) else f for f in figures)
 
 
 def _differs(a: float, b: float) -> int:
     """-1, 0 or 1 as ``a`` is clearly smaller, about equal, or clearly larger than ``b``."""
-    if abs(a - b) <= RANK_RTOL * max(abs(a), abs(b)):
+    if a == b or abs(a - b) <= RANK_RTOL * max(abs(a), abs(b)):  # a == b: inf ties inf
         return 0
     return -1 if a < b else 1
 
 
-def _first_difference(a: CurvatureSummary, b: CurvatureSummary) -> tuple[int, str]:
-    for name, x, y in zip(CRITERIA, _figures(a), _figures(b), strict=True):
+def _first_difference(a: CurvatureSummary, b: CurvatureSummary, level: bool) -> tuple[int, str]:
+    names = CRITERIA if level else SPACE_CRITERIA
+    for name, x, y in zip(names, _figures(a, level), _figures(b, level), strict=True):
         verdict = _differs(x, y)
         if verdict:
             return verdict, name
@@ -152,7 +176,8 @@ def rank_by_curvature(
     cell_size_m: float,
     profile_samples: int = DEFAULT_PROFILE_SAMPLES,
 ) -> TieBreak:
-    """Rank equally cheap paths by their curves' curvature (module docstring) and pick one.
+    """Rank equally cheap paths by their curves' curvature (module docstring: the plane's
+    criteria if every candidate is level, the space criteria otherwise) and pick one.
 
     Args:
         candidates: each path's node positions ``(n_k, 2 | 3)``, metres.
@@ -174,13 +199,18 @@ def rank_by_curvature(
         for nodes in candidates
     )
 
+    if len({report.curve.dimension for report in reports}) > 1:
+        raise CurveError("candidates", "mixes 2-D and 3-D paths; tied paths share their lattice")
+    level = all(is_level(report.curve) for report in reports)
+
     def compare(i: int, j: int) -> int:
-        verdict, _ = _first_difference(reports[i].summary, reports[j].summary)
+        verdict, _ = _first_difference(reports[i].summary, reports[j].summary, level)
         return verdict or (i > j) - (i < j)
 
     order = tuple(sorted(range(len(reports)), key=functools.cmp_to_key(compare)))
     if len(order) == 1:
         decided_by = "single candidate"
     else:
-        decided_by = _first_difference(reports[order[0]].summary, reports[order[1]].summary)[1]
+        first, second = (reports[k].summary for k in order[:2])
+        decided_by = _first_difference(first, second, level)[1]
     return TieBreak(winner=order[0], order=order, reports=reports, decided_by=decided_by)

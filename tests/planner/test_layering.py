@@ -34,6 +34,7 @@ LAYERS = (
     "planner.curve",
     "planner.tiebreak",
     "planner.clearance",
+    "planner.climb",
 )
 #: The one name a module below planner.curve may import from above, for annotations only.
 TYPE_ONLY = ("planner.curve", "Curve")

@@ -6,6 +6,8 @@ import itertools
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.optimize import minimize_scalar
 from scipy.spatial import cKDTree
 
@@ -230,3 +232,36 @@ class TestBadInput:
     def test_segments_must_be_cubic(self) -> None:
         with pytest.raises(CurveError, match=r"^curve\.control_points: expected segments of shape"):
             PiecewiseCurve(np.zeros((2, 3, 2)))
+
+
+#: The 26 moves of the voxel lattice as (d_east, d_north, d_up) in cells and layers.
+DELTAS_26 = [d for d in itertools.product((-1, 0, 1), repeat=3) if any(d)]
+
+
+@st.composite
+def staircases_3d(draw: st.DrawFn) -> tuple[np.ndarray, float]:
+    """A 3-D lattice path of up to 40 of the 26 moves that never steps straight back, runs of
+    one move included, with its cell size; layers 0.3 to 3 cells high."""
+    cell = draw(st.floats(0.5, 20.0))
+    layer = cell * draw(st.floats(0.3, 3.0))
+    moves = [draw(st.sampled_from(DELTAS_26))]
+    for _ in range(draw(st.integers(1, 39))):
+        repeat = draw(st.booleans())
+        back = tuple(-v for v in moves[-1])
+        moves.append(moves[-1] if repeat else draw(
+            st.sampled_from([d for d in DELTAS_26 if d != back])))
+    steps = np.array(moves, dtype=float) * [cell, cell, layer]
+    return np.cumsum(np.vstack([np.zeros(3), steps]), axis=0), cell
+
+
+@settings(derandomize=True, deadline=None, max_examples=60)
+@given(staircases_3d())
+def test_in_space_the_curve_keeps_within_a_fifth_of_a_cell_of_the_path(case) -> None:
+    nodes, cell = case
+    curve = make_curve(nodes, "piecewise", cell_size_m=cell)
+    deviation = curve.max_deviation(nodes)  # measured in 3-D: east, north and up
+    assert deviation <= 0.2 * cell
+    oracle, resolution = dense_deviation(curve, nodes)
+    assert deviation == pytest.approx(oracle, abs=resolution + 1e-9 * cell)
+    ends = curve.evaluate([0.0, 1.0])
+    assert np.array_equal(ends, nodes[[0, -1]])  # exact: start and goal are control points

@@ -8,10 +8,10 @@ import itertools
 import numpy as np
 import pytest
 
-from planner.bezier import BezierCurve
+from planner.bezier import BezierCurve, bernstein_basis
 from planner.curvature import summarize_curvature
 from planner.curve import CurveError, make_curve
-from planner.tiebreak import CRITERIA, CurveReport, rank_by_curvature
+from planner.tiebreak import CRITERIA, SPACE_CRITERIA, CurveReport, rank_by_curvature
 
 from .conftest import EPS, nodes_of
 
@@ -173,3 +173,86 @@ def test_tied_candidates_rank_as_if_each_were_alone() -> None:
     for report, path in zip(ranked.reports, paths, strict=True):
         # Exact: a report's summary is summarize_curvature(BezierCurve(nodes)), this same code.
         assert report.summary == summarize_curvature(BezierCurve(path))
+
+
+def staircase(moves: str, cell: float = CELL, up: float = 0.0) -> np.ndarray:
+    """Node positions of N / W / U moves (north, west, up one cell) from (0, 0, up)."""
+    step = {"N": (0.0, cell, 0.0), "W": (-cell, 0.0, 0.0), "U": (0.0, 0.0, cell)}
+    return np.cumsum([(0.0, 0.0, up)] + [step[m] for m in moves], axis=0)
+
+
+def helix(radius: float, rise: float, turns: float) -> np.ndarray:
+    """Control points of a degree-24 Bézier least-squares fitted to ``turns`` of the helix
+    (a cos th, a sin th, b th): curvature a / (a^2 + b^2), torsion b / (a^2 + b^2)."""
+    t = 0.5 - 0.5 * np.cos(np.pi * (np.arange(400) + 0.5) / 400)
+    theta = 2.0 * np.pi * turns * t
+    points = np.c_[radius * np.cos(theta), radius * np.sin(theta), rise * theta]
+    return np.linalg.lstsq(bernstein_basis(24, t), points, rcond=None)[0]
+
+
+class TestInSpace:
+    @pytest.mark.parametrize("kind", ["bezier", "piecewise"])
+    def test_level_candidates_rank_by_the_papers_rule_on_their_plane_curves(
+        self, kind: str
+    ) -> None:
+        plane = [nodes(m) for m in ALL_4X4]
+        level = [np.c_[p, np.full(len(p), 30.0)] for p in plane]
+        flat, lifted = (rank_by_curvature(c, kind=kind, cell_size_m=CELL) for c in (plane, level))
+        assert (lifted.order, lifted.decided_by) == (flat.order, flat.decided_by)
+        assert lifted.reports[0].curve.dimension == 3  # the reports stay in space
+        # The paper's example, lifted: the L beats the zigzag on sign changes, as in the plane.
+        pair = [np.c_[nodes(m), np.full(7, 30.0)] for m in ("NWNWNW", "NNNWWW")]
+        result = rank_by_curvature(pair, kind="piecewise", cell_size_m=CELL)
+        assert (result.winner, result.decided_by) == (1, "sign_changes")
+
+    def test_the_smallest_peak_curvature_wins_first(self) -> None:
+        # One corner between two-cell legs (rounded at 0.6 cell) against three corners between
+        # one-cell legs (each at most half a leg: sharper).
+        one, three = staircase("NNUU"), staircase("NUNU")
+        result = rank_by_curvature([three, one], kind="piecewise", cell_size_m=CELL)
+        assert (result.winner, result.decided_by) == (1, "max_abs")
+        peaks = [r.summary.max_abs for r in result.reports]
+        assert peaks[1] < peaks[0]
+
+    def test_then_the_smallest_bending_energy(self) -> None:
+        # The same corner once and twice: equal peaks, twice the energy.
+        once, twice = staircase("NNUU"), staircase("NNUUNN")
+        result = rank_by_curvature([twice, once], kind="piecewise", cell_size_m=CELL)
+        assert (result.winner, result.decided_by) == (1, "bending_energy")
+        a, b = (r.summary for r in result.reports)
+        assert a.max_abs == pytest.approx(b.max_abs, rel=1e-12)
+        assert a.bending_energy == pytest.approx(2 * b.bending_energy, rel=1e-9)
+
+    def test_then_the_smallest_integral_of_torsion_squared(self) -> None:
+        # Two helices of curvature 0.4 and the same length (pi sqrt(5)): a = 2, b = 1 over half
+        # a turn twists at 0.2, a = 0.5, b = 1 over a whole turn at 0.8.
+        gentle, tight = helix(2.0, 1.0, 0.5), helix(0.5, 1.0, 1.0)
+        result = rank_by_curvature([tight, gentle], cell_size_m=CELL)
+        assert (result.winner, result.order, result.decided_by) == (1, (1, 0), "torsion_squared")
+        squared = [r.summary.space.torsion_squared_integral for r in result.reports]
+        length = np.pi * np.sqrt(5.0)
+        assert squared == pytest.approx([0.64 * length, 0.04 * length], rel=1e-9)
+
+    def test_mirror_images_tie_and_the_index_decides(self) -> None:
+        path = staircase("NNUWWU")
+        mirror = path * [-1.0, 1.0, 1.0]  # east <-> west: torsion changes sign, not its square
+        for kind in ("bezier", "piecewise"):
+            result = rank_by_curvature([path, mirror], kind=kind, cell_size_m=CELL)
+            assert (result.winner, result.decided_by) == (0, "index")
+
+    def test_one_candidate_that_climbs_ranks_all_by_the_space_criteria(self) -> None:
+        # Level N N W W against a climbing path: the plane's sign_changes no longer applies.
+        level, climbing = staircase("NNWW"), staircase("NNUU")
+        result = rank_by_curvature([level, climbing], kind="piecewise", cell_size_m=CELL)
+        # The same corner in another plane: equal peaks and energy, no torsion: the index.
+        assert (result.winner, result.decided_by) == (0, "index")
+
+    def test_candidates_of_both_dimensions_are_refused(self) -> None:
+        with pytest.raises(CurveError, match=r"^candidates: mixes 2-D and 3-D paths"):
+            rank_by_curvature([nodes("NW"), staircase("NU")], cell_size_m=CELL)
+
+    def test_the_document_lists_every_candidate_s_torsion(self) -> None:
+        result = rank_by_curvature([staircase("NUNU"), staircase("NNUU")], cell_size_m=CELL)
+        curvature = result.as_dict()["candidates"][0]["curvature"]
+        assert {"max_abs_torsion", "torsion_squared_integral", "max_climb_deg"} <= set(curvature)
+        assert result.decided_by in SPACE_CRITERIA
