@@ -8,7 +8,9 @@ Then the curve through the planned path: :func:`make_curve` builds either kind
 (:func:`rank_by_curvature`) and whose waypoints lie at equal arc length (:class:`Waypoints`).
 Zones on the map (:func:`polygon_zone`, :func:`circle_zone`) close nodes and edges or make them
 dearer (:func:`apply_zones`), and the flown curve is kept clear of them (:func:`fly_clear`),
-within the vehicle's turn radius (:func:`check_turns`).
+within the vehicle's turn radius (:func:`check_turns`) and climb limits (:func:`check_climb`).
+The paper's future work, a lattice with altitude layers (:class:`SpaceGrid`), is solved by
+:func:`solve_space` with the same methods (:mod:`planner.space`).
 Every error is a :class:`PlannerError` (a ``ValueError``) carrying the ``field`` at fault and the
 ``reason``; its message is ``"<field>: <reason>"``.
 """
@@ -16,6 +18,7 @@ Every error is a :class:`PlannerError` (a ``ValueError``) carrying the ``field``
 from planner.arclength import DEFAULT_MAX_WAYPOINTS, Waypoints, sample_by_arclength
 from planner.bezier import BezierCurve
 from planner.clearance import Clearance, Flight, check_turns, fly_clear, turn_radius
+from planner.climb import ClimbCheck, check_climb
 from planner.curvature import (
     CurvatureProfile,
     CurvatureSummary,
@@ -37,6 +40,8 @@ from planner.paths import TIE_RTOL, Path
 from planner.permutation import arrangements
 from planner.smoothing import PiecewiseCurve
 from planner.solve import METHODS, Solution, pareto_front, solve
+from planner.space.grid import SpaceGrid
+from planner.space.solve import solve_space
 from planner.tiebreak import CurveReport, TieBreak, rank_by_curvature
 from planner.zoned_grid import ZonedGrid, apply_zones
 from planner.zones import Zone, circle_zone, polygon_zone
@@ -51,6 +56,7 @@ __all__ = [
     "TIE_RTOL",
     "BezierCurve",
     "Clearance",
+    "ClimbCheck",
     "CurvatureProfile",
     "CurvatureSummary",
     "Curve",
@@ -63,6 +69,7 @@ __all__ = [
     "PiecewiseCurve",
     "PlannerError",
     "Solution",
+    "SpaceGrid",
     "TieBreak",
     "TooManyPathsError",
     "UnreachableError",
@@ -72,6 +79,7 @@ __all__ = [
     "ZonedGrid",
     "apply_zones",
     "arrangements",
+    "check_climb",
     "check_turns",
     "circle_zone",
     "curvature_profile",
@@ -82,6 +90,7 @@ __all__ = [
     "rank_by_curvature",
     "sample_by_arclength",
     "solve",
+    "solve_space",
     "summarize_curvature",
     "turn_radius",
 ]

@@ -6,6 +6,7 @@ document for the same request.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
@@ -19,12 +20,19 @@ from mavlink.mission import Mission, build_mission, mission_from_dict, mission_t
 from mavlink.mission.files import PlanFile, dumps_geojson, dumps_plan, dumps_waypoints
 from mavlink.mission.geo import Origin
 from planner.arclength import Waypoints
+from planner.climb import check_climb
 from planner.curve import CurveError
-from planner.tiebreak import rank_by_curvature
+from planner.space.grid import SpaceGrid
+from planner.space.solve import solve_space
+from planner.tiebreak import CurveReport, rank_by_curvature
 from service.objectives import planner_objective
 from service.schemas import PlanRequest
+from service.space import base_alt_m, build_space_grid, space_document
+from service.zone_specs import VehicleSpec
 from service.zones import (
     apply_request_zones,
+    banded_check,
+    clear_of,
     closes_anything,
     min_turn_radius,
     request_fence,
@@ -56,8 +64,11 @@ class Limits:
 ZONE_COVER = 10
 
 
-def build_grid(request: PlanRequest) -> planner.Grid:
-    """The request's grid and weights as a :class:`planner.Grid` (which validates them)."""
+def build_grid(request: PlanRequest) -> planner.Grid | SpaceGrid:
+    """The request's grid and weights as a :class:`planner.Grid` (which validates them), or its
+    voxel lattice (:func:`service.space.build_space_grid`) when the request has layers."""
+    if request.grid.layers is not None:
+        return build_space_grid(request)
     spec, weights = request.grid, request.weights
     common = {"blocked": tuple(request.blocked), "cell_size_m": spec.cell_size_m}
     if weights.edges is not None:
@@ -78,10 +89,14 @@ def build_grid(request: PlanRequest) -> planner.Grid:
     )
 
 
-def node_positions(request: PlanRequest, grid: planner.Grid, nodes: tuple[int, ...]) -> np.ndarray:
+def node_positions(request: PlanRequest, grid: planner.Grid | SpaceGrid,
+                   nodes: tuple[int, ...]) -> np.ndarray:
     """East/north metres of ``nodes``, ``(n, 2)``; ``(n, 3)`` with their height when the request
-    gives ``grid.up_m``."""
+    gives ``grid.up_m`` or layers (one layer is the plane: ``(n, 2)``, so it flies as the plane
+    does)."""
     positions = grid.positions(nodes)
+    if isinstance(grid, SpaceGrid):
+        return positions if grid.layers > 1 else positions[:, :2]
     if request.grid.up_m is None:
         return positions
     rows, cols = np.divmod(np.asarray(nodes) - 1, grid.cols)
@@ -95,6 +110,21 @@ def check_heights(request: PlanRequest) -> None:
         raise planner.GridError("grid.up_m", f"expected {rows} rows of {cols} heights each")
 
 
+def vehicle_document(vehicle: VehicleSpec, report: CurveReport,
+                     cell_size_m: float) -> dict[str, Any]:
+    """The plan document's ``"vehicle"``: the flown curve against each limit the request gives,
+    the turn radius (its fields null without one) and the climb and descent (``climb``)."""
+    turns: dict[str, Any] = {"min_turn_radius_m": None, "curve_min_radius_m": None, "ok": True,
+                             "tighter": []}
+    if vehicle.limits_turns:
+        turns = planner.check_turns(report, min_turn_radius(vehicle),
+                                    cell_size_m=cell_size_m).as_dict()
+    climb = None
+    if vehicle.limits_climb:
+        climb = check_climb(report, vehicle.max_climb_deg, vehicle.max_descent_deg).as_dict()
+    return turns | {"ok": turns["ok"] and (climb is None or climb["ok"]), "climb": climb}
+
+
 def path_document(path: planner.Path) -> dict[str, Any]:
     return {"nodes": list(path.nodes), "moves": path.moves, "costs": dict(path.costs)}
 
@@ -104,10 +134,12 @@ def build_request_mission(request: PlanRequest, waypoints: Waypoints) -> Mission
     if request.origin is None:
         return None
     spec = request.mission
+    # With layers the waypoints' up is their layer's height, above layer 0 at base_alt_m.
+    altitude_m = spec.altitude_m if request.grid.layers is None else base_alt_m(request)
     return build_mission(
         waypoints.position,
         Origin(request.origin.lat, request.origin.lon, request.origin.alt_m),
-        altitude_m=spec.altitude_m,
+        altitude_m=altitude_m,
         rotation_deg=request.rotation_deg,
         takeoff=spec.takeoff,
         speed_mps=spec.speed_mps,
@@ -133,10 +165,12 @@ class _Stopwatch:
 
 def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]:
     """Plan ``request`` and return the plan document (JSON-ready)."""
-    nodes = request.grid.rows * request.grid.cols
+    spec = request.grid
+    sizes = (spec.rows, spec.cols) if spec.layers is None else (spec.layers, spec.rows, spec.cols)
+    nodes = math.prod(sizes)
     if nodes > limits.max_grid_nodes:
         raise planner.GridError(
-            "grid", f"{request.grid.rows} x {request.grid.cols} = {nodes} nodes exceed "
+            "grid", f"{' x '.join(map(str, sizes))} = {nodes} nodes exceed "
             f"the limit of {limits.max_grid_nodes}"
         )
     samples = request.curve.profile_samples
@@ -165,11 +199,12 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
             "tie_cap": request.tie_cap,
             "max_permutation_paths": limits.max_permutation_paths,
         }
-        if zoned is None:
-            solution = planner.solve(grid, start=request.start, goal=request.goal,
-                                     moves=request.moves, **solve_arguments)
-        else:
+        if zoned is not None:
             solution = solve_around(zoned, request, **solve_arguments)
+        else:
+            solver = solve_space if isinstance(grid, SpaceGrid) else planner.solve
+            solution = solver(grid, start=request.start, goal=request.goal, moves=request.moves,
+                              **solve_arguments)
     with watch.stage("curve"):
         # The paper's section 4.2: equally cheap paths are told apart by their curves.
         candidates = [node_positions(request, grid, path.nodes) for path in solution.ties]
@@ -180,22 +215,25 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
             profile_samples=request.curve.profile_samples,
         )
         flight = None
-        if zoned is not None and closes_anything(zoned.zones):
+        # The zones without altitude bounds; those with bounds are checked in 3-D below.
+        walls = () if zoned is None else clear_of(zoned)
+        if closes_anything(walls):
             # A curve cuts corners: it may enter a zone the path keeps out of.
             flight = planner.fly_clear(
-                tie_break, candidates, zoned.zones, kind=request.curve.kind,
+                tie_break, candidates, walls, kind=request.curve.kind,
                 cell_size_m=grid.cell_size_m, profile_samples=request.curve.profile_samples,
                 margin_m=request.margin_m,
             )
         flown = tie_break.winner if flight is None else flight.tie
         chosen = tie_break.reports[flown] if flight is None else flight.report
+        banded = () if zoned is None else banded_check(zoned, chosen)
         curve = chosen.as_dict()
         # The flown curve itself, for maps (GeoJSON) and figures: as many points as the profile.
         curve["points"] = chosen.curve.evaluate(
             np.linspace(0.0, 1.0, request.curve.profile_samples)
         ).tolist()
-        vehicle = None if request.vehicle is None else planner.check_turns(
-            chosen, min_turn_radius(request.vehicle), cell_size_m=grid.cell_size_m).as_dict()
+        vehicle = (None if request.vehicle is None
+                   else vehicle_document(request.vehicle, chosen, grid.cell_size_m))
     with watch.stage("waypoints"):
         waypoints = chosen.curve.sample(
             spacing_m=request.waypoints.spacing_m,
@@ -232,8 +270,10 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
         "mission": None if mission is None else mission_to_dict(mission),
         "fence": None if fence is None else mission_to_dict(fence),
         "rally": None if rally is None else mission_to_dict(rally),
-        "zones": None if zoned is None else zones_document(zoned, flight, request.margin_m),
+        "zones": (None if zoned is None
+                  else zones_document(zoned, flight, request.margin_m, banded)),
         "vehicle": vehicle,
+        "space": space_document(request, grid) if isinstance(grid, SpaceGrid) else None,
         "timings_ms": watch.ms,
     }
 

@@ -19,12 +19,13 @@ from pydantic import (
     Field,
     GetPydanticSchema,
     PlainSerializer,
+    TypeAdapter,
     ValidatorFunctionWrapHandler,
     WrapValidator,
     model_validator,
 )
 
-from planner.grid import DIRECTIONS
+from planner.space.moves import DIRECTIONS_3D, MOVE_SETS_3D
 from service.spec_base import StrictSpec
 from service.zone_specs import (
     MAX_RALLY_POINTS,
@@ -119,6 +120,40 @@ class GridSpec(StrictSpec):
         allow_inf_nan=False,
         description="Distance between neighbouring nodes, metres.",
     )
+    layers: int | None = Field(
+        default=None, ge=1,
+        description=(
+            "Altitude layers, lowest first (the node limit bounds layers x rows x cols): the "
+            "planner then decides the altitude too. Node ids go on layer by layer, "
+            "id = layer * rows * cols + row * cols + col + 1; moves are 'NWU', 'NWUD', '6' or "
+            "'26'. Absent: the plane."
+        ),
+        examples=[3],
+    )
+    layer_height_m: float | None = Field(
+        default=None, ge=0.01, le=10_000, allow_inf_nan=False,
+        description="Height between neighbouring layers, metres; default `cell_size_m`.",
+    )
+    base_alt_m: float | None = Field(
+        default=None, ge=-10_000, le=10_000, allow_inf_nan=False,
+        description=(
+            "Altitude of layer 0 above home, metres: a waypoint flies at base_alt_m plus its "
+            "layer's height, and the takeoff climbs to base_alt_m. Default `mission.altitude_m`."
+        ),
+    )
+    # Sizes: bounded by the body size; the planner then checks them against rows x cols.
+    terrain_m: list[list[Height]] | None = Field(
+        default=None,
+        description=(
+            "Ground height above home under every node, metres, shape (rows, cols) indexed "
+            "[row][col]: every voxel below the ground plus `terrain_clearance_m` is blocked. "
+            "Needs `layers`."
+        ),
+    )
+    terrain_clearance_m: float = Field(
+        default=10.0, ge=0, le=10_000, allow_inf_nan=False,
+        description="How far above the terrain a voxel must be to be flown, metres.",
+    )
     # Sizes: bounded by the body size; the pipeline then checks them against rows x cols.
     up_m: list[list[Height]] | None = Field(
         default=None,
@@ -126,9 +161,22 @@ class GridSpec(StrictSpec):
             "Height of every node above node 1, metres (within ±10 000), shape (rows, cols) "
             "indexed [row][col]: the curve becomes 3-D (curvature is then its unsigned "
             "magnitude), each waypoint carries `up_m`, and the mission flies "
-            "`mission.altitude_m` plus it."
+            "`mission.altitude_m` plus it. Not with `layers`, where the planner decides "
+            "the altitude."
         ),
     )
+
+    @model_validator(mode="after")
+    def _altitude_one_way(self) -> GridSpec:
+        if self.layers is None:
+            given = [name for name in ("layer_height_m", "base_alt_m", "terrain_m")
+                     if getattr(self, name) is not None]
+            if given:
+                raise ValueError(f"{given[0]}: needs layers (a lattice with altitude)")
+        elif self.up_m is not None:
+            raise ValueError("up_m: not with layers; give layers (the planner decides the "
+                             "altitude) or up_m (a height per node)")
+        return self
 
 
 Cost = Annotated[
@@ -180,8 +228,16 @@ class RandomWeights(StrictSpec):
 _NUMBER_TYPES = {int, float, type(None)}
 
 
-def _dense_array(value: object, validate: ValidatorFunctionWrapHandler) -> np.ndarray:
-    """Rows of numbers or nulls -> a ``(rows, cols)`` array, straight from the parsed JSON.
+#: Strict validation of the dense rows, one adapter per shape: the field's own schema is the
+#: union of both, whose errors would name an entry in each branch; raised from the validator,
+#: an adapter's errors are reported at the field's place, naming the entry (``[1][0][1]``).
+_ROWS = TypeAdapter(list[list[float | None]], config=ConfigDict(strict=True))
+_LAYERS = TypeAdapter(list[list[list[float | None]]], config=ConfigDict(strict=True))
+
+
+def _dense_array(value: object, _union: ValidatorFunctionWrapHandler) -> np.ndarray:
+    """Rows of numbers or nulls -> a ``(rows, cols)`` array, or layers of such rows -> a
+    ``(layers, rows, cols)`` array, straight from the parsed JSON.
 
     A maximal body is millions of numbers: validated as ``list[list[float]]`` each integer would
     become a float object (32 bytes where JSON spent 2: ``"1,"``) and be pickled to a planning
@@ -189,16 +245,27 @@ def _dense_array(value: object, validate: ValidatorFunctionWrapHandler) -> np.nd
     numpy reads them at once, and integers keep the narrowest dtype that holds them exactly
     (``uint8`` for 1-digit weights), which the planner widens to float64 itself. Nulls (entries
     off the grid) become NaN. Anything else (a string, a boolean, a row that is no list) goes
-    to pydantic's own strict validation, for its message naming the entry (``[2][3]``).
+    to pydantic's own strict validation of that shape (:data:`_ROWS`, :data:`_LAYERS`), for its
+    message naming the entry (``[2][3]``).
     """
     if not isinstance(value, list) or not all(isinstance(row, list) for row in value):
-        validate(value)  # raises, naming what is not a list
+        _ROWS.validate_python(value)  # raises, naming what is not a list
+    rows, strict = value, _ROWS
+    if value and value[0] and isinstance(value[0][0], list):  # layers of rows
+        strict = _LAYERS
+        if not all(isinstance(row, list) for layer in value for row in layer):
+            strict.validate_python(value)  # raises, naming what is not a list
+        if len({len(layer) for layer in value}) > 1:
+            raise ValueError(
+                "must be a (layers, rows, cols) array: its layers have different numbers of rows"
+            )
+        rows = [row for layer in value for row in layer]
     types: set[type] = set()
-    for row in value:
+    for row in rows:
         types.update(map(type, row))  # no per-number Python code: map and set run in C
     if not types <= _NUMBER_TYPES:
-        validate(value)  # raises for the first entry that is no number
-    if len({len(row) for row in value}) > 1:
+        strict.validate_python(value)  # raises for the first entry that is no number
+    if len({len(row) for row in rows}) > 1:
         raise ValueError("must be a (rows, cols) array: its rows have different lengths")
     if types <= {int}:
         try:
@@ -227,14 +294,16 @@ def _dense_list(array: np.ndarray) -> list:
     return array.tolist()
 
 
-#: One objective's costs in one direction, shape (rows, cols): JSON rows of numbers or nulls,
-#: held as a numpy array (see :func:`_dense_array`). The JSON schema is the rows'.
+_DenseRows = list[list[float | None]] | list[list[list[float | None]]]
+#: One objective's costs in one direction, shape (rows, cols), or (layers, rows, cols) on a
+#: lattice with layers: JSON rows of numbers or nulls, held as a numpy array (see
+#: :func:`_dense_array`). The JSON schema is the rows'.
 DenseArray = Annotated[
     np.ndarray,
     # Validated, and documented, as the JSON rows; the wrap turns them into the array.
-    GetPydanticSchema(lambda _, handler: handler(list[list[float | None]])),
+    GetPydanticSchema(lambda _, handler: handler(_DenseRows)),
     WrapValidator(_dense_array),
-    PlainSerializer(_dense_list, return_type=list[list[float | None]]),
+    PlainSerializer(_dense_list, return_type=_DenseRows),
 ]
 
 
@@ -250,7 +319,7 @@ class WeightsSpec(StrictSpec):
     )
     arrays: (
         Annotated[
-            dict[Name, Annotated[dict[Name, DenseArray], Field(max_length=len(DIRECTIONS))]],
+            dict[Name, Annotated[dict[Name, DenseArray], Field(max_length=len(DIRECTIONS_3D))]],
             Field(max_length=MAX_OBJECTIVES),
         ]
         | None
@@ -258,7 +327,9 @@ class WeightsSpec(StrictSpec):
         default=None,
         description=(
             "Dense arrays for big grids: arrays[objective][direction] has shape (rows, cols); "
-            "entry [r][c] is the cost of leaving node (r, c) in that direction."
+            "entry [r][c] is the cost of leaving node (r, c) in that direction. With "
+            "`grid.layers`: shape (layers, rows, cols), entry [l][r][c], directions up to the "
+            "26 of the lattice (N, W, S, E, NW, NE, SW, SE, U, D, NU, ..., SED)."
         ),
     )
     random: RandomWeights | None = Field(default=None, description="Seeded random weights.")
@@ -377,6 +448,25 @@ class MissionSpec(StrictSpec):
     )
 
 
+class EnergySpec(StrictSpec):
+    """The vehicle's energy per edge: cruise power over the flight time, plus the work of
+    climbing at a drive-train efficiency; descending is credited nothing."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"mass_kg": 2.5, "cruise_power_w": 180.0, "speed_mps": 12.0, "efficiency": 0.7}
+    ]})
+
+    mass_kg: float = Field(gt=0, le=100_000, allow_inf_nan=False, description="Take-off mass.")
+    cruise_power_w: float = Field(
+        gt=0, le=1e7, allow_inf_nan=False, description="Electrical power in level cruise, watts."
+    )
+    speed_mps: float = Field(gt=0, le=500, allow_inf_nan=False, description="Cruise speed.")
+    efficiency: float = Field(
+        gt=0, le=1, allow_inf_nan=False,
+        description="Share of electrical energy that becomes potential energy when climbing.",
+    )
+
+
 class PlanRequest(StrictSpec):
     """A grid, its multi-objective edge weights and an objective: everything to plan a mission."""
 
@@ -388,11 +478,18 @@ class PlanRequest(StrictSpec):
     weights: WeightsSpec = Field(description="The multi-objective edge weights.")
     start: int | None = Field(default=None, description="Start node id; default node 1.")
     goal: int | None = Field(default=None, description="Goal node id; default the last node.")
-    moves: Literal["NW", "4", "8"] = Field(
-        default="NW", description="'NW': the paper's monotone moves; '4' and '8' neighbours."
+    moves: Literal["NW", "4", "8", "NWU", "NWUD", "6", "26"] = Field(
+        default="NW",
+        description=(
+            "'NW': the paper's monotone moves; '4' and '8' neighbours. With `grid.layers` "
+            "(default there 'NWU'): 'NWU' north, west and up (monotone), 'NWUD' monotone in "
+            "the plane and free in altitude, '6' and '26' neighbours."
+        ),
     )
     # Bounded by the body size (an id is at least 2 bytes, "1,").
-    blocked: list[int] = Field(default=[], description="Node ids no path may enter.")
+    blocked: list[int] = Field(
+        default=[], description="Node ids no path may enter (voxel ids with `grid.layers`)."
+    )
     objective: Objective = Field(
         default="combined",
         description=(
@@ -436,8 +533,29 @@ class PlanRequest(StrictSpec):
         default=FenceSpec(), description="The geofence beyond the zones: its return point."
     )
     vehicle: VehicleSpec | None = Field(
-        default=None, description="The vehicle's turn limit, checked on the flown curve."
+        default=None,
+        description="The vehicle's turn and climb limits, checked on the flown curve.",
     )
+    energy: EnergySpec | None = Field(
+        default=None,
+        description=(
+            "A physical model that adds the objective 'energy' (joules) to every edge. Needs "
+            "`grid.layers` (a flat plan takes `layers: 1`)."
+        ),
+    )
+
+    @model_validator(mode="after")
+    def _moves_fit_the_lattice(self) -> PlanRequest:
+        spatial = self.grid.layers is not None
+        if spatial and "moves" not in self.model_fields_set:
+            self.moves = "NWU"  # the paper's moves plus climbing
+        if spatial != (self.moves in MOVE_SETS_3D):
+            expected = ("'NWU', 'NWUD', '6' or '26' with grid.layers" if spatial
+                        else "'NW', '4' or '8' without grid.layers")
+            raise ValueError(f"moves: {self.moves!r} does not fit the lattice; use {expected}")
+        if self.energy is not None and not spatial:
+            raise ValueError("energy: needs grid.layers (a flat plan takes layers: 1)")
+        return self
 
     @model_validator(mode="after")
     def _vertices_bounded(self) -> PlanRequest:

@@ -95,7 +95,8 @@ def summarise(request: PlanRequest, document: Mapping[str, Any]) -> dict[str, An
     """What a listing shows of a plan: the grid, the objective and method, the optimum's cost."""
     path = document["path"]
     return {
-        "grid": {"rows": request.grid.rows, "cols": request.grid.cols},
+        "grid": {"rows": request.grid.rows, "cols": request.grid.cols}
+        | ({} if request.grid.layers is None else {"layers": request.grid.layers}),
         "objective": document["objective"],
         "method": document["method"],
         "costs": path["costs"],

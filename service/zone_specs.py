@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import ConfigDict, Field, Strict, model_validator
+from pydantic import ConfigDict, Field, Strict, ValidationInfo, field_validator, model_validator
 
 from service.spec_base import StrictSpec
 
@@ -57,7 +57,13 @@ class CircleSpecM(StrictSpec):
 
 class ZoneSpec(StrictSpec):
     """One zone: its kind and exactly one shape. ``factor`` (cost zones only) multiplies
-    objectives on the edges through the zone, by the fraction of each edge inside it."""
+    objectives on the edges through the zone, by the fraction of each edge inside it.
+
+    ``floor_m`` / ``ceiling_m`` (metres above home, as the mission's altitudes; with
+    ``grid.layers`` only) make an exclusion or cost zone act between those altitudes only:
+    absent, from the ground up and without top. An inclusion zone takes neither (its fence
+    holds at every altitude). A MAVLink fence has no altitudes: an exclusion zone with either
+    is planned around but left out of the vehicle's fence."""
 
     model_config = _example({"kind": "cost", "factor": {"time": 3},
                              "polygon_m": [[-5, 5], [-25, 5], [-25, 12], [-5, 12]]})
@@ -72,6 +78,30 @@ class ZoneSpec(StrictSpec):
     factor: dict[Annotated[str, Field(min_length=1, max_length=64)],
                  Annotated[float, Field(ge=0, le=1e6, allow_inf_nan=False)]] | None = Field(
         default=None, max_length=8, description='e.g. {"time": 3, "risk": 10}.')
+    floor_m: Altitude | None = Field(
+        default=None, description="Metres above home: the zone acts only above it (needs "
+        "grid.layers; not for inclusion zones). Absent: from the ground up.")
+    ceiling_m: Altitude | None = Field(
+        default=None, description="Metres above home, above floor_m: the zone acts only below "
+        "it (needs grid.layers; not for inclusion zones). Absent: without top.")
+
+    @property
+    def banded(self) -> bool:
+        """Whether the zone has altitude bounds (a floor or a ceiling)."""
+        return self.floor_m is not None or self.ceiling_m is not None
+
+    @field_validator("floor_m", "ceiling_m")
+    @classmethod
+    def _bounds(cls, value: float | None, info: ValidationInfo) -> float | None:
+        if value is None:
+            return value
+        if info.data.get("kind") == "inclusion":
+            raise ValueError("an inclusion zone takes no altitude bounds: its fence holds at "
+                             "every altitude")
+        floor = info.data.get("floor_m")
+        if info.field_name == "ceiling_m" and floor is not None and floor >= value:
+            raise ValueError(f"must be above floor_m ({floor:g} m), got {value:g} m")
+        return value
 
     @model_validator(mode="after")
     def _one_shape(self) -> ZoneSpec:
@@ -93,7 +123,8 @@ class FenceSpec(StrictSpec):
 
 
 class VehicleSpec(StrictSpec):
-    """What the vehicle can fly: its smallest turn radius, or the speed and bank it turns at."""
+    """What the vehicle can fly: its smallest turn radius (or the speed and bank it turns at),
+    and the steepest it climbs and descends. Each limit given is checked on the flown curve."""
 
     model_config = _example({"speed_mps": 15.0, "max_bank_deg": 30.0})
 
@@ -103,22 +134,38 @@ class VehicleSpec(StrictSpec):
         default=None, description="Its cruise speed, with max_bank_deg.")
     max_bank_deg: Annotated[float, Field(gt=0, lt=90, allow_inf_nan=False)] | None = Field(
         default=None, description="Its largest bank angle: R = v^2 / (g tan(bank)).")
+    max_climb_deg: Annotated[float, Field(gt=0, le=90, allow_inf_nan=False)] | None = Field(
+        default=None, description="The steepest it climbs, degrees above the horizontal.")
+    max_descent_deg: Annotated[float, Field(gt=0, le=90, allow_inf_nan=False)] | None = Field(
+        default=None, description="The steepest it descends, degrees below the horizontal.")
+
+    @property
+    def limits_turns(self) -> bool:
+        return self.min_turn_radius_m is not None or self.max_bank_deg is not None
+
+    @property
+    def limits_climb(self) -> bool:
+        return self.max_climb_deg is not None or self.max_descent_deg is not None
 
     @model_validator(mode="after")
     def _one_limit(self) -> VehicleSpec:
         by_bank = (self.speed_mps is not None, self.max_bank_deg is not None)
         if self.min_turn_radius_m is not None and any(by_bank):
             raise ValueError("give min_turn_radius_m, or speed_mps with max_bank_deg; not both")
-        if self.min_turn_radius_m is None and not all(by_bank):
-            raise ValueError("give min_turn_radius_m, or speed_mps with max_bank_deg")
+        if self.min_turn_radius_m is None and any(by_bank) and not all(by_bank):
+            raise ValueError("give speed_mps with max_bank_deg (R = v^2 / (g tan(bank)))")
+        if not (self.limits_turns or self.limits_climb):
+            raise ValueError("give min_turn_radius_m, or speed_mps with max_bank_deg, and/or "
+                             "max_climb_deg and max_descent_deg")
         return self
 
 
 def zones_from_geojson(value: object) -> object:
     """A GeoJSON ``FeatureCollection`` of zones as the list of zones it holds (any other value
     as it is): a ``Polygon`` feature is a polygon zone, a ``MultiPolygon`` one zone per polygon
-    (in order), a ``Point`` with a ``radius_m`` property a circle; the ``kind`` (and ``factor``)
-    come from the feature's properties. GeoJSON gives ``[lon, lat]``: they are swapped."""
+    (in order), a ``Point`` with a ``radius_m`` property a circle; the ``kind`` (and ``factor``,
+    ``floor_m``, ``ceiling_m``) come from the feature's properties. GeoJSON gives ``[lon, lat]``:
+    they are swapped."""
     if not isinstance(value, dict) or value.get("type") != "FeatureCollection":
         return value
     features = value.get("features")
@@ -137,8 +184,9 @@ def _feature_zones(index: int, feature: object) -> list[dict[str, object]]:
     if not isinstance(properties, dict) or not isinstance(geometry, dict):
         raise ValueError(f"{where}: properties and geometry must be objects")
     common = {"kind": properties.get("kind")}
-    if "factor" in properties:
-        common["factor"] = properties["factor"]
+    for name in ("factor", "floor_m", "ceiling_m"):
+        if name in properties:
+            common[name] = properties[name]
     kind, coordinates = geometry.get("type"), geometry.get("coordinates")
     if kind == "Point":
         if "radius_m" not in properties:

@@ -6,6 +6,12 @@ of node 1 in the grid's own axes, as the plan's waypoints are), or as a GeoJSON
 ``FeatureCollection``. The planner takes them in grid metres (:func:`planner_zones`); the
 autopilot takes the exclusion and inclusion zones as its fence, in WGS84 (:func:`request_fence`),
 and the rally points as its rally list (:func:`request_rally`).
+
+On a lattice with layers an exclusion or cost zone may act between ``floor_m`` and
+``ceiling_m`` only (:mod:`planner.space.zones`): it is planned around in 3-D, but a MAVLink fence
+has no altitude bounds (the vehicle would breach it flying over the zone), so such a zone is
+left out of the fence (the zones document lists it under ``not_in_fence``), and the flown curve
+is checked against it in 3-D (``banded_violations``) rather than on the map.
 """
 
 from __future__ import annotations
@@ -27,7 +33,13 @@ from mavlink.mission import (
     build_rally,
 )
 from mavlink.mission.geo import Origin, enu_to_geodetic, geodetic_to_enu
+from planner.clearance import Violation
+from planner.space.grid import SpaceGrid
+from planner.space.solve import solve_space
+from planner.space.zones import UNBOUNDED, Band, ZonedSpace, apply_space_zones, banded_violations
+from planner.tiebreak import CurveReport
 from service.schemas import PlanRequest
+from service.space import base_alt_m
 from service.zone_specs import VehicleSpec, ZoneSpec
 
 
@@ -80,25 +92,50 @@ def request_frame(request: PlanRequest) -> Frame:
                  request.rotation_deg)
 
 
-def apply_request_zones(request: PlanRequest, grid: planner.Grid,
-                        max_zone_nodes: int) -> planner.ZonedGrid:
+def zone_bands(request: PlanRequest) -> list[Band]:
+    """Each zone's ``(floor_m, ceiling_m)`` above home, ``-inf`` / ``+inf`` where not given;
+    :class:`planner.ZoneError` naming ``zones[i].floor_m`` (or ``.ceiling_m``) on a request
+    without ``grid.layers``: a flat plan has no altitude to compare them with."""
+    bands = []
+    for index, spec in enumerate(request.zones):
+        if spec.banded and request.grid.layers is None:
+            field = "floor_m" if spec.floor_m is not None else "ceiling_m"
+            raise planner.ZoneError(f"zones[{index}].{field}", "needs grid.layers: a flat plan "
+                                    "has no altitude to compare it with")
+        bands.append((UNBOUNDED[0] if spec.floor_m is None else spec.floor_m,
+                      UNBOUNDED[1] if spec.ceiling_m is None else spec.ceiling_m))
+    return bands
+
+
+Zoned = planner.ZonedGrid | ZonedSpace
+
+
+def apply_request_zones(request: PlanRequest, grid: planner.Grid | SpaceGrid,
+                        max_zone_nodes: int) -> Zoned:
     """``grid`` with the request's zones applied (their windows holding at most
-    ``max_zone_nodes`` nodes in all); the start and goal checked against them."""
-    zoned = planner.apply_zones(grid, planner_zones(request.zones, request_frame(request)),
-                                request.margin_m, max_zone_nodes)
+    ``max_zone_nodes`` nodes in all; on a lattice, each group of zones sharing altitude bounds);
+    the start and goal checked against them. A lattice (:class:`SpaceGrid`) gets a
+    :class:`ZonedSpace`, the zones acting between their altitude bounds."""
+    zones, bands = planner_zones(request.zones, request_frame(request)), zone_bands(request)
+    if isinstance(grid, SpaceGrid):
+        zoned: Zoned = apply_space_zones(grid, zones, bands, base_alt_m(request),
+                                         request.margin_m, max_zone_nodes)
+    else:
+        zoned = planner.apply_zones(grid, zones, request.margin_m, max_zone_nodes)
     start, goal = _endpoints(request, grid)
     if 1 <= start <= grid.n_nodes and 1 <= goal <= grid.n_nodes:  # else solve names them
         zoned.check_endpoints(start, goal)
     return zoned
 
 
-def solve_around(zoned: planner.ZonedGrid, request: PlanRequest,
-                 **solve_arguments: Any) -> planner.Solution:
-    """:func:`planner.solve` on the zoned grid; when the goal is out of reach and one zone alone
-    keeps it away, the :class:`planner.ZoneError` names that zone."""
+def solve_around(zoned: Zoned, request: PlanRequest, **solve_arguments: Any) -> planner.Solution:
+    """:func:`planner.solve` on the zoned grid (:func:`planner.space.solve.solve_space` on a
+    zoned lattice); when the goal is out of reach and one zone alone keeps it away, the
+    :class:`planner.ZoneError` names that zone."""
+    solve = solve_space if isinstance(zoned, ZonedSpace) else planner.solve
     try:
-        return planner.solve(zoned.grid, start=request.start, goal=request.goal,
-                             moves=request.moves, **solve_arguments)
+        return solve(zoned.grid, start=request.start, goal=request.goal, moves=request.moves,
+                     **solve_arguments)
     except planner.UnreachableError as unreachable:
         start, goal = _endpoints(request, zoned.grid)
         zone = zoned.sealing_zone(start, goal, request.moves)
@@ -113,9 +150,28 @@ def closes_anything(zones: Sequence[planner.Zone]) -> bool:
     return any(zone.kind != "cost" for zone in zones)
 
 
-def zones_document(zoned: planner.ZonedGrid, flight: planner.Flight | None,
-                   margin_m: float) -> dict[str, Any]:
-    """The plan document's ``"zones"``: what the zones closed, and the flown curve's clearance."""
+def clear_of(zoned: Zoned) -> tuple[planner.Zone, ...]:
+    """The zones :func:`planner.fly_clear` keeps the flown curve clear of, on the map: all of a
+    zoned grid's, a zoned lattice's without altitude bounds (the banded ones are checked in 3-D,
+    :func:`banded_check`)."""
+    return zoned.unbanded_zones if isinstance(zoned, ZonedSpace) else zoned.zones
+
+
+def banded_check(zoned: Zoned, report: CurveReport) -> tuple[Violation, ...]:
+    """The banded exclusion zones the flown curve (``report``'s) cuts into, within the margin
+    across and up and down (:func:`planner.space.zones.banded_violations`); none on a grid."""
+    if not isinstance(zoned, ZonedSpace):
+        return ()
+    return banded_violations(report, zoned.zones, zoned.bands, base_alt_m=zoned.base_alt_m,
+                             cell_size_m=zoned.grid.cell_size_m, margin_m=zoned.margin_m)
+
+
+def zones_document(zoned: Zoned, flight: planner.Flight | None, margin_m: float,
+                   banded: Sequence[Violation] = ()) -> dict[str, Any]:
+    """The plan document's ``"zones"``: what the zones closed (on a lattice: voxels and the
+    edges between them), the flown curve's clearance on the map, the exclusion zones with
+    altitude bounds the fence leaves out (``not_in_fence``) and those the curve cuts into in 3-D
+    (``banded_violations``, from :func:`banded_check`)."""
     effect = zoned.effect
     return {
         "margin_m": margin_m,
@@ -124,6 +180,8 @@ def zones_document(zoned: planner.ZonedGrid, flight: planner.Flight | None,
         **(flight.clearance.as_dict() if flight else {"clearance_m": None, "violations": []}),
         "fallback": flight.fallback if flight else None,
         "attempts": [attempt.as_dict() for attempt in flight.attempts] if flight else [],
+        "not_in_fence": list(zoned.banded_exclusions) if isinstance(zoned, ZonedSpace) else [],
+        "banded_violations": [violation.as_dict() for violation in banded],
     }
 
 
@@ -202,7 +260,8 @@ def _fence_zone(spec: ZoneSpec, frame: Frame) -> FencePolygon | FenceCircle:
 
 def request_fence(request: PlanRequest) -> Mission | None:
     """The vehicle's fence of ``request``: its exclusion and inclusion zones (cost zones are
-    the planner's alone) and ``fence.return_point``, in the request's ``mission.flavour``;
+    the planner's alone, and so are exclusion zones with ``floor_m`` / ``ceiling_m``: a fence
+    has no altitude bounds) and ``fence.return_point``, in the request's ``mission.flavour``;
     None without an origin (no zone in metres can be placed) or with nothing to fence.
 
     A zone in WGS84 keeps the vertices it was given; one in metres is placed with the origin
@@ -216,7 +275,7 @@ def request_fence(request: PlanRequest) -> Mission | None:
     polygon_fields: list[str] = []
     circle_fields: list[str] = []
     for index, spec in enumerate(request.zones):
-        if spec.kind == "cost":
+        if spec.kind == "cost" or spec.banded:
             continue
         zone = _fence_zone(spec, frame)
         field = f"zones[{index}].{_shape(spec)}"
@@ -250,5 +309,5 @@ def request_rally(request: PlanRequest) -> Mission | None:
         raise MissionError(rally_field(exc.field), exc.reason) from exc
 
 
-def _endpoints(request: PlanRequest, grid: planner.Grid) -> tuple[int, int]:
+def _endpoints(request: PlanRequest, grid: planner.Grid | SpaceGrid) -> tuple[int, int]:
     return request.start or 1, request.goal or grid.n_nodes

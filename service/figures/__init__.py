@@ -1,6 +1,6 @@
 """The paper's figures for a plan, drawn with matplotlib's headless renderers.
 
-Four figures, each named as the routes and ``--out DIR`` name their files:
+Six figures, each named as the routes and ``--out DIR`` name their files:
 
 * ``grid`` (the paper's Figures 2-5): the weighted grid, nodes numbered as the paper numbers
   them, every edge weight written on its edge when the grid is small and a colour map of the
@@ -14,6 +14,9 @@ Four figures, each named as the routes and ``--out DIR`` name their files:
 * ``curvature`` (Figure 7): :math:`\\kappa` against the curve parameter and against arc length,
   one profile per tied path on shared axes with the chosen one highlighted.
 * ``pareto``: the Pareto front, one objective against another, the chosen path labelled.
+* ``lattice3d`` and ``altitude``, for a plan on layers (the paper's future work): the voxel
+  lattice in 3-D with its obstacles, the terrain and the flown curve; and the altitude along
+  the curve's arc length with the layers, the terrain under it and the climb angle.
 
 :func:`build_figure` returns the :class:`matplotlib.figure.Figure` (tests read what it contains);
 :func:`render` turns it into PNG or SVG bytes that are identical for the same plan, every time.

@@ -12,6 +12,7 @@ from matplotlib.figure import Figure
 
 from service.schemas import PlanRequest
 
+from .altitude import altitude_figure
 from .curvature import curvature_figure
 from .curve import curve_figure
 from .errors import FigureNotApplicableError, UnknownFigureError
@@ -19,11 +20,15 @@ from .grid import grid_figure
 from .output import check_format, figure_bytes
 from .pareto import pareto_figure
 from .plan import _Plan
+from .space_lattice import lattice3d_figure
 
 #: Figure names in the order a page shows them.
-FIGURE_NAMES = ("grid", "curve", "curvature", "pareto")
+FIGURE_NAMES = ("grid", "curve", "lattice3d", "altitude", "curvature", "pareto")
+#: The figures only a 3-D plan (its request gives ``grid.layers``) has.
+SPACE_FIGURES = ("lattice3d", "altitude")
 
-_BUILDERS = {"grid": grid_figure, "curve": curve_figure, "curvature": curvature_figure,
+_BUILDERS = {"grid": grid_figure, "curve": curve_figure, "lattice3d": lattice3d_figure,
+             "altitude": altitude_figure, "curvature": curvature_figure,
              "pareto": pareto_figure}
 
 
@@ -40,7 +45,10 @@ def _not_applicable(name: str, plan_document: Mapping[str, Any]) -> str | None:
                     f"{plan_document.get('objective')!r}")
         if len(plan_document.get("objectives", ())) < 2:
             return "needs at least two objectives to draw one against another"
-    if name in ("curve", "curvature") and not plan_document.get("curve"):
+    if name in SPACE_FIGURES and not plan_document.get("space"):
+        return ("applies only to 3-D plans (a request with grid.layers); this plan is on the "
+                "plane")
+    if name in ("curve", "curvature", *SPACE_FIGURES) and not plan_document.get("curve"):
         return "the plan has no curve"
     return None
 

@@ -85,8 +85,9 @@ def curve_figure(plan: _Plan) -> Figure:
     draw_zones(ax, plan, handles)
     _axes_in_metres(ax)
     degree = f" of degree {len(polygon) - 1}" if bezier else ""
+    seen = ", seen from above" if plan.is_space else ""
     ax.set_title(f"{kind[0].upper()}{kind[1:]}{degree}: {curve_doc['length_m']:.1f} m long,\n"
-                 f"at most {curve_doc['max_deviation_m']:.2f} m from the planned path",
+                 f"at most {curve_doc['max_deviation_m']:.2f} m from the planned path{seen}",
                  fontsize=10, y=TITLE_Y)
     _arrange(fig, [ax], handles, panel_height=GRID_PANEL_IN)
     return fig

@@ -1,7 +1,12 @@
 """The ``grid`` figure (the paper's Figures 2-5): the weighted grid and the chosen path over
 it, with the request's zones and rally points. A small grid shows numbered nodes and every
 edge's weights; a big one a colour map of the cost, one image rather than one artist per
-edge."""
+edge.
+
+A 3-D plan's lattice is drawn seen from above, always as the cost map: each column of voxels
+one pixel, its cost the mean over the column's layers, shaded by the share of its voxels that
+are blocked, and the path's east/north projection over it. (Edge weights written beside the
+edges would pile the layers' labels on one another.)"""
 
 from __future__ import annotations
 
@@ -41,6 +46,9 @@ from .zones import draw_zones
 #: Weights are written on the edges only while they stay legible: the paper's 4 x 4 grid has 24
 #: edges, an 8 x 8 one 112; past this many labels they overlap at any sensible figure size.
 EDGE_LABEL_MAX_EDGES = 120
+
+#: A 3-D plan's column with one blocked voxel is drawn this opaque, a fully blocked one opaque.
+BLOCKED_MIN_ALPHA = 0.35
 
 _REVERSE = {"N": "S", "S": "N", "W": "E", "E": "W", "NW": "SE", "SE": "NW", "NE": "SW",
             "SW": "NE"}
@@ -118,18 +126,25 @@ def _draw_small_grid(ax: Any, plan: _Plan, handles: list[Any]) -> None:
                 color="white" if is_blocked else "#111111", gid=f"node-label-{node}")
 
 
+def _columns(grid: Any, values: np.ndarray) -> np.ndarray:
+    """``values`` of the lattice's shape as ``(layers, rows, cols)``: one layer for a plane."""
+    return values.reshape(-1, grid.rows, grid.cols)
+
+
 def _node_cost_map(plan: _Plan) -> np.ndarray:
     """Float64 ``(rows, cols)``: the mean scalar cost of the edges leaving each node (NaN where
-    none can be travelled). One number per node is what an image can show of 20,000 edges."""
+    none can be travelled), over every layer of a 3-D plan's column of voxels. One number per
+    node is what an image can show of 20,000 edges."""
     grid = plan.grid
     weights = plan.objective_weights()
-    total = np.zeros((grid.rows, grid.cols))
-    count = np.zeros((grid.rows, grid.cols))
+    total = np.zeros(grid.shape)
+    count = np.zeros(grid.shape)
     for direction in grid.directions(plan.request.moves):
         costs = grid.scalar_costs(direction, weights)
         usable = np.isfinite(costs)
         total[usable] += costs[usable]
         count += usable
+    total, count = _columns(grid, total).sum(axis=0), _columns(grid, count).sum(axis=0)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(count > 0, total / np.maximum(count, 1), np.nan)
 
@@ -145,13 +160,21 @@ def _draw_cost_map(fig: Figure, ax: Any, plan: _Plan, handles: list[Any]) -> Any
                       cmap=COST_CMAP, interpolation="nearest", zorder=1, gid="cost-map")
     colorbar_ax = fig.add_axes((0.9, 0.1, 0.02, 0.8))
     colorbar = fig.colorbar(image, cax=colorbar_ax)
-    colorbar.set_label(f"mean cost of the edges leaving a node ({plan.objective_text})")
+    where = "a column's voxels" if plan.is_space else "a node"
+    colorbar.set_label(f"mean cost of the edges leaving {where} ({plan.objective_text})")
     if grid.blocked.any():
+        # Opacity grows with the share of a column's voxels blocked (a plane's node: 0 or 1),
+        # from BLOCKED_MIN_ALPHA for one voxel in many, so that it shows over the cost map.
+        share = _columns(grid, grid.blocked).mean(axis=0)
         overlay = np.zeros((grid.rows, grid.cols, 4))
-        overlay[grid.blocked] = to_rgba(BLOCKED_COLOUR)
+        shaded = share > 0
+        overlay[shaded, :3] = to_rgba(BLOCKED_COLOUR)[:3]
+        overlay[shaded, 3] = BLOCKED_MIN_ALPHA + (1 - BLOCKED_MIN_ALPHA) * share[shaded]
         ax.imshow(overlay[:, ::-1], origin="lower", extent=extent, interpolation="nearest",
                   zorder=2, gid="blocked")
-        handles.append(Patch(color=BLOCKED_COLOUR, label="blocked node"))
+        handles.append(Patch(color=BLOCKED_COLOUR, label=(
+            "blocked voxels (the darker, the more of the column's layers)" if plan.is_space
+            else "blocked node")))
     return colorbar_ax
 
 
@@ -161,7 +184,7 @@ def grid_figure(plan: _Plan) -> Figure:
     grid = plan.grid
     fig, (ax,) = _new_figure()
     handles: list[Any] = []
-    small = _edge_count(plan) <= EDGE_LABEL_MAX_EDGES
+    small = not plan.is_space and _edge_count(plan) <= EDGE_LABEL_MAX_EDGES
     colorbar = None
     if small:
         _draw_small_grid(ax, plan, handles)
@@ -193,7 +216,9 @@ def grid_figure(plan: _Plan) -> Figure:
     if plan.document.get("tie_count", 1) > 1:
         capped = ", list capped" if plan.document.get("ties_capped") else ""
         tie_note = f" ({plan.document['tie_count']} tied optima{capped})"
-    ax.set_title(f"Grid {grid.rows} × {grid.cols}, objective {plan.objective_text}{tie_note}\n"
+    size = (f"Lattice {plan.lattice.shape[0]} × {grid.rows} × {grid.cols} seen from above"
+            if plan.is_space else f"Grid {grid.rows} × {grid.cols}")
+    ax.set_title(f"{size}, objective {plan.objective_text}{tie_note}\n"
                  f"path {_nodes_text(plan.chosen.nodes)}", fontsize=10, y=TITLE_Y)
     if small:
         height = GRID_PANEL_IN

@@ -1,6 +1,6 @@
-"""The plan as the figures read it, once: the request's grid, every path as points in
-metres, the curves rebuilt from the document, the zones and rally points in the grid's metres,
-and how paths and costs are written for a person (objectives are read by
+"""The plan as the figures read it, once: the request's grid (or a 3-D plan's lattice), every
+path as points in metres, the curves rebuilt from the document, the zones and rally points in
+the grid's metres, and how paths and costs are written for a person (objectives are read by
 :mod:`service.objectives`)."""
 
 from __future__ import annotations
@@ -17,9 +17,11 @@ from planner.bezier import BezierCurve
 from planner.curve import Curve, make_curve
 from planner.smoothing import PiecewiseCurve
 from service.objectives import objective_text, objective_weights
-from service.pipeline import build_grid
+from service.pipeline import build_grid, node_positions
 from service.schemas import PlanRequest
 from service.zones import planner_zones, request_frame
+
+from .space import Lattice
 
 
 @dataclass(frozen=True)
@@ -29,7 +31,14 @@ class _Route:
     nodes: tuple[int, ...]
     costs: Mapping[str, float]
     curvature: Mapping[str, Any] | None
-    points: np.ndarray  # (n, 2) east, north metres
+    #: Float64 ``(n, d)``: east, north metres, and up when the plan has an altitude (a 3-D
+    #: plan's layers or a 2-D plan's ``grid.up_m``): what its curve is built through.
+    position: np.ndarray
+
+    @property
+    def points(self) -> np.ndarray:
+        """Float64 ``(n, 2)``: east, north metres, what the maps draw (seen from above)."""
+        return self.position[:, :2]
 
     def label(self) -> str:
         return _nodes_text(self.nodes)
@@ -54,7 +63,23 @@ class _Plan:
     def _route(self, path: Mapping[str, Any]) -> _Route:
         nodes = tuple(int(n) for n in path["nodes"])
         return _Route(nodes=nodes, costs=path["costs"], curvature=path.get("curvature"),
-                      points=self.grid.positions(nodes))
+                      position=node_positions(self.request, self.grid, nodes))
+
+    @property
+    def is_space(self) -> bool:
+        """Whether this is a 3-D plan (its request gives ``grid.layers``)."""
+        return self.request.grid.layers is not None
+
+    @cached_property
+    def lattice(self) -> Lattice:
+        """A 3-D plan's lattice in the mission's frame, the terrain's voxels among the blocked
+        ones, as the planner took it."""
+        space = self.document["space"]
+        terrain = self.request.grid.terrain_m
+        return Lattice(blocked=self.grid.blocked, cell_size_m=self.grid.cell_size_m,
+                       layer_height_m=space["layer_height_m"], base_alt_m=space["base_alt_m"],
+                       terrain_m=None if terrain is None else np.asarray(terrain, np.float64),
+                       terrain_clearance_m=space["terrain_clearance_m"])
 
     @property
     def objective_text(self) -> str:
@@ -111,7 +136,7 @@ class _Plan:
         """The curve through ``route``, built as the pipeline builds the chosen one."""
         if route is self.chosen:
             return self.chosen_curve
-        return make_curve(route.points, self.curve_kind, cell_size_m=self.grid.cell_size_m)
+        return make_curve(route.position, self.curve_kind, cell_size_m=self.grid.cell_size_m)
 
 
 def _nodes_text(nodes: Sequence[int], limit: int = 9) -> str:

@@ -25,13 +25,27 @@ FIGURE_CAPTIONS = {
              "with the waypoints sampled along it (the paper's Figures 1, 3 and 6).",
     "curvature": "The curvature profile against the curve parameter and against arc length, "
                  "one line per tied path, sign changes marked (the paper's Figure 7).",
+    "lattice3d": "The voxel lattice in perspective, metres east and north of node 1 and "
+                 "altitude above home: its blocked voxels and terrain, the chosen path's nodes "
+                 "and the flown curve, start and goal marked.",
+    "altitude": "The flown curve's altitude above home along its arc length over the layers "
+                "and the terrain beneath it, with the waypoints; below, its climb angle and "
+                "the vehicle's climb and descent limits.",
     "pareto": "The Pareto front: every non-dominated path's totals, the chosen one labelled.",
+}
+#: Added to the captions of a 3-D plan's map figures: they show its lattice seen from above.
+SPACE_MAP_CAPTIONS = {
+    "grid": " Here the lattice seen from above: each column of voxels one square, coloured by "
+            "the mean cost of the edges leaving its voxels and shaded by the share of them "
+            "blocked, the paths' east/north projections over it.",
+    "curve": " Here seen from above: the curve's east/north projection.",
 }
 #: Added to the captions of the map figures of a plan with zones or rally points.
 MAP_CAPTION_ZONES = (" Over them, the zones (exclusion hatched red, inclusion outlined, cost "
                      "shaded by factor), the margin dashed, and the rally points.")
 MAP_FIGURES = ("grid", "curve")
-FIGURE_TITLES = {"grid": "Grid and path", "curve": "Curve", "curvature": "Curvature profile",
+FIGURE_TITLES = {"grid": "Grid and path", "curve": "Curve", "lattice3d": "Lattice in 3-D",
+                 "altitude": "Altitude profile", "curvature": "Curvature profile",
                  "pareto": "Pareto front"}
 
 #: The tie-break's deciding criterion (``tie_break.decided_by``) in words.
@@ -39,6 +53,8 @@ TIE_BREAK_REASONS = {
     "sign_changes": "the number of sign changes",
     "curvature_range": "the curvature range (max − min)",
     "max_abs": "the largest |κ|",
+    "bending_energy": "the bending energy ∫κ² ds",
+    "torsion_squared": "the integral of torsion squared ∫τ² ds",
     "index": "listing order (the curves' figures are alike)",
     "single candidate": "being the only candidate listed",
 }
@@ -217,10 +233,12 @@ def _mission(document: Mapping[str, Any], links: PageLinks) -> dict[str, Any]:
 def _figures(document: Mapping[str, Any], links: PageLinks,
              zoned: bool) -> list[dict[str, str]]:
     """Each applicable figure's title, caption and links; ``zoned``: the map figures also
-    draw zones or rally points, and their captions say so."""
+    draw zones or rally points, and their captions say so. A 3-D plan's maps are seen from
+    above."""
+    space = SPACE_MAP_CAPTIONS if document.get("space") else {}
     return [{"name": name, "title": FIGURE_TITLES[name],
-             "caption": FIGURE_CAPTIONS[name] + (MAP_CAPTION_ZONES if zoned and name in
-                                                 MAP_FIGURES else ""),
+             "caption": FIGURE_CAPTIONS[name] + space.get(name, "") + (
+                 MAP_CAPTION_ZONES if zoned and name in MAP_FIGURES else ""),
              "svg": links.figure.format(name=name, fmt="svg"),
              "png": links.figure.format(name=name, fmt="png")}
             for name in applicable_figures(document)]
@@ -241,8 +259,14 @@ def plan_page(document: Mapping[str, Any], request: Mapping[str, Any],
     objectives = list(document.get("objectives", ()))
     costs = ", ".join(f"{name} {number(chosen['costs'].get(name))}" for name in objectives)
     blocked = len(request.get("blocked") or ())
+    space = document.get("space")
+    cells = f"{number(grid['cell_size_m'])} m cells"
+    size = (("grid", f"{grid['rows']} × {grid['cols']} nodes, {cells}") if not space else
+            ("lattice", f"{space['layers']} × {grid['rows']} × {grid['cols']} voxels, {cells}, "
+                        f"{number(space['layer_height_m'])} m layers from "
+                        f"{number(space['base_alt_m'])} m above home"))
     facts = [
-        ("grid", f"{grid['rows']} × {grid['cols']} nodes, {number(grid['cell_size_m'])} m cells"),
+        size,
         ("start → goal", f"{number(chosen['nodes'][0])} → {number(chosen['nodes'][-1])}"),
         ("moves", str(request.get("moves", "NW"))),
         ("objective", objective_text(objective)),
@@ -251,7 +275,11 @@ def plan_page(document: Mapping[str, Any], request: Mapping[str, Any],
         ("its costs", costs),
         ("tied optima", number(document.get("tie_count", 1))),
     ]
-    if blocked:
+    if space:
+        facts.append(("blocked voxels", number(space["blocked_voxels"]) + (
+            f", those below the terrain + {number(space['terrain_clearance_m'])} m among them"
+            if grid.get("terrain_m") is not None else "")))
+    elif blocked:
         facts.append(("blocked nodes", number(blocked)))
     facts += summary_facts(document)
     timings = document.get("timings_ms") or {}

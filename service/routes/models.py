@@ -155,6 +155,9 @@ ZONES_EXAMPLE = {
 TIGHTER_EXAMPLE = {"from_m": 27.5, "to_m": 32.5, "min_radius_m": 4.7}
 VEHICLE_EXAMPLE = {"min_turn_radius_m": 69.3, "curve_min_radius_m": 4.7, "ok": False,
                    "tighter": [TIGHTER_EXAMPLE]}
+CLIMB_EXAMPLE = {"max_climb_deg": 30.0, "max_descent_deg": 20.0, "curve_max_climb_deg": 26.6,
+                 "curve_max_descent_deg": 14.0, "climb_at_m": 12.5, "descent_at_m": 40.2,
+                 "ok": True, "exceeded": []}
 SUMMARY_EXAMPLE = {
     "id": EXAMPLE_ID,
     "created_at": EXAMPLE_TIME,
@@ -183,7 +186,9 @@ REPORT_EXAMPLE = TRANSFER_EXAMPLE | {"reports": REPORTS_EXAMPLE}
 
 
 class CurvatureSummary(BaseModel):
-    """How a curve bends: signed curvature :math:`\\kappa` (left turns positive) in 1/m."""
+    """How a curve bends: curvature :math:`\\kappa` in 1/m, signed (left turns positive) on the
+    plane and on a level 3-D curve, a magnitude on any other; a 3-D curve adds its torsion and
+    its climb gradient."""
 
     model_config = _example(CURVATURE_EXAMPLE)
 
@@ -195,6 +200,18 @@ class CurvatureSummary(BaseModel):
         default=None, description="Tightest turn radius, 1 / max_abs; null for a straight line."
     )
     bending_energy: float = Field(description="Integral of kappa squared over arc length.")
+    max_abs_torsion: float | None = Field(
+        default=None, description="3-D: largest |torsion|, 1/m; null where never defined.")
+    torsion_squared_integral: float | None = Field(
+        default=None, description="3-D: integral of torsion squared over the arc length where "
+        "torsion is defined.")
+    torsion_undefined_m: float | None = Field(
+        default=None, description="3-D: metres of arc where torsion is undefined (the curve is "
+        "straight or stops there: r' x r'' vanishes).")
+    max_climb_deg: float | None = Field(
+        default=None, description="3-D: steepest climb, degrees above the horizontal.")
+    max_descent_deg: float | None = Field(
+        default=None, description="3-D: steepest descent, degrees below the horizontal.")
 
 
 class PathDocument(BaseModel):
@@ -234,7 +251,9 @@ class CurveDocument(BaseModel):
     length_m: float = Field(description="Arc length.")
     max_deviation_m: float = Field(description="Farthest the curve strays from the path.")
     curvature: CurvatureSummary = Field(description="How it bends.")
-    profile: list[Point] = Field(description="`[t, kappa]` samples of the curvature profile.")
+    profile: list[list[float | None]] = Field(
+        description="`[t, kappa]` samples of the curvature profile, `[t, kappa, tau]` for a 3-D "
+        "curve (tau null where torsion is undefined; kappa null where the curve stops).")
     points: list[Point] = Field(description="East/north samples of the curve, for maps.")
 
 
@@ -246,6 +265,9 @@ class WaypointDocument(BaseModel):
     seq: int = Field(description="Its place, from 0.")
     east_m: float = Field(description="Metres east of node 1.")
     north_m: float = Field(description="Metres north of node 1.")
+    up_m: float | None = Field(
+        default=None, description="Metres above layer 0 (or node 1, with `grid.up_m`); only on "
+        "a 3-D curve: its mission altitude is `base_alt_m` (or `mission.altitude_m`) plus it.")
     s_m: float = Field(description="Arc length from the start.")
     kappa: float = Field(description="Curvature there, 1/m.")
 
@@ -339,6 +361,13 @@ class ZonesDocument(BaseModel):
         description="The curve kind flown when the one asked for cut into a zone."
     )
     attempts: list[ZoneAttemptDocument] = Field(description="The curves tried, in order.")
+    not_in_fence: list[str] = Field(
+        default=[], description="Zones with altitude bounds: planned around in 3-D, but left "
+        "out of the geofence, which has no altitude bounds (the vehicle would breach it flying "
+        "over or under them).")
+    banded_violations: list[ZoneViolationDocument] = Field(
+        default=[], description="Where the flown curve comes within the margin of a zone with "
+        "altitude bounds, inside its band (empty: clear).")
 
 
 class TighterStretchDocument(BaseModel):
@@ -351,15 +380,36 @@ class TighterStretchDocument(BaseModel):
     min_radius_m: float = Field(description="Its tightest radius (sampled).")
 
 
+class ClimbDocument(BaseModel):
+    """The flown curve against the vehicle's steepest climb and descent (degrees)."""
+
+    model_config = _example(CLIMB_EXAMPLE)
+
+    max_climb_deg: float | None = Field(default=None, description="The vehicle's; null: none.")
+    max_descent_deg: float | None = Field(default=None, description="The vehicle's; null: none.")
+    curve_max_climb_deg: float = Field(description="The curve's steepest climb; 0 when level.")
+    curve_max_descent_deg: float = Field(description="The curve's steepest descent, positive.")
+    climb_at_m: float | None = Field(
+        default=None, description="Where the steepest climb is, metres along the curve.")
+    descent_at_m: float | None = Field(
+        default=None, description="Where the steepest descent is, metres along the curve.")
+    ok: bool = Field(description="Whether the curve climbs and descends within the limits.")
+    exceeded: list[Literal["climb", "descent"]] = Field(description="The limits it exceeds.")
+
+
 class VehicleDocument(BaseModel):
-    """The flown curve against the vehicle's smallest turn radius."""
+    """The flown curve against the vehicle's smallest turn radius and its climb limits."""
 
     model_config = _example(VEHICLE_EXAMPLE)
 
-    min_turn_radius_m: float = Field(description="The vehicle's, given or from speed and bank.")
-    curve_min_radius_m: float | None = Field(description="The curve's; null when straight.")
-    ok: bool = Field(description="Whether the curve turns no tighter than the vehicle can.")
+    min_turn_radius_m: float | None = Field(
+        default=None, description="The vehicle's, given or from speed and bank; null: none.")
+    curve_min_radius_m: float | None = Field(
+        default=None, description="The curve's; null when straight or not checked.")
+    ok: bool = Field(description="Whether the curve keeps every limit the vehicle has.")
     tighter: list[TighterStretchDocument] = Field(description="Where it turns tighter.")
+    climb: ClimbDocument | None = Field(
+        default=None, description="The climb check; null when the vehicle has no climb limit.")
 
 
 class TransferReportDocument(BaseModel):
@@ -451,6 +501,19 @@ class UploadStatusDocument(BaseModel):
     problem: Problem | None = Field(default=None, description="What went wrong, once it failed.")
 
 
+class SpaceDocument(BaseModel):
+    """A lattice with layers: where its layers are, and how many voxels are closed."""
+
+    model_config = _example({"layers": 3, "layer_height_m": 10.0, "base_alt_m": 20.0,
+                             "terrain_clearance_m": 10.0, "blocked_voxels": 4})
+
+    layers: int = Field(description="Altitude layers, lowest first.")
+    layer_height_m: float = Field(description="Height between neighbouring layers, metres.")
+    base_alt_m: float = Field(description="Layer 0's altitude above home, metres.")
+    terrain_clearance_m: float = Field(description="Clearance kept above the terrain, metres.")
+    blocked_voxels: int = Field(description="Voxels closed: blocked, or under the terrain.")
+
+
 class PlanDocument(BaseModel):
     """A stored plan: the optimum and its ties, the curve, the waypoints, the mission and the
     vehicle's fence and rally points."""
@@ -499,7 +562,11 @@ class PlanDocument(BaseModel):
         default=None, description="What the zones did; null when the request gave none."
     )
     vehicle: VehicleDocument | None = Field(
-        default=None, description="The turn check; null when the request gave no vehicle."
+        default=None, description="The turn and climb checks; null when the request gave no "
+        "vehicle."
+    )
+    space: SpaceDocument | None = Field(
+        default=None, description="The lattice's altitudes; null for a plan on the plane."
     )
     timings_ms: dict[str, float] = Field(description="Milliseconds per pipeline stage.")
     upload: UploadStatusDocument | None = Field(
@@ -514,7 +581,8 @@ class PlanSummary(BaseModel):
 
     id: str = Field(description="The plan's id.")
     created_at: CreatedAt
-    grid: dict[str, int] = Field(description="`rows` and `cols` of the grid.")
+    grid: dict[str, int] = Field(description="`rows` and `cols` of the grid, and `layers` "
+                                 "on a lattice with layers.")
     objective: str | dict[str, float] = Field(description="The objective that was optimised.")
     method: str = Field(description="The solver that ran.")
     costs: Costs = Field(description="The optimum's total for every objective.")

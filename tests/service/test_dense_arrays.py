@@ -8,6 +8,7 @@ import pytest
 from pydantic import ValidationError
 
 from service.schemas import PlanRequest, WeightsSpec, paper_example
+from service.validation_messages import validation_messages
 
 
 def dense_request(rows: int = 4, cols: int = 4, fill=None) -> dict:
@@ -45,19 +46,30 @@ def test_floats_and_nulls_are_float64_with_nan_off_the_grid():
 
 
 @pytest.mark.parametrize(
-    ("rows", "loc"),
+    ("rows", "field"),
     [
-        ([[1, "2"]], ("arrays", "t", "N", 0, 1)),  # a string is no number, however it reads
-        ([[1, 2], [True, 3]], ("arrays", "t", "N", 1, 0)),  # nor is a boolean
-        ([1, 2], ("arrays", "t", "N", 0)),  # a row must be a list
-        ([[1, 2], [3]], ("arrays", "t", "N")),  # rows of different lengths
-        ([[10**400]], ("arrays", "t", "N")),  # beyond float64
+        ([[1, "2"]], "arrays.t.N[0][1]"),  # a string is no number, however it reads
+        ([[1, 2], [True, 3]], "arrays.t.N[1][0]"),  # nor is a boolean
+        ([1, 2], "arrays.t.N[0]"),  # a row must be a list
+        ([[1, 2], [3]], "arrays.t.N"),  # rows of different lengths
+        ([[10**400]], "arrays.t.N"),  # beyond float64
+        ([[[1, 2]], [[3, "x"]]], "arrays.t.N[1][0][1]"),  # a lattice's layers alike
+        ([[[1, 2]], [[3, 4], [5, 6]]], "arrays.t.N"),  # layers of different numbers of rows
+        ([[[1, 2]], [3, 4]], "arrays.t.N[1][0]"),  # a layer must be rows
     ],
 )
-def test_an_entry_that_is_no_number_is_named(rows, loc):
+def test_an_entry_that_is_no_number_is_named(rows, field):
     with pytest.raises(ValidationError) as caught:
         weights_of({"t": {"N": rows}})
-    assert caught.value.errors()[0]["loc"] == loc
+    assert validation_messages(caught.value)[0][0] == field
+
+
+def test_layers_of_rows_are_one_array_of_the_lattices_shape():
+    held = weights_of({"t": {"U": [[[1, 2], [3, 4]], [[5, None], [7, 8]]]}})["t"]["U"]
+    assert held.shape == (2, 2, 2)
+    assert held.dtype == np.float64
+    assert np.isnan(held[1, 0, 1])
+    assert held[1, 1].tolist() == [7.0, 8.0]
 
 
 def test_a_bad_entry_is_a_422_naming_it(client, assert_problem):

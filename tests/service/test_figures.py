@@ -503,7 +503,7 @@ def test_a_figure_that_does_not_apply_is_refused_with_the_reason(paper):
 def test_unknown_figures_and_formats_are_refused_naming_the_choices(paper):
     document, request = paper
     with pytest.raises(UnknownFigureError, match=r"^figure: unknown figure 'map'; expected one "
-                       r"of grid, curve, curvature, pareto$"):
+                       r"of grid, curve, lattice3d, altitude, curvature, pareto$"):
         render("map", document, request)
     with pytest.raises(UnknownFigureError, match=r"^format: unknown format 'jpg'; expected one "
                        r"of png, svg$"):

@@ -12,7 +12,7 @@ from typing import Any
 
 import pytest
 
-from planner.grid import DIRECTIONS
+from planner.space.moves import DIRECTIONS_3D
 from service.schemas import (
     MAX_NAME_LENGTH,
     MAX_OBJECTIVES,
@@ -84,6 +84,18 @@ def name(length: int) -> str:
 
 ARRAY = [[1] * 4] * 4
 
+
+def spatial(**grid: Any) -> dict:
+    """A 2 x 3 x 3 lattice with random weights and the given ``grid`` fields."""
+    return random_grid() | {"grid": {"rows": 3, "cols": 3, "layers": 2} | grid, "moves": "NWU"}
+
+
+ENERGY = {"mass_kg": 2.5, "cruise_power_w": 180.0, "speed_mps": 12.0, "efficiency": 0.7}
+
+
+def with_energy(**energy: Any) -> dict:
+    return spatial() | {"energy": ENERGY | energy}
+
 # (the schema path of a bound, its JSON Schema keyword): (the request with a value put in, the
 # value at the bound, the value just past it, the field a 422 names).
 BOUNDS: dict[tuple[str, str], tuple[Callable[[Any], dict], Any, Any, str]] = {
@@ -97,6 +109,31 @@ BOUNDS: dict[tuple[str, str], tuple[Callable[[Any], dict], Any, Any, str]] = {
                                    "grid.up_m[0][0]"),
     ("grid.up_m[][]", "maximum"): (lambda v: with_grid(up_m=[[v] * 4] * 4), 10_000, 10_000.5,
                                    "grid.up_m[0][0]"),
+    ("grid.layers", "minimum"): (lambda v: spatial(layers=v), 1, 0, "grid.layers"),
+    ("grid.layer_height_m", "minimum"): (lambda v: spatial(layer_height_m=v), 0.01, 0.0099,
+                                         "grid.layer_height_m"),
+    ("grid.layer_height_m", "maximum"): (lambda v: spatial(layer_height_m=v), 10_000, 10_000.5,
+                                         "grid.layer_height_m"),
+    ("grid.base_alt_m", "minimum"): (lambda v: spatial(base_alt_m=v), -10_000, -10_000.5,
+                                     "grid.base_alt_m"),
+    ("grid.base_alt_m", "maximum"): (lambda v: spatial(base_alt_m=v), 10_000, 10_000.5,
+                                     "grid.base_alt_m"),
+    ("grid.terrain_m[][]", "minimum"): (lambda v: spatial(terrain_m=[[v] * 3] * 3), -10_000,
+                                        -10_000.5, "grid.terrain_m[0][0]"),
+    ("grid.terrain_m[][]", "maximum"): (lambda v: spatial(terrain_m=[[v] * 3] * 3), 10_000,
+                                        10_000.5, "grid.terrain_m[0][0]"),
+    ("grid.terrain_clearance_m", "minimum"): (lambda v: spatial(terrain_clearance_m=v), 0, -0.5,
+                                              "grid.terrain_clearance_m"),
+    ("grid.terrain_clearance_m", "maximum"): (lambda v: spatial(terrain_clearance_m=v), 10_000,
+                                              10_000.5, "grid.terrain_clearance_m"),
+    **{(f"energy.{field}", keyword): (lambda v, field=field: with_energy(**{field: v}), at, past,
+                                      f"energy.{field}")
+       for field, keyword, at, past in (
+           ("mass_kg", "exclusiveMinimum", 1e-9, 0), ("mass_kg", "maximum", 100_000, 100_001),
+           ("cruise_power_w", "exclusiveMinimum", 1e-9, 0),
+           ("cruise_power_w", "maximum", 1e7, 1e7 + 1),
+           ("speed_mps", "exclusiveMinimum", 1e-9, 0), ("speed_mps", "maximum", 500, 500.5),
+           ("efficiency", "exclusiveMinimum", 1e-9, 0), ("efficiency", "maximum", 1, 1.01))},
     ("weights.edges[].cost", "maxProperties"): (
         lambda v: with_cost(dict.fromkeys(names(v), 1)), MAX_OBJECTIVES, MAX_OBJECTIVES + 1,
         "weights.edges[0].cost"),
@@ -114,8 +151,8 @@ BOUNDS: dict[tuple[str, str], tuple[Callable[[Any], dict], Any, Any, str]] = {
         lambda v: with_arrays({name(v): {"N": ARRAY}}), MAX_NAME_LENGTH, MAX_NAME_LENGTH + 1,
         "weights.arrays"),
     ("weights.arrays.*", "maxProperties"): (
-        lambda v: with_arrays({"time": dict.fromkeys(names(v), ARRAY)}), len(DIRECTIONS),
-        len(DIRECTIONS) + 1, "weights.arrays.time"),
+        lambda v: with_arrays({"time": dict.fromkeys(names(v), ARRAY)}), len(DIRECTIONS_3D),
+        len(DIRECTIONS_3D) + 1, "weights.arrays.time"),
     ("weights.arrays.*.<name>", "minLength"): (
         lambda v: with_arrays({"time": {name(v): ARRAY}}), 1, 0, "weights.arrays.time"),
     ("weights.arrays.*.<name>", "maxLength"): (
@@ -183,6 +220,10 @@ BOUNDS: dict[tuple[str, str], tuple[Callable[[Any], dict], Any, Any, str]] = {
         "mission.acceptance_radius_m"),
     ("zones", "maxItems"): (lambda v: with_(zones=[{"kind": "exclusion", "polygon_m": SQUARE}]
                                             * v), MAX_ZONES, MAX_ZONES + 1, "zones"),
+    **{(f"zones[].{field}", keyword): (lambda v, field=field: with_zone(**{field: v}), at, past,
+                                       f"zones[0].{field}")
+       for field in ("floor_m", "ceiling_m")
+       for keyword, at, past in (("minimum", -500, -500.5), ("maximum", 10_000, 10_000.5))},
     ("zones[].polygon_m", "minItems"): (lambda v: with_zone(polygon_m=SQUARE[:v]), 3, 2,
                                         "zones[0].polygon_m"),
     ("zones[].polygon_m", "maxItems"): (lambda v: with_zone(polygon_m=polygon_of(v)), MAX_VERTICES,
@@ -266,6 +307,10 @@ BOUNDS: dict[tuple[str, str], tuple[Callable[[Any], dict], Any, Any, str]] = {
     ("vehicle.speed_mps", "maximum"): (
         lambda v: with_(vehicle={"speed_mps": v, "max_bank_deg": 30}), 500, 500.5,
         "vehicle.speed_mps"),
+    **{(f"vehicle.{field}", keyword): (lambda v, field=field: with_(vehicle={field: v}), at,
+                                       past, f"vehicle.{field}")
+       for field in ("max_climb_deg", "max_descent_deg")
+       for keyword, at, past in (("exclusiveMinimum", 1e-9, 0), ("maximum", 90, 90.5))},
     ("vehicle.max_bank_deg", "exclusiveMinimum"): (
         lambda v: with_(vehicle={"speed_mps": 10, "max_bank_deg": v}), 1e-9, 0,
         "vehicle.max_bank_deg"),
@@ -394,7 +439,10 @@ BOUNDED_ELSEWHERE = {
     "grid.up_m[]": "the body size; then checked against cols",
     "weights.edges": "the body size (an edge is some 40 bytes)",
     "weights.arrays.*.*": "the body size; then checked against rows x cols",
-    "weights.arrays.*.*[]": "the body size; then checked against cols",
+    "weights.arrays.*.*[]": "the body size; then checked against cols (or rows, by layer)",
+    "weights.arrays.*.*[][]": "the body size; then checked against cols",
+    "grid.terrain_m": "the body size; then checked against rows x cols",
+    "grid.terrain_m[]": "the body size; then checked against cols",
     "blocked": "the body size (an id is at least 2 bytes)",
 }
 
