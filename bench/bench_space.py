@@ -1,7 +1,7 @@
 """Benchmark of the 3-D monotone solvers (moves N, W, U) against named baselines, in one run.
 
-    python bench/bench_space.py            # everything, the plain-Python permutation baseline included
-    python bench/bench_space.py --quick    # skip that baseline (some seconds)
+    python bench/bench_space.py          # everything, the plain-Python permutation baseline too
+    python bench/bench_space.py --quick  # skip that baseline (some seconds)
 
 Prints one table as bench/bench_planner.py does: each figure, its baseline from the same run, the
 ratio and the target (issue 15). The lattices are plain float64 ``(L, R, C)`` edge arrays of
