@@ -15,8 +15,11 @@ cost zones multiplied; and, when a plan fails for them, which zone is to blame.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import partial
+from typing import Protocol
 
 import numpy as np
 from scipy import sparse
@@ -24,8 +27,12 @@ from scipy.sparse import csgraph
 
 from planner.errors import ZoneError
 from planner.grid import Grid
-from planner.moves import DIRECTIONS, check_moves, node_rc, shifted
-from planner.zones import Closure, Zone, ZoneEffect, zone_effect
+from planner.moves import DIRECTIONS, check_moves, node_index, node_rc, shifted_nd
+from planner.zones import Closure, Zone, ZoneEffect, check_factors, zone_effect
+
+#: Moves by name, as the step along each axis of a lattice: ``(drow, dcol)`` on the plane,
+#: ``(dlayer, drow, dcol)`` on the voxel lattice.
+Deltas = Mapping[str, tuple[int, ...]]
 
 
 @dataclass(frozen=True)
@@ -40,54 +47,121 @@ class ZonedGrid:
 
     def closing_zone(self, node_id: int) -> str | None:
         """The first zone that closes node ``node_id``, or None."""
-        r, c = node_rc(self.grid.rows, self.grid.cols, "node", node_id)
-        for name, closure in self.effect.closures.items():
-            rows, cols = closure.rows, closure.cols
-            if rows.start <= r < rows.stop and cols.start <= c < cols.stop and \
-                    closure.nodes[r - rows.start, c - cols.start]:
-                return name
-        return None
+        return first_closing(self.effect.closures.items(),
+                             *node_rc(self.grid.rows, self.grid.cols, "node", node_id))
 
     def check_endpoints(self, start: int, goal: int) -> None:
         """Raise :class:`ZoneError` naming the zone that closes the start or the goal."""
-        for role, node in (("start", start), ("goal", goal)):
-            zone = self.closing_zone(node)
-            if zone is not None:
-                raise ZoneError(zone, f"closes the {role}, node {node} (the margin counts)")
+        check_zoned_endpoints(self.closing_zone, start, goal, "the margin counts")
 
     def sealing_zone(self, start: int, goal: int, moves: str) -> str | None:
         """The zone that alone keeps the goal out of the start's reach, or None (the goal is
-        reached, the grid itself keeps it away, or no zone does it alone).
-
-        Every edge leaving what the start reaches is closed, by the grid or by the zones. The
-        zones that close some of those are the suspects: each of the first
-        :data:`MAX_SUSPECTS` (those closing most first) is tried alone on the grid."""
+        reached, the grid itself keeps it away, or no zone does it alone): see
+        :func:`find_sealing_zone`."""
         original = self.original
-        directions = [d for d in check_moves(moves) if d in original.edge_costs]
-        goal_rc = node_rc(original.rows, original.cols, "goal", goal)
-        grid_open = {d: ~_closed(original, d) for d in directions}
-        zoned_open = {d: ~_closed(self.grid, d) for d in directions}
-        reach = _reach(original, start, zoned_open)
-        if reach[goal_rc]:
-            return None
-        leaving = {d: reach & ~shifted(reach, *DIRECTIONS[d], fill=True) & grid_open[d]
-                   for d in directions}
-        suspects = sorted(
-            ((sum(int(closes.sum()) for closes in _closing(closure, leaving).values()), name)
-             for name, closure in self.effect.closures.items()), reverse=True)
-        for count, name in suspects[:MAX_SUSPECTS]:
-            if count == 0:
-                break
-            alone = self.effect.closures[name]
-            open_alone = {d: grid_open[d] & ~closed
-                          for d, closed in _closing(alone, grid_open).items()}
-            if not _reach(original, start, open_alone)[goal_rc]:
-                return name
-        return None
+        deltas = {d: DIRECTIONS[d] for d in check_moves(moves) if d in original.edge_costs}
+        closing = {name: partial(_closing_alone, closure, original.shape, deltas)
+                   for name, closure in self.effect.closures.items()}
+        return find_sealing_zone(original, self.grid, start, goal, deltas, closing)
 
 
-#: How many zones :meth:`ZonedGrid.sealing_zone` tries alone: each costs one search of the grid.
+#: How many zones :func:`find_sealing_zone` tries alone: each costs one search of the grid.
 MAX_SUSPECTS = 8
+
+
+class Lattice(Protocol):
+    """What :func:`find_sealing_zone` reads of a grid or a voxel lattice."""
+
+    @property
+    def shape(self) -> tuple[int, ...]: ...
+
+    def travel_costs(self, direction: str) -> np.ndarray: ...
+
+
+def first_closing(closures: Iterable[tuple[str, Closure]], row: int, col: int) -> str | None:
+    """The name of the first of ``closures`` (name, closure) that closes node ``(row, col)`` of
+    the plane, or None."""
+    return next((name for name, closure in closures if closure.closes_node(row, col)), None)
+
+
+def check_zoned_endpoints(closing_zone: Callable[[int], str | None], start: int, goal: int,
+                          counts: str) -> None:
+    """Raise :class:`ZoneError` naming the zone that closes the start or the goal, by
+    ``closing_zone`` (node id -> zone name or None); ``counts`` says what of the margin does."""
+    for role, node in (("start", start), ("goal", goal)):
+        zone = closing_zone(node)
+        if zone is not None:
+            raise ZoneError(zone, f"closes the {role}, node {node} ({counts})")
+
+
+def find_sealing_zone(original: Lattice, zoned: Lattice, start: int, goal: int,
+                      deltas: Deltas, closing: Mapping[str, Callable[[], Mapping[str, np.ndarray]]]
+                      ) -> str | None:
+    """The zone that alone keeps the goal out of the start's reach on ``zoned`` (``original``
+    with the zones applied), moving by ``deltas``, or None (the goal is reached, ``original``
+    itself keeps it away, or no zone does it alone). ``closing[name]()`` gives, per direction of
+    ``deltas``, the edges that zone closes alone (bool ``original.shape``: the edge itself, the
+    node it leaves or the node it leads to, see :func:`closes_alone`).
+
+    Every edge leaving what the start reaches is closed, by the grid or by the zones. The
+    zones that close some of those are the suspects: each of the first :data:`MAX_SUSPECTS`
+    (those closing most first) is tried alone on ``original``. A zone's edges are built once to
+    count them and again to try it, so that no more than one zone's are held at a time."""
+    shape = original.shape
+    goal_at = node_index(shape, "goal", goal)
+    grid_open = open_edges(original, deltas)
+    reached = reachable(shape, start, open_edges(zoned, deltas), deltas)
+    if reached[goal_at]:
+        return None
+    leaving = {d: reached & ~shifted_nd(reached, delta, fill=True) & grid_open[d]
+               for d, delta in deltas.items()}
+    suspects = sorted(((_count(leaving, closes()), name) for name, closes in closing.items()),
+                      reverse=True)
+    for count, name in suspects[:MAX_SUSPECTS]:
+        if count == 0:
+            break
+        closed = closing[name]()
+        open_alone = {d: grid_open[d] & ~closed[d] for d in deltas}
+        if not reachable(shape, start, open_alone, deltas)[goal_at]:
+            return name
+    return None
+
+
+def _count(edges: Mapping[str, np.ndarray], closed: Mapping[str, np.ndarray]) -> int:
+    return sum(int((marked & closed[d]).sum()) for d, marked in edges.items())
+
+
+def open_edges(grid: Lattice, directions: Iterable[str]) -> dict[str, np.ndarray]:
+    """Per direction, bool ``grid.shape``: the edge leaving each node can be travelled."""
+    return {d: ~np.isinf(grid.travel_costs(d)[0]) for d in directions}
+
+
+def closes_alone(nodes: np.ndarray, edges: Mapping[str, np.ndarray],
+                 deltas: Deltas) -> dict[str, np.ndarray]:
+    """Per direction of ``deltas``, bool ``nodes.shape``: the edges closed by what one zone
+    closes, ``nodes`` and ``edges[d]`` (the edge itself, the node it leaves or the node it
+    leads to)."""
+    return {d: edges[d] | nodes | shifted_nd(nodes, delta, fill=False)
+            for d, delta in deltas.items()}
+
+
+def reachable(shape: tuple[int, ...], start: int, open_here: Mapping[str, np.ndarray],
+              deltas: Deltas) -> np.ndarray:
+    """Bool ``shape``: the nodes reachable from node ``start`` (1-based, row-major) along
+    ``open_here`` (per direction, bool ``shape``: the edge leaving each node by ``deltas[d]``
+    can be travelled; none leaves the lattice), on a lattice of any number of axes."""
+    n = math.prod(shape)
+    strides = np.cumprod((1, *shape[:0:-1]))[::-1]  # row-major: the last axis fastest
+    sources, targets = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]
+    for direction, travelled in open_here.items():
+        open_from = np.flatnonzero(travelled)
+        sources.append(open_from)
+        targets.append(open_from + int(np.dot(deltas[direction], strides)))
+    source, target = np.concatenate(sources), np.concatenate(targets)
+    graph = sparse.csr_array((np.ones(source.size, dtype=np.int8), (source, target)), shape=(n, n))
+    reached = np.zeros(n, dtype=bool)
+    reached[csgraph.breadth_first_order(graph, start - 1, return_predecessors=False)] = True
+    return reached.reshape(shape)
 
 
 def apply_zones(grid: Grid, zones: Sequence[Zone], margin_m: float = 0.0,
@@ -95,11 +169,7 @@ def apply_zones(grid: Grid, zones: Sequence[Zone], margin_m: float = 0.0,
     """``grid`` with the nodes and edges ``zones`` close removed and the weights under cost
     zones multiplied (see :mod:`planner.zones`, also for ``max_window_nodes``); raises
     :class:`ZoneError` for a cost zone naming an objective the grid does not have."""
-    for zone in zones:
-        for objective in zone.factor:
-            if objective not in grid.objectives:
-                raise ZoneError(f"{zone.name}.factor.{objective}", "not an objective of the grid; "
-                                f"it has {', '.join(grid.objectives)}")
+    check_factors(zones, grid.objectives)
     directions = {d: DIRECTIONS[d] for d in grid.edge_costs}
     effect = zone_effect(grid.rows, grid.cols, grid.cell_size_m, directions, zones, margin_m,
                          max_window_nodes)
@@ -117,37 +187,7 @@ def apply_zones(grid: Grid, zones: Sequence[Zone], margin_m: float = 0.0,
     return ZonedGrid(grid, zoned, tuple(zones), effect)
 
 
-def _reach(grid: Grid, start: int, open_edges: dict[str, np.ndarray]) -> np.ndarray:
-    """Bool ``(rows, cols)``: the nodes reachable from ``start`` along ``open_edges`` (per
-    direction, bool ``(rows, cols)``: the edge leaving each node can be travelled)."""
-    n = grid.rows * grid.cols
-    sources, targets = [], []
-    for direction, open_here in open_edges.items():
-        drow, dcol = DIRECTIONS[direction]
-        open_from = np.flatnonzero(open_here)
-        sources.append(open_from)
-        targets.append(open_from + drow * grid.cols + dcol)
-    source, target = np.concatenate(sources), np.concatenate(targets)
-    graph = sparse.csr_array((np.ones(source.size, dtype=np.int8), (source, target)), shape=(n, n))
-    reached = np.zeros(n, dtype=bool)
-    reached[csgraph.breadth_first_order(graph, start - 1, return_predecessors=False)] = True
-    return reached.reshape(grid.rows, grid.cols)
-
-
-def _closed(grid: Grid, direction: str) -> np.ndarray:
-    """Bool ``(rows, cols)``: the edge leaving each node in ``direction`` cannot be travelled."""
-    return np.isinf(grid.travel_costs(direction)[0])
-
-
-def _closing(closure: Closure, edges: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Per direction, bool ``(rows, cols)``: the ``edges`` marked that ``closure`` closes (the
-    edge itself, the node it leaves or the node it leads to)."""
-    rows, cols = closure.rows, closure.cols
-    closed_nodes = np.zeros(next(iter(edges.values())).shape, dtype=bool)
-    closed_nodes[rows, cols] = closure.nodes
-    result = {}
-    for direction, marked in edges.items():
-        closed = closed_nodes | shifted(closed_nodes, *DIRECTIONS[direction], fill=False)
-        closed[rows, cols] |= closure.edges[direction]
-        result[direction] = marked & closed
-    return result
+def _closing_alone(closure: Closure, shape: tuple[int, int],
+                   deltas: Deltas) -> dict[str, np.ndarray]:
+    """Per direction of ``deltas``, bool ``shape``: the edges ``closure`` closes alone."""
+    return closes_alone(*closure.spread(shape), deltas)

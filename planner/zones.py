@@ -87,6 +87,23 @@ class Closure:
     nodes: np.ndarray
     edges: Mapping[str, np.ndarray]
 
+    def closes_node(self, row: int, col: int) -> bool:
+        """Whether it closes node ``(row, col)`` of the grid."""
+        rows, cols = self.rows, self.cols
+        return bool(rows.start <= row < rows.stop and cols.start <= col < cols.stop
+                    and self.nodes[row - rows.start, col - cols.start])
+
+    def spread(self, shape: tuple[int, int]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """The nodes and ``edges[d]`` it closes as bool arrays over the whole ``(rows, cols)``
+        grid (False off its window)."""
+        nodes = np.zeros(shape, dtype=bool)
+        nodes[self.rows, self.cols] = self.nodes
+        edges = {}
+        for direction, window in self.edges.items():
+            edges[direction] = np.zeros(shape, dtype=bool)
+            edges[direction][self.rows, self.cols] = window
+        return nodes, edges
+
 
 @dataclass(frozen=True)
 class ZoneEffect:
@@ -265,7 +282,7 @@ def zone_effect(rows: int, cols: int, cell_size_m: float, directions: Directions
     lattice = _Lattice(rows, cols, cell_size_m, directions)
     band = margin_m + lattice.edge_length
     if max_window_nodes is not None:
-        _check_windows(lattice, zones, band, max_window_nodes)
+        check_windows(rows, cols, cell_size_m, directions, zones, margin_m, max_window_nodes)
     closures: dict[str, Closure] = {}
     for zone in zones:
         if zone.kind == "exclusion":
@@ -324,17 +341,34 @@ def _reach(kind: str, lattice: _Lattice, band: float) -> float | None:
     return None if kind == "inclusion" else lattice.edge_length
 
 
-def _check_windows(lattice: _Lattice, zones: Sequence[Zone], band: float, limit: int) -> None:
-    """Refuse zones whose windows hold more than ``limit`` nodes in all."""
-    total = lattice.rows * lattice.cols if any(z.kind == "inclusion" for z in zones) else 0
+def check_windows(rows: int, cols: int, cell_size_m: float, directions: Directions,
+                  zones: Sequence[Zone], margin_m: float, limit: int) -> None:
+    """Refuse, with a :class:`ZoneError` naming ``zones``, zones whose windows (the nodes each
+    is tested over by :func:`zone_effect` with these arguments) hold more than ``limit`` nodes
+    in all. It tests nothing: a caller that applies the zones in groups checks them all first."""
+    lattice = _Lattice(rows, cols, cell_size_m, directions)
+    band = margin_m + lattice.edge_length
+    total = rows * cols if any(z.kind == "inclusion" for z in zones) else 0
     for zone in zones:
         reach = _reach(zone.kind, lattice, band)
         if reach is not None:
-            rows, cols = lattice.window(zone.shape.bounds, reach)
-            total += (rows.stop - rows.start) * (cols.stop - cols.start)
+            window_rows, window_cols = lattice.window(zone.shape.bounds, reach)
+            total += (window_rows.stop - window_rows.start) * \
+                (window_cols.stop - window_cols.start)
     if total > limit:
         raise ZoneError("zones", f"cover {total} grid nodes in all (a zone counts every node "
                         f"near its bounding box), more than the limit of {limit}")
+
+
+def check_factors(zones: Sequence[Zone], objectives: Sequence[str],
+                  lattice: str = "grid") -> None:
+    """Refuse, with a :class:`ZoneError` naming ``zones[i].factor.<objective>``, a cost zone
+    whose factor names none of ``objectives`` (those of the ``lattice``, as messages call it)."""
+    for zone in zones:
+        for objective in zone.factor:
+            if objective not in objectives:
+                raise ZoneError(f"{zone.name}.factor.{objective}", f"not an objective of the "
+                                f"{lattice}; it has {', '.join(objectives)}")
 
 
 def polygon_zone(name: str, kind: str, vertices: ArrayLike,

@@ -113,8 +113,8 @@ Zoned = planner.ZonedGrid | ZonedSpace
 def apply_request_zones(request: PlanRequest, grid: planner.Grid | SpaceGrid,
                         max_zone_nodes: int) -> Zoned:
     """``grid`` with the request's zones applied (their windows holding at most
-    ``max_zone_nodes`` nodes in all; on a lattice, each group of zones sharing altitude bounds);
-    the start and goal checked against them. A lattice (:class:`SpaceGrid`) gets a
+    ``max_zone_nodes`` nodes in all, on a lattice whatever their altitude bounds); the start and
+    goal checked against them. A lattice (:class:`SpaceGrid`) gets a
     :class:`ZonedSpace`, the zones acting between their altitude bounds."""
     zones, bands = planner_zones(request.zones, request_frame(request)), zone_bands(request)
     if isinstance(grid, SpaceGrid):

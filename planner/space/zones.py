@@ -43,26 +43,25 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import shapely
-from scipy import sparse
-from scipy.sparse import csgraph
 
 from planner.clearance import Violation, check_samples, chord_deviation
 from planner.errors import ZoneError
 from planner.moves import DIRECTIONS
 from planner.space.grid import SpaceGrid
-from planner.space.moves import (
-    DIRECTIONS_3D,
-    check_moves_3d,
-    leaves_lattice,
-    node_lrc,
-    shifted_nd,
-)
+from planner.space.moves import DIRECTIONS_3D, check_moves_3d, leaves_lattice, node_lrc
 from planner.tiebreak import CurveReport
-from planner.zoned_grid import MAX_SUSPECTS
-from planner.zones import Closure, Zone, ZoneEffect, zone_effect
+from planner.zoned_grid import (
+    Deltas,
+    check_zoned_endpoints,
+    closes_alone,
+    find_sealing_zone,
+    first_closing,
+)
+from planner.zones import Closure, Zone, ZoneEffect, check_factors, check_windows, zone_effect
 
 #: A zone's altitudes above home, ``(floor, ceiling)``; unbounded below and above by default.
 Band = tuple[float, float]
@@ -152,65 +151,36 @@ class ZonedSpace:
         """The first zone that closes voxel ``node_id``, or None."""
         layer, r, c = node_lrc(*self.grid.shape, "node", node_id)
         z = self._altitudes().z[layer]
-        for name, band, closure in self._closures():
-            rows, cols = closure.rows, closure.cols
-            if band[0] <= z <= band[1] and rows.start <= r < rows.stop and \
-                    cols.start <= c < cols.stop and closure.nodes[r - rows.start, c - cols.start]:
-                return name
-        return None
+        return first_closing(((name, closure) for name, band, closure in self._closures()
+                              if band[0] <= z <= band[1]), r, c)
 
     def check_endpoints(self, start: int, goal: int) -> None:
         """Raise :class:`ZoneError` naming the zone that closes the start or the goal voxel."""
-        for role, node in (("start", start), ("goal", goal)):
-            zone = self.closing_zone(node)
-            if zone is not None:
-                raise ZoneError(zone, f"closes the {role}, node {node} (the margin counts, "
-                                "across and up and down)")
+        check_zoned_endpoints(self.closing_zone, start, goal,
+                              "the margin counts, across and up and down")
 
     def sealing_zone(self, start: int, goal: int, moves: str) -> str | None:
         """The zone that alone keeps the goal out of the start's reach, or None (the goal is
         reached, the lattice itself keeps it away, or no zone does it alone): the rule of
-        :meth:`planner.ZonedGrid.sealing_zone`, on the lattice. The zones closing some edge that
-        leaves what the start reaches are the suspects; each of the first
-        :data:`planner.zoned_grid.MAX_SUSPECTS` (those closing most first) is tried alone."""
+        :meth:`planner.ZonedGrid.sealing_zone` (:func:`planner.zoned_grid.find_sealing_zone`),
+        on the lattice, a zone closing what its closure closes on the plane within its band."""
         original = self.original
-        directions = [d for d in check_moves_3d(moves) if d in original.edge_costs]
-        goal_lrc = node_lrc(*original.shape, "goal", goal)
-        grid_open = {d: ~_closed(original, d) for d in directions}
-        reach = _reach(original.shape, start, {d: ~_closed(self.grid, d) for d in directions})
-        if reach[goal_lrc]:
-            return None
-        leaving = {d: reach & ~shifted_nd(reach, DIRECTIONS_3D[d], fill=True) & grid_open[d]
-                   for d in directions}
+        deltas = {d: DIRECTIONS_3D[d] for d in check_moves_3d(moves) if d in original.edge_costs}
         altitudes = self._altitudes()
-        closing = {name: self._closing_alone(band, closure, directions, altitudes)
+        closing = {name: partial(self._closing_alone, band, closure, deltas, altitudes)
                    for name, band, closure in self._closures()}
-        suspects = sorted(((sum(int((leaving[d] & closed[d]).sum()) for d in directions), name)
-                           for name, closed in closing.items()), reverse=True)
-        for count, name in suspects[:MAX_SUSPECTS]:
-            if count == 0:
-                break
-            open_alone = {d: grid_open[d] & ~closing[name][d] for d in directions}
-            if not _reach(original.shape, start, open_alone)[goal_lrc]:
-                return name
-        return None
+        return find_sealing_zone(original, self.grid, start, goal, deltas, closing)
 
-    def _closing_alone(self, band: Band, closure: Closure, directions: Sequence[str],
+    def _closing_alone(self, band: Band, closure: Closure, deltas: Deltas,
                        altitudes: _Altitudes) -> dict[str, np.ndarray]:
-        """Per direction, bool ``(layers, rows, cols)``: the edges one zone closes alone (the
-        edge itself, the voxel it leaves or the voxel it leads to)."""
+        """Per direction of ``deltas``, bool ``(layers, rows, cols)``: the edges one zone closes
+        alone (the edge itself, the voxel it leaves or the voxel it leads to)."""
         shape = self.original.shape
-        nodes = np.zeros(shape[1:], dtype=bool)
-        nodes[closure.rows, closure.cols] = closure.nodes
-        edges = {}
-        for planar, window in closure.edges.items():
-            edges[planar] = np.zeros(shape[1:], dtype=bool)
-            edges[planar][closure.rows, closure.cols] = window
+        nodes, edges = closure.spread(shape[1:])
         voxels = np.zeros(shape, dtype=bool)
-        closed = {d: np.zeros(shape, dtype=bool) for d in directions}
+        closed = {d: np.zeros(shape, dtype=bool) for d in deltas}
         _fold(voxels, closed, nodes, edges, band, altitudes)
-        return {d: closed[d] | voxels | shifted_nd(voxels, DIRECTIONS_3D[d], fill=False)
-                for d in directions}
+        return closes_alone(voxels, closed, deltas)
 
 
 def apply_space_zones(grid: SpaceGrid, zones: Sequence[Zone], bands: Sequence[Band],
@@ -221,29 +191,31 @@ def apply_space_zones(grid: SpaceGrid, zones: Sequence[Zone], bands: Sequence[Ba
     under cost zones multiplied (see the module docstring); layer 0 at ``base_alt_m`` above
     home. Raises :class:`ZoneError` naming ``zones[i].floor_m`` for a band whose floor is not
     below its ceiling or for an inclusion zone with a band, ``zones[i].factor.<objective>`` for
-    an objective the lattice does not have. ``max_window_nodes`` holds each group of zones
-    sharing a band (see :func:`planner.zones.zone_effect`)."""
+    an objective the lattice does not have. ``max_window_nodes`` holds the windows of all the
+    zones together, whatever their bands (:func:`planner.zones.check_windows`, checked before
+    any zone is tested; each group of zones sharing a band is then tested over its windows)."""
     if len(bands) != len(zones):
         raise ZoneError("zones", f"{len(zones)} zones but {len(bands)} altitude bands")
     checked = tuple(_check_band(zone, band) for zone, band in zip(zones, bands, strict=True))
     groups: dict[Band, list[Zone]] = {}
     for zone, band in zip(zones, checked, strict=True):
         groups.setdefault(band, []).append(zone)
-        for objective in zone.factor:
-            if objective not in grid.objectives:
-                raise ZoneError(f"{zone.name}.factor.{objective}", "not an objective of the "
-                                f"lattice; it has {', '.join(grid.objectives)}")
+    check_factors(zones, grid.objectives, "lattice")
     planar = {p: DIRECTIONS[p] for p in (_PLANAR[d] for d in grid.edge_costs) if p is not None}
     # The nodes alone (a lattice of U and D only): zone_effect sizes its windows by a move.
     planar = planar or {"N": DIRECTIONS["N"]}
+    if max_window_nodes is not None:
+        check_windows(grid.rows, grid.cols, grid.cell_size_m, planar, zones, margin_m,
+                      max_window_nodes)
     altitudes = _layer_altitudes(grid, base_alt_m)
+    if max_window_nodes is not None:
+        _check_band_work(grid, groups, altitudes, margin_m, max_window_nodes)
     voxels = np.zeros(grid.shape, dtype=bool)
     closed = {d: np.zeros(grid.shape, dtype=bool) for d in grid.edge_costs}
     costs = {d: array.copy() for d, array in grid.edge_costs.items()}
     effects = []
     for band, members in groups.items():
-        effect = zone_effect(grid.rows, grid.cols, grid.cell_size_m, planar, members, margin_m,
-                             max_window_nodes)
+        effect = zone_effect(grid.rows, grid.cols, grid.cell_size_m, planar, members, margin_m)
         effects.append(BandEffect(band, effect))
         _fold(voxels, closed, effect.closed_nodes, effect.closed_edges,
               _widened(band, margin_m), altitudes)
@@ -257,6 +229,24 @@ def apply_space_zones(grid: SpaceGrid, zones: Sequence[Zone], bands: Sequence[Ba
                       grid.blocked | voxels, grid.cell_size_m, grid.layer_height_m)
     return ZonedSpace(grid, zoned, tuple(zones), checked, float(base_alt_m), float(margin_m),
                       SpaceEffect(voxels, closed, tuple(effects)))
+
+
+def _check_band_work(grid: SpaceGrid, groups: Mapping[Band, Sequence[Zone]],
+                     altitudes: _Altitudes, margin_m: float, limit: int) -> None:
+    """Refuse, with a :class:`ZoneError` naming ``zones``, bands whose folding would cost more
+    than ``limit`` voxels: each band is folded into every layer it meets (and the edges that
+    climb into it), over the whole plane, so many bands cost that many times the lattice
+    although their zones' windows are small."""
+    voxels = 0
+    for band in groups:
+        widened = _widened(band, margin_m)
+        touched = altitudes.meets(widened, 1) | altitudes.meets(widened, -1)
+        voxels += max(1, int(touched.sum())) * grid.rows * grid.cols
+    if voxels > limit:
+        raise ZoneError("zones", f"their {len(groups)} altitude bands cover {voxels} voxels in "
+                        f"all (a band counts every voxel of each layer it meets), more than the "
+                        f"limit of {limit}; give zones that may share a band the same floor_m "
+                        "and ceiling_m")
 
 
 def _check_band(zone: Zone, band: Band) -> Band:
@@ -299,30 +289,6 @@ def _price(costs: Mapping[str, np.ndarray], objectives: Sequence[str], effect: Z
         layers = altitudes.meets(band, DIRECTIONS_3D[d][0])
         for objective, factor in effect.cost_factors.get(planar, {}).items():
             array[objectives.index(objective), layers] *= factor
-
-
-def _closed(grid: SpaceGrid, direction: str) -> np.ndarray:
-    """Bool ``(layers, rows, cols)``: the edge leaving each voxel in ``direction`` cannot be
-    travelled."""
-    return np.isinf(grid.travel_costs(direction)[0])
-
-
-def _reach(shape: tuple[int, ...], start: int, open_edges: Mapping[str, np.ndarray]
-           ) -> np.ndarray:
-    """Bool ``shape``: the voxels reachable from ``start`` along ``open_edges`` (per direction,
-    bool ``shape``: the edge leaving each voxel can be travelled; none leaves the lattice)."""
-    n = math.prod(shape)
-    strides = np.cumprod((1, *shape[:0:-1]))[::-1]  # row-major: the last axis fastest
-    sources, targets = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]
-    for direction, open_here in open_edges.items():
-        open_from = np.flatnonzero(open_here)
-        sources.append(open_from)
-        targets.append(open_from + int(np.dot(DIRECTIONS_3D[direction], strides)))
-    source, target = np.concatenate(sources), np.concatenate(targets)
-    graph = sparse.csr_array((np.ones(source.size, dtype=np.int8), (source, target)), shape=(n, n))
-    reached = np.zeros(n, dtype=bool)
-    reached[csgraph.breadth_first_order(graph, start - 1, return_predecessors=False)] = True
-    return reached.reshape(shape)
 
 
 # GEOS raises floating-point flags inside its own distance computations (on near-parallel

@@ -3,8 +3,10 @@ fallback and the turn check for its summary, and the section that lists them.
 
 The request says what was asked (each zone's kind, shape and factor, the rally points, the
 fence's return point), the plan document what came of it (its ``"zones"``: what they closed,
-the flown curve's clearance and violations, the curves tried; its ``"vehicle"``: the turns
-tighter than the vehicle flies). A plan with none of them shows nothing of them.
+the flown curve's clearance and violations, the curves tried; on a 3-D plan the zones with
+altitude bounds left out of the fence, ``not_in_fence``, and those the curve cuts into in 3-D,
+``banded_violations``; its ``"vehicle"``: the turns tighter than the vehicle flies). A plan with
+none of them shows nothing of them.
 """
 
 from __future__ import annotations
@@ -40,6 +42,10 @@ def _turns(vehicle: Mapping[str, Any]) -> str:
     return f"too tight in {_plural(len(tighter), 'stretch', 'stretches')} (< {limit})"
 
 
+def _count(items: Sequence[object] | None) -> str:
+    return number(len(items)) if items else "none"
+
+
 def _fallback(zones: Mapping[str, Any]) -> str | None:
     """Which curve was flown when the first one asked for came too near a zone, else None."""
     attempts = zones.get("attempts") or []
@@ -61,8 +67,9 @@ def summary_facts(document: Mapping[str, Any]) -> list[tuple[str, str]]:
         margin = zones.get("margin_m") or 0
         facts.append(("clearance", _metres(zones["clearance_m"])
                       + (f" (margin {number(margin)} m)" if margin else "")))
-        violations = zones.get("violations") or []
-        facts.append(("zone violations", number(len(violations)) if violations else "none"))
+        facts.append(("zone violations", _count(zones.get("violations"))))
+    if zones and zones.get("not_in_fence"):
+        facts.append(("violations in 3-D", _count(zones.get("banded_violations"))))
     fallback = _fallback(zones) if zones else None
     if fallback:
         facts.append(("fallback", fallback))
@@ -89,27 +96,46 @@ def _shape(spec: Mapping[str, Any]) -> str:
     return "—"
 
 
+def _altitudes(spec: Mapping[str, Any]) -> str:
+    """A zone's altitude bounds as the request gave them (metres above home)."""
+    floor, ceiling = spec.get("floor_m"), spec.get("ceiling_m")
+    if floor is None and ceiling is None:
+        return "every altitude"
+    if ceiling is None:
+        return f"above {number(floor)}"
+    return f"below {number(ceiling)}" if floor is None else \
+        f"{number(floor)} to {number(ceiling)}"
+
+
 def _zones_table(specs: Sequence[Mapping[str, Any]]) -> Table | None:
+    """The zones as asked; with an altitudes column when one of them has altitude bounds."""
     if not specs:
         return None
+    banded = any(spec.get("floor_m") is not None or spec.get("ceiling_m") is not None
+                 for spec in specs)
     columns = [Column("zone"), Column("kind"), Column("shape"), Column("factor")]
+    columns += [Column("altitudes (m above home)")] if banded else []
     rows = [Row([f"zones[{index}]", ZONE_KINDS.get(spec.get("kind"), str(spec.get("kind"))),
                  _shape(spec),
                  ", ".join(f"{name} ×{number(value)}"
-                           for name, value in (spec.get("factor") or {}).items()) or "—"])
+                           for name, value in (spec.get("factor") or {}).items()) or "—",
+                 *([_altitudes(spec)] if banded else [])])
             for index, spec in enumerate(specs)]
     return Table("zones", columns, rows)
 
 
-def _violations_table(zones: Mapping[str, Any] | None) -> Table | None:
-    violations = (zones or {}).get("violations") or []
+def _violations_table(zones: Mapping[str, Any] | None, key: str = "violations",
+                      label: str = "zone violations") -> Table | None:
+    """The document's ``zones[key]`` (each a violation's zone, kind, clearance and arc length)
+    as the table ``label``; None without any."""
+    violations = (zones or {}).get(key) or []
     if not violations:
         return None
     columns = [Column("zone"), Column("kind"), Column("clearance (m)", "num"),
                Column("at arc length (m)", "num")]
     rows = [Row([str(v.get("zone")), str(v.get("kind")), fixed(v.get("clearance_m")),
                  fixed(v.get("at_m"))]) for v in violations]
-    return Table("zone violations", columns, rows)
+    return Table(label, columns, rows)
 
 
 def _attempts_table(zones: Mapping[str, Any] | None) -> Table | None:
@@ -162,6 +188,10 @@ def zones_section(document: Mapping[str, Any],
         facts += [("margin", _metres(zones.get("margin_m"))),
                   ("closed by the zones", f"{_plural(zones.get('closed_nodes', 0), 'node')}, "
                                           f"{_plural(zones.get('closed_edges', 0), 'edge')}")]
+        if zones.get("not_in_fence"):
+            facts.append(("not in the fence", ", ".join(map(str, zones["not_in_fence"]))
+                          + " (altitude bounds, which a MAVLink fence has not: planned around "
+                          "in 3-D)"))
     if return_point:
         lat, lon, alt = return_point
         facts.append(("fence return point", f"{lat:.7f}, {lon:.7f}, {number(alt)} m above home"))
@@ -169,6 +199,8 @@ def zones_section(document: Mapping[str, Any],
         facts.append(("vehicle's min turn radius", _metres(vehicle.get("min_turn_radius_m"))))
     tables = [("Zones", _zones_table(request.get("zones") or [])),
               ("Where the flown curve comes too near a zone", _violations_table(zones)),
+              ("Where the flown curve comes too near a zone with altitude bounds, in 3-D",
+               _violations_table(zones, "banded_violations", "violations in 3-D")),
               ("Curves tried, the flown one last", _attempts_table(zones)),
               ("Rally points", _rally_table(rally)),
               ("Where the curve turns tighter than the vehicle can",

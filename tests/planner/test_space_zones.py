@@ -182,6 +182,33 @@ def test_zones_sharing_a_band_are_applied_as_one_group() -> None:
     assert zoned.effect.closed_nodes[:, :, 0].tolist() == [[0, 0, 1, 0, 1]] * 2 + [[0] * 5]
 
 
+def test_the_window_bound_holds_the_zones_of_every_band_together() -> None:
+    # Each wall is tested over the corridor's 5 nodes (it reaches 2 m, a band and an edge, from
+    # rows 1.8 .. 2.2): two walls, one per band, cover 10 in all, as they would sharing a band.
+    # (A limit of 20 takes their bands' folding too, see the test below.)
+    other = Zone("zones[1]", "exclusion", WALL.shape)
+    for bands in ([(-INF, 0.5), (1.5, INF)], [UNBOUNDED] * 2):
+        apply_space_zones(corridor(), [WALL, other], bands, base_alt_m=0.0, max_window_nodes=20)
+        with pytest.raises(ZoneError, match="cover 10 grid nodes in all") as caught:
+            apply_space_zones(corridor(), [WALL, other], bands, base_alt_m=0.0,
+                              max_window_nodes=9)
+        assert caught.value.field == "zones"
+
+
+def test_the_bound_holds_the_folding_of_every_band_into_the_lattice() -> None:
+    # Tiny zones, each in a band of its own: their windows are a node each, but each band is
+    # folded into the whole plane of every layer it meets (and those the edges into it leave):
+    # on 6 layers of 5 voxels, bands at 0 m, 2 m and 4 m touch 2, 3 and 3 layers: 40 voxels.
+    dot = shapely.box(-0.1, 1.9, 0.1, 2.1)
+    zones = [Zone(f"zones[{i}]", "exclusion", dot) for i in range(3)]
+    bands = [(-0.5, 0.5), (1.5, 2.5), (3.5, 4.5)]
+    lattice = corridor(layers=6)
+    apply_space_zones(lattice, zones, bands, base_alt_m=0.0, max_window_nodes=40)
+    with pytest.raises(ZoneError, match="3 altitude bands cover 40 voxels in all") as caught:
+        apply_space_zones(lattice, zones, bands, base_alt_m=0.0, max_window_nodes=39)
+    assert caught.value.field == "zones"
+
+
 #: Box corners in sixteenths of a metre: every distance to a node or an edge then differs from
 #: the margins (0.3 and 0.8 m are no such distance), so no test hangs on a rounding tie.
 SIXTEENTHS = st.integers(-56, 8), st.integers(-8, 56)

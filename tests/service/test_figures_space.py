@@ -38,6 +38,7 @@ from service.figures.space import Lattice
 from service.figures.space_lattice import CUBE_MARKERS_MAX, VOXEL_MAX, lattice_figure
 from service.pipeline import make_plan
 from service.schemas import PlanRequest, paper_example
+from tests.service.test_figures import gid, gids_starting, legend_texts
 
 #: Positions are whole multiples of the cell and the layer height drawn from the planner's own
 #: coordinates: rounding is ~1e-14 m, a misplaced voxel is off by a cell or a layer.
@@ -76,20 +77,6 @@ def space_request(**extra) -> dict:
 def planned(request: dict) -> tuple[dict, dict]:
     model = PlanRequest.model_validate(request)
     return make_plan(model), json.loads(model.model_dump_json(by_alias=True))
-
-
-def gid(fig, name: str):
-    found = fig.findobj(lambda artist: artist.get_gid() == name)
-    assert len(found) == 1, f"{len(found)} artists with gid {name!r}"
-    return found[0]
-
-
-def gids_starting(fig, prefix: str) -> list:
-    return fig.findobj(lambda artist: (artist.get_gid() or "").startswith(prefix))
-
-
-def legend_texts(fig) -> list[str]:
-    return [text.get_text() for legend in fig.legends for text in legend.get_texts()]
 
 
 def cube_corners(collection) -> np.ndarray:

@@ -10,6 +10,7 @@ import pytest
 
 from service.pages.plan import plan_page
 from tests.service.test_page import PAGE_TAGS, SCRIPT, SCRIPT_ESCAPED, Page, planned, stored
+from tests.service.test_zones_space import ASIDE_M, corridor, wall
 from tests.service.zoned_plans import MARGIN_M, MIN_TURN_RADIUS_M, fallback_request, zoned_request
 
 
@@ -109,6 +110,41 @@ def test_violations_in_a_document_are_counted_and_tabled(zoned):
          "at arc length (m)": "12.50"}]
 
 
+def test_a_3d_plan_says_which_zones_the_fence_leaves_out_and_where_it_cuts_into_them():
+    # A wall below 35 m (planned over, left out of the fence) and a zone aside at every altitude.
+    document, request = planned(corridor(wall(ceiling_m=35),
+                                         {"kind": "exclusion", "polygon_m": ASIDE_M}))
+    zones = document["zones"]
+    assert (zones["not_in_fence"], zones["banded_violations"]) == (["zones[0]"], [])
+    page = Page(plan_page(stored(document), request))
+    text = facts(page)
+    assert ("not in the fence zones[0] (altitude bounds, which a MAVLink fence has not: "
+            "planned around in 3-D)") in text
+    assert "violations in 3-D none" in text
+    assert [row["altitudes (m above home)"] for row in page.rows("zones")] == [
+        "below 35", "every altitude"]
+    assert "violations in 3-D" not in page.tables
+    # A curve that cut into the wall: counted in the summary and tabled.
+    cut = copy.deepcopy(document)
+    cut["zones"]["banded_violations"] = [
+        {"zone": "zones[0]", "kind": "exclusion", "clearance_m": 0.0, "at_m": 18.25}]
+    page = Page(plan_page(stored(cut), request))
+    assert "violations in 3-D 1" in facts(page)
+    assert page.rows("violations in 3-D") == [
+        {"zone": "zones[0]", "kind": "exclusion", "clearance (m)": "0.00",
+         "at arc length (m)": "18.25"}]
+
+
+def test_a_2d_plans_zones_table_has_no_altitudes_and_its_facts_no_3d_check(zoned):
+    document, request = zoned
+    assert document["zones"]["not_in_fence"] == []
+    page = Page(plan_page(document, request))
+    assert "altitudes (m above home)" not in page.rows("zones")[0]
+    text = facts(page)
+    assert "not in the fence" not in text
+    assert "violations in 3-D" not in text
+
+
 def test_cost_zones_alone_have_no_clearance_to_give():
     document, request = planned(zoned_request(zones=[zoned_request()["zones"][3]]))
     text = facts(Page(plan_page(stored(document), request)))
@@ -132,12 +168,16 @@ def test_every_zone_text_of_a_document_is_shown_escaped(fallback):
     zones["fallback"] = SCRIPT
     zones["attempts"][0]["violated"] = [SCRIPT]
     zones["attempts"][0]["kind"] = SCRIPT
+    zones["not_in_fence"] = [SCRIPT]
+    zones["banded_violations"] = [{"zone": SCRIPT, "kind": SCRIPT, "clearance_m": 0.0,
+                                   "at_m": 1.0}]
     request["zones"][0]["kind"] = SCRIPT  # a store file edited by hand
     html = plan_page(document, request)
     assert "<script" not in html.lower()
     page = Page(html)
     assert set(page.tags) <= PAGE_TAGS
     # The fallback fact (its kind and the zone it came near), the violation's zone and kind,
-    # the attempt's kind and zone, the zone's kind.
-    assert html.count(SCRIPT_ESCAPED) >= 7
-    assert "".join(page.text).count(SCRIPT) >= 7
+    # the attempt's kind and zone, the zone's kind; the zone not in the fence, the 3-D
+    # violation's zone and kind.
+    assert html.count(SCRIPT_ESCAPED) >= 10
+    assert "".join(page.text).count(SCRIPT) >= 10

@@ -131,6 +131,20 @@ def test_the_banded_check_reports_a_curve_through_a_band_and_not_one_above_it() 
     assert banded_check(space, at(20.0)) == ()  # 40 m: above the ceiling
 
 
+def test_zones_in_many_bands_are_held_to_one_bound_in_all(make_client, assert_problem) -> None:
+    # A 16-voxel limit lets the zones' work cover 10 x 16 voxels in all. Each band is folded
+    # into the plane (5 voxels) of every layer it meets: a cost zone over the corridor from
+    # floor_m up meets all 3 layers, 15 voxels a band: 10 bands cover 150, 11 more than 160.
+    client = make_client(max_grid_nodes=16)
+    dearer = {"kind": "cost", "factor": {"distance": 2},
+              "polygon_m": [[5, -5], [-5, -5], [-5, 45], [5, 45]]}
+    bands = [dearer | {"floor_m": floor} for floor in range(11)]
+    assert client.post("/plan", json=corridor(*bands[:10])).status_code == 201
+    problem = assert_problem(client.post("/plan", json=corridor(*bands)), 422, "zones")
+    assert "11 altitude bands cover 165 voxels in all" in problem["detail"]
+    assert "more than the limit of 160" in problem["detail"]
+
+
 @pytest.mark.parametrize(("zone", "field"), [
     ({"kind": "inclusion", "polygon_m": WALL_M, "floor_m": 10}, "zones[0].floor_m"),
     ({"kind": "inclusion", "polygon_m": WALL_M, "ceiling_m": 10}, "zones[0].ceiling_m"),
