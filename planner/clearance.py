@@ -218,13 +218,13 @@ def check_turns(report: CurveReport, min_turn_radius_m: float, *, cell_size_m: f
     samples = check_samples(report.curve, cell_size_m)
     tight = np.abs(samples.kappa) * min_turn_radius_m > 1.0
     stretches = []
-    for start, stop in _runs(tight):
+    for start, stop in flagged_runs(tight):
         worst = float(np.nanmax(np.abs(samples.kappa[start:stop])))
         stretches.append((float(samples.s[start]), float(samples.s[stop - 1]), 1.0 / worst))
     return TurnCheck(min_turn_radius_m, report.summary.min_radius_m, tuple(stretches))
 
 
-def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
+def flagged_runs(flags: np.ndarray) -> list[tuple[int, int]]:
     """``[start, stop)`` of each run of True in ``flags``."""
     edges = np.flatnonzero(np.diff(np.concatenate(([0], flags.astype(np.int8), [0]))))
     return list(zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True))

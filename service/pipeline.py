@@ -273,7 +273,7 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
         "zones": (None if zoned is None
                   else zones_document(zoned, flight, request.margin_m, banded)),
         "vehicle": vehicle,
-        "space": space_document(request, grid) if isinstance(grid, SpaceGrid) else None,
+        "space": space_document(request, grid, chosen) if isinstance(grid, SpaceGrid) else None,
         "timings_ms": watch.ms,
     }
 

@@ -12,6 +12,8 @@ from typing import Any
 
 from planner.space.energy import EnergyModel
 from planner.space.grid import SpaceGrid, terrain_blocked
+from planner.space.terrain import terrain_clearance
+from planner.tiebreak import CurveReport
 from service.schemas import PlanRequest
 
 
@@ -53,12 +55,22 @@ def build_space_grid(request: PlanRequest) -> SpaceGrid:
     return grid
 
 
-def space_document(request: PlanRequest, grid: SpaceGrid) -> dict[str, Any]:
-    """The plan document's ``"space"``: the lattice's altitudes and how many voxels are closed."""
+def space_document(request: PlanRequest, grid: SpaceGrid,
+                   flown: CurveReport) -> dict[str, Any]:
+    """The plan document's ``"space"``: the lattice's altitudes, how many voxels are closed,
+    and how high the flown curve stays above the terrain (null without terrain)."""
+    spec = request.grid
+    terrain = None
+    if spec.terrain_m is not None and flown.curve.dimension == 3:
+        terrain = terrain_clearance(
+            flown, spec.terrain_m, base_alt_m=base_alt_m(request), cell_size_m=spec.cell_size_m,
+            clearance_m=spec.terrain_clearance_m,
+        ).as_dict()
     return {
         "layers": grid.layers,
         "layer_height_m": grid.layer_height_m,
         "base_alt_m": base_alt_m(request),
-        "terrain_clearance_m": request.grid.terrain_clearance_m,
+        "terrain_clearance_m": spec.terrain_clearance_m,
         "blocked_voxels": int(grid.blocked.sum()),
+        "terrain": terrain,
     }

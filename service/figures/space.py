@@ -18,9 +18,9 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from scipy.ndimage import map_coordinates
 
 from planner.space.grid import terrain_blocked
+from planner.space.terrain import ground_under
 
 #: Both 3-D figures draw the ground alike: its surface (or its profile under the curve) light,
 #: the voxels it closes and the clearance line above it darker.
@@ -81,10 +81,7 @@ class Lattice:
         edge's height beyond the lattice."""
         if self.terrain_m is None:
             raise ValueError("the lattice has no terrain")
-        col = -east_north[:, 0] / self.cell_size_m
-        row = east_north[:, 1] / self.cell_size_m
-        return map_coordinates(np.asarray(self.terrain_m, dtype=np.float64), [row, col],
-                               order=1, mode="nearest")
+        return ground_under(self.terrain_m, self.cell_size_m, east_north)
 
     def extent(self) -> np.ndarray:
         """Float64 ``(3, 2)``: the east, north and altitude ranges the lattice and its terrain

@@ -501,6 +501,29 @@ class UploadStatusDocument(BaseModel):
     problem: Problem | None = Field(default=None, description="What went wrong, once it failed.")
 
 
+class BelowStretchDocument(BaseModel):
+    """A stretch of the flown curve nearer to the ground than the clearance."""
+
+    model_config = _example({"from_m": 61.5, "to_m": 70.25})
+
+    from_m: float = Field(description="Where it starts, metres along the curve.")
+    to_m: float = Field(description="Where it ends.")
+
+
+class TerrainDocument(BaseModel):
+    """How high the flown curve stays above the terrain: the lattice keeps the clearance at
+    its voxels, and the curve, which flies between them and cuts corners, is measured too."""
+
+    model_config = _example({"clearance_m": 10.0, "min_height_m": 12.4, "at_m": 96.0,
+                             "ok": True, "below": []})
+
+    clearance_m: float = Field(description="The request's terrain_clearance_m.")
+    min_height_m: float = Field(description="The curve's smallest height above the ground.")
+    at_m: float = Field(description="Where that is, metres along the curve.")
+    ok: bool = Field(description="Whether the curve keeps the clearance everywhere.")
+    below: list[BelowStretchDocument] = Field(description="Where it comes nearer.")
+
+
 class SpaceDocument(BaseModel):
     """A lattice with layers: where its layers are, and how many voxels are closed."""
 
@@ -512,6 +535,8 @@ class SpaceDocument(BaseModel):
     base_alt_m: float = Field(description="Layer 0's altitude above home, metres.")
     terrain_clearance_m: float = Field(description="Clearance kept above the terrain, metres.")
     blocked_voxels: int = Field(description="Voxels closed: blocked, or under the terrain.")
+    terrain: TerrainDocument | None = Field(
+        default=None, description="The flown curve over the terrain; null without terrain_m.")
 
 
 class PlanDocument(BaseModel):

@@ -4,6 +4,7 @@ one layer plans as the plane does, and every bad 3-D input is a 422 naming its f
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -12,7 +13,7 @@ import pytest
 from mavlink.mission import diff_items, item_from_dict, mission_from_dict
 from mavlink.mission.files import loads_plan, loads_waypoints
 from mavlink.mission.items import Command
-from service.schemas import paper_example
+from service.schemas import EXAMPLES_DIR, paper_example
 
 ORIGIN = {"lat": 47.397742, "lon": 8.545594, "alt_m": 488.0}
 
@@ -49,7 +50,7 @@ def layer_of(node: int, rows: int, cols: int) -> int:
 def test_a_plan_on_layers_flies_each_waypoint_at_base_alt_plus_its_height(client):
     plan = planned(client, lattice())
     assert plan["space"] == {"layers": 3, "layer_height_m": 10.0, "base_alt_m": 20.0,
-                             "terrain_clearance_m": 10.0, "blocked_voxels": 0}
+                             "terrain_clearance_m": 10.0, "blocked_voxels": 0, "terrain": None}
     assert plan["path"]["nodes"][0] == 1
     assert plan["path"]["nodes"][-1] == 48
     assert np.asarray(plan["curve"]["points"]).shape[1] == 3
@@ -93,6 +94,23 @@ def test_a_ridge_is_climbed_over_and_descended_after(client):
     assert layers[0] == 0
     assert layers[-1] == 0
     assert plan["path"]["costs"]["distance"] == 4 + 2 + 2  # 4 west, 2 up, 2 down
+    # The flown curve is measured over the terrain too: it rounds the corners of the climb.
+    terrain = plan["space"]["terrain"]
+    assert terrain["clearance_m"] == 5.0
+    assert terrain["ok"] is (terrain["below"] == []) is (terrain["min_height_m"] >= 5.0)
+
+
+def test_the_bundled_ridge_example_crosses_at_the_saddle_within_the_vehicles_limits(client):
+    request = json.loads((EXAMPLES_DIR / "ridge-3d.json").read_text())
+    plan = planned(client, request)
+    layers = [layer_of(node, 6, 8) for node in plan["path"]["nodes"]]
+    at_ridge = [(node - 1) % 48 for node in plan["path"]["nodes"] if (node - 1) % 8 == 4]
+    # Energy: the cheapest crossing climbs the least, over the 25 m saddle (rows 2 and 3) at
+    # layer 2 (40 m >= 25 + 10), not the 35 m or 40 m flanks.
+    assert [voxel // 8 for voxel in at_ridge] in ([2], [3]) and max(layers) == 2
+    assert layers[0] == layers[-1] == 0
+    assert plan["vehicle"]["ok"] and plan["vehicle"]["climb"]["exceeded"] == []
+    assert plan["space"]["blocked_voxels"] == 28
 
 
 def test_a_lattice_of_one_layer_plans_exactly_as_the_plane(client):
