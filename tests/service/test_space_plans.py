@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from pymavlink import mavwp
 
 from mavlink.mission import diff_items, item_from_dict, mission_from_dict
 from mavlink.mission.files import loads_plan, loads_waypoints
@@ -82,6 +83,19 @@ def test_the_mission_files_and_the_upload_carry_every_altitude(embedded):
     assert len({item.z for item in held if item.command == Command.NAV_WAYPOINT}) > 1
 
 
+def test_pymavlink_reads_each_waypoints_altitude_from_the_wpl_file(client, tmp_path):
+    plan = planned(client, lattice())
+    path = tmp_path / "mission.waypoints"
+    path.write_text(client.get(f"/plans/{plan['id']}/mission.waypoints").text)
+    loader = mavwp.MAVWPLoader()
+    loader.load(str(path))
+    flown = [w for w in loader.wpoints[1:] if w.command == Command.NAV_WAYPOINT]
+    assert [np.float32(w.z) for w in flown] == [
+        np.float32(20.0 + waypoint["up_m"]) for waypoint in plan["waypoints"]
+    ]
+    assert {w.frame for w in flown} == {3}
+
+
 def test_a_ridge_is_climbed_over_and_descended_after(client):
     plan = planned(client, ridge())
     layers = [layer_of(node, 1, 5) for node in plan["path"]["nodes"]]
@@ -107,9 +121,11 @@ def test_the_bundled_ridge_example_crosses_at_the_saddle_within_the_vehicles_lim
     at_ridge = [(node - 1) % 48 for node in plan["path"]["nodes"] if (node - 1) % 8 == 4]
     # Energy: the cheapest crossing climbs the least, over the 25 m saddle (rows 2 and 3) at
     # layer 2 (40 m >= 25 + 10), not the 35 m or 40 m flanks.
-    assert [voxel // 8 for voxel in at_ridge] in ([2], [3]) and max(layers) == 2
+    assert [voxel // 8 for voxel in at_ridge] in ([2], [3])
+    assert max(layers) == 2
     assert layers[0] == layers[-1] == 0
-    assert plan["vehicle"]["ok"] and plan["vehicle"]["climb"]["exceeded"] == []
+    assert plan["vehicle"]["ok"]
+    assert plan["vehicle"]["climb"]["exceeded"] == []
     assert plan["space"]["blocked_voxels"] == 28
 
 
