@@ -21,8 +21,10 @@ with named baselines measured in the same run.
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import bezier
 import mpmath
@@ -39,6 +41,11 @@ from planner.curvature import (
 )
 from planner.curve import make_curve
 from planner.tiebreak import rank_by_curvature
+
+# The 60-digit torsion oracle is the test suite's (tests/planner/test_torsion.py): one reference,
+# the one the tests hold the code to, measures the bench's accuracy too.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from tests.planner.test_torsion import mp_curvature_and_torsion
 
 
 def best_of(function: Callable[[], object], repeat: int) -> float:
@@ -241,28 +248,6 @@ def space_path(edges: int, seed: int) -> np.ndarray:
     moves = np.random.default_rng(seed).integers(0, 3, edges)
     steps = np.eye(3)[moves] * [-1.0, 1.0, 1.0]
     return np.cumsum(np.vstack([np.zeros(3), steps]), axis=0)
-
-
-def mp_curvature_and_torsion(points: np.ndarray, t: float) -> tuple[float, float]:
-    """60-digit reference: curvature and torsion from the Bernstein form of the first three
-    derivatives (the path's differences are small integers, exact in any precision)."""
-    with mpmath.workdps(60):
-        n, tt = len(points) - 1, mpmath.mpf(t)
-
-        def derivative(order: int) -> list[mpmath.mpf]:
-            degree, values, ratio = n - order, [(1 - tt) ** (n - order)], tt / (1 - tt)
-            for i in range(1, degree + 1):
-                values.append(values[-1] * ratio * (degree - i + 1) / i)
-            steps = np.diff(points, n=order, axis=0)
-            return [mpmath.ff(n, order) * mpmath.fdot(values, [mpmath.mpf(float(v)) for v in c])
-                    for c in steps.T]
-
-        a, b, c = derivative(1), derivative(2), derivative(3)
-        cross = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-        square = mpmath.fsum(x * x for x in cross)
-        speed = mpmath.sqrt(mpmath.fsum(x * x for x in a))
-        torsion = mpmath.fsum(x * y for x, y in zip(cross, c, strict=True)) / square
-        return float(mpmath.sqrt(square) / speed**3), float(torsion)
 
 
 def space_degree() -> None:

@@ -18,8 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from functools import cached_property, partial
-from types import MappingProxyType
+from functools import partial
 from typing import ClassVar
 
 import numpy as np
@@ -28,22 +27,15 @@ from numpy.typing import ArrayLike
 from planner import weights
 from planner.checks import check_cell_size, check_integer
 from planner.errors import GridError
-from planner.moves import (
-    DELTA_TO_DIRECTION,
-    DIRECTION_ORDER,
-    DIRECTIONS,
-    check_moves,
-    node_rc,
-    off_grid,
-    shifted,
-)
+from planner.lattice_weights import WeightedLattice
+from planner.moves import DELTA_TO_DIRECTION, DIRECTIONS, check_moves, node_rc
 
 #: The service reads the directions from here, beside the grid they index.
 __all__ = ["DIRECTIONS", "Grid"]
 
 
 @dataclass(frozen=True, eq=False, repr=False)
-class Grid:
+class Grid(WeightedLattice):
     """A rows x cols lattice with named, non-negative edge weights (see the module docstring).
 
     Build one with :meth:`from_edges` (the paper's matrix form), :meth:`from_arrays` (one
@@ -60,66 +52,20 @@ class Grid:
     blocked: np.ndarray
     cell_size_m: float = 1.0
 
+    #: How messages name the lattice and its axes (:mod:`planner.lattice_weights`).
+    noun: ClassVar[str] = "grid"
+    axes: ClassVar[str] = "rows, cols"
+
     def __post_init__(self) -> None:
         rows = check_integer("grid.rows", self.rows, 1, GridError)
         cols = check_integer("grid.cols", self.cols, 1, GridError)
         cell = check_cell_size(self.cell_size_m, GridError)
-        objectives = tuple(self.objectives)
-        if not objectives:
-            raise GridError("objectives", "must name at least one objective")
-        for name in objectives:
-            weights.check_objective_name("objectives", name)
-        if len(set(objectives)) != len(objectives):
-            raise GridError("objectives", f"names must be unique, got {objectives!r}")
-        blocked = np.array(self.blocked, dtype=bool)
-        if blocked.shape != (rows, cols):
-            raise GridError(
-                "blocked", f"shape {blocked.shape} does not match the grid {(rows, cols)}"
-            )
-        shape = (len(objectives), rows, cols)
-        costs = {  # canonical order, whatever order the caller used
-            direction: _checked_costs(direction, self.edge_costs[direction], shape)
-            for direction in DIRECTION_ORDER if direction in self.edge_costs
-        }
-        unknown = set(self.edge_costs) - set(DIRECTION_ORDER)
-        if unknown:
-            raise GridError("edge_costs", f"unknown directions {sorted(unknown)}")
-        for array in (*costs.values(), blocked):
-            array.setflags(write=False)
-        object.__setattr__(self, "rows", rows)
-        object.__setattr__(self, "cols", cols)
-        object.__setattr__(self, "cell_size_m", cell)
-        object.__setattr__(self, "objectives", objectives)
-        object.__setattr__(self, "blocked", blocked)
-        object.__setattr__(self, "edge_costs", MappingProxyType(costs))
-
-    @cached_property
-    def _closed(self) -> Mapping[str, np.ndarray]:
-        """Per direction, bool ``(rows, cols)``: the edge does not exist or touches a blocked
-        node. Derived once, when a solver first asks (the grid is immutable)."""
-        closed: dict[str, np.ndarray] = {}
-        any_blocked = bool(self.blocked.any())
-        for direction, costs in self.edge_costs.items():
-            # An edge leaving the grid is absent (NaN), so with nothing blocked absence is all.
-            closed_here = np.isnan(costs[0])
-            if any_blocked:
-                closed_here |= self.blocked
-                closed_here |= shifted(self.blocked, *DIRECTIONS[direction], fill=True)
-            closed_here.setflags(write=False)
-            closed[direction] = closed_here
-        return MappingProxyType(closed)
-
-    @cached_property
-    def _flat_costs(self) -> tuple[memoryview | None, ...]:
-        """Per direction code (index into :data:`DIRECTION_ORDER`): the edge weights as one flat
-        memoryview, objective ``k`` of the edge leaving node ``u = r * cols + c`` at
-        ``k * rows * cols + u`` (``None`` for a direction without edges). Its items are Python
-        floats, the same doubles: what :func:`planner.paths.make_path` reads when it walks a
-        short path move by move."""
-        return tuple(
-            memoryview(self.edge_costs[d].reshape(-1)) if d in self.edge_costs else None
-            for d in DIRECTION_ORDER
-        )
+        objectives = self._checked_objectives()
+        blocked = self._checked_blocked((rows, cols))
+        costs = self._checked_edge_costs((len(objectives), rows, cols))
+        self._check_directions()
+        self._freeze(costs, blocked, rows=rows, cols=cols, cell_size_m=cell,
+                     objectives=objectives)
 
     # ----------------------------------------------------------------- constructors
 
@@ -247,12 +193,7 @@ class Grid:
         """Float64 ``(n_objectives, r, c)`` over the ``[rows, cols]`` window: the weights of the
         edges leaving each node in ``direction``, ``inf`` where the edge cannot be travelled (it
         does not exist, leaves the grid, or touches a blocked node). A fresh array."""
-        costs = self.edge_costs.get(direction)
-        if costs is None:
-            return np.full((len(self.objectives), *self._window(rows, cols)), np.inf)
-        out = costs[:, rows, cols].copy()
-        np.copyto(out, np.inf, where=self._closed[direction][rows, cols])
-        return out
+        return self._travel_costs(direction, (rows, cols))
 
     def scalar_costs(self, direction: str, weights: np.ndarray, rows: slice = slice(None),
                      cols: slice = slice(None)) -> np.ndarray:
@@ -262,32 +203,13 @@ class Grid:
         ``weights`` is float64 ``(n_objectives,)``, finite, >= 0. A single objective with weight 1
         is copied, not multiplied, so its sums stay exactly those of the user's numbers.
         """
-        costs = self.edge_costs.get(direction)
-        if costs is None:
-            return np.full(self._window(rows, cols), np.inf)
-        listed = weights.tolist()
-        nonzero = [k for k, weight in enumerate(listed) if weight]
-        if len(nonzero) == 1 and listed[nonzero[0]] == 1.0:
-            out = costs[nonzero[0], rows, cols].copy()
-        elif all(weight == 1.0 for weight in listed):  # combined: plain sums, no multiplications
-            out = costs[:, rows, cols].sum(axis=0)
-        else:
-            out = np.tensordot(weights, costs[:, rows, cols], axes=1)
-        np.copyto(out, np.inf, where=self._closed[direction][rows, cols])
-        return out
+        return self._scalar_costs(direction, weights, (rows, cols))
 
     def is_blocked(self, node_id: int) -> bool:
         row, col = self.node_rc(node_id)
         return bool(self.blocked[row, col])
 
     # ----------------------------------------------------------------- helpers
-
-    def _window(self, rows: slice, cols: slice) -> tuple[int, int]:
-        return len(range(*rows.indices(self.rows))), len(range(*cols.indices(self.cols)))
-
-    @property
-    def _size(self) -> str:
-        return f"{self.rows} x {self.cols}"
 
     @property
     def _ids(self) -> str:
@@ -300,22 +222,3 @@ class Grid:
             f"cell_size_m={self.cell_size_m})"
         )
 
-
-def _checked_costs(direction: str, value: ArrayLike, shape: tuple[int, int, int]) -> np.ndarray:
-    """A read-only-to-be float64 copy of ``edge_costs[direction]``, checked as a whole: its
-    shape, absence (NaN) in every objective or none, weights finite and >= 0, and no edge that
-    leaves the grid."""
-    array = np.array(value, dtype=np.float64)
-    where = f"edge_costs.{direction}"
-    if array.shape != shape:
-        raise GridError(
-            where, f"shape {array.shape} must be (n_objectives, rows, cols) = {shape}"
-        )
-    absent = np.isnan(array)
-    if (absent != absent[0]).any():
-        raise GridError(where, "an edge must be absent (NaN) in every objective or none")
-    if ((array < 0) | np.isinf(array)).any():
-        raise GridError(where, "weights must be finite and >= 0 (NaN = no edge)")
-    if not all(strip.all() for strip in off_grid(absent, direction)):
-        raise GridError(where, "edges leaving the grid must be NaN")
-    return array

@@ -122,11 +122,19 @@ def shifted_nd(values: np.ndarray, delta: tuple[int, ...], fill: object) -> np.n
     """``out[i] = values[i + delta]`` over the first ``len(delta)`` axes, ``fill`` where that
     index is off the lattice: what the node one move away holds. A fresh array."""
     out = np.full_like(values, fill)
-    target, source = [], []
-    for step, size in zip(delta, values.shape, strict=False):
-        target.append(slice(max(0, -step), size - max(0, step)))
-        source.append(slice(max(0, step), size + min(0, step)))
-    out[tuple(target)] = values[tuple(source)]
+    target: tuple[slice, ...] = ()
+    source: tuple[slice, ...] = ()
+    for step, size in zip(delta, values.shape, strict=False):  # tuples, not lists to convert
+        if step > 0:
+            target += (slice(0, size - step),)
+            source += (slice(step, None),)
+        elif step < 0:
+            target += (slice(-step, None),)
+            source += (slice(0, size + step),)
+        else:
+            target += (slice(None),)
+            source += (slice(None),)
+    out[target] = values[source]
     return out
 
 

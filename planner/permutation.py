@@ -38,7 +38,7 @@ from __future__ import annotations
 import functools
 import itertools
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -123,10 +123,9 @@ def _expand(north: np.ndarray, west: np.ndarray, row: int, col: int, max_north: 
     return _Tree(cost, used, parents, codes, nodes)
 
 
-def _trees(north: np.ndarray,
-           west: np.ndarray) -> tuple[_Tree, list[tuple[np.ndarray, np.ndarray, _Tree]]]:
+def _trees(north: np.ndarray, west: np.ndarray) -> tuple[_Tree, list[tuple[np.ndarray, _Tree]]]:
     """The prefix tree to the split depth and, per north count ``k`` of its last level, the
-    group ``(prefix indices in lexicographic order, prefix costs, suffix tree)``."""
+    group ``(prefix indices in lexicographic order, suffix tree)``."""
     rows, cols = north.shape
     n_north, n_west = rows - 1, cols - 1
     length = n_north + n_west
@@ -137,13 +136,13 @@ def _trees(north: np.ndarray,
         members = np.flatnonzero(prefixes.north_used == k)
         suffixes = _expand(north, west, k, split - k, n_north - k, n_west - (split - k),
                            length - split)
-        groups.append((members, prefixes.cost[members], suffixes))
+        groups.append((members, suffixes))
     return prefixes, groups
 
 
 @dataclass(frozen=True)
 class _Block:
-    """Leaves ``prefixes[lo:hi] x suffixes[first:last]`` of one group, and their least cost."""
+    """Leaves ``members[lo:hi] x suffixes[first:last]`` of one group, and their least cost."""
 
     group: int
     lo: int
@@ -151,6 +150,70 @@ class _Block:
     first: int
     last: int
     least: float
+
+
+@dataclass(frozen=True)
+class Leaves:
+    """What :func:`cost_leaves` found: the least cost, the number of leaves within
+    :data:`~planner.paths.TIE_RTOL` of it, the first ``tie_cap`` of those and the leaves costed."""
+
+    best: float
+    count: int
+    ties: list[tuple[int, int, int]]  # (prefix, group, suffix in the group), lexicographic
+    examined: int
+
+
+def cost_leaves(prefix_cost: np.ndarray, groups: Sequence[tuple[np.ndarray, np.ndarray]],
+                tie_cap: int) -> Leaves:
+    """Cost every leaf (prefix, suffix) of the trees, in blocks of at most :data:`BLOCK_LEAVES`,
+    and find the least and its ties: the shared step of the plane's and the lattice's methods,
+    whatever the moves.
+
+    ``prefix_cost`` is float64 ``(P,)``, the cost of each prefix; ``groups`` lists, per end node
+    of the prefixes, ``(members, suffix_cost)``: the indices of the prefixes ending there, in
+    lexicographic order, and the costs of the suffixes from there, in lexicographic order. Leaf
+    ``(p, q)`` costs ``prefix_cost[p] + suffix_cost[q]``. The ties are those of the least
+    prefix indices, then suffix indices: lexicographic order of the whole paths, a prefix being
+    in one group. No ties when the least is not finite.
+    """
+    buffer = np.empty(BLOCK_LEAVES)
+    blocks: list[_Block] = []
+    examined = 0
+    for g, (members, suffix_cost) in enumerate(groups):
+        member_cost = prefix_cost[members]
+        width = min(len(suffix_cost), BLOCK_LEAVES)
+        height = BLOCK_LEAVES // width
+        for lo in range(0, len(members), height):
+            hi = min(lo + height, len(members))
+            for first in range(0, len(suffix_cost), width):
+                last = min(first + width, len(suffix_cost))
+                leaves = buffer[: (hi - lo) * (last - first)].reshape(hi - lo, last - first)
+                np.add(member_cost[lo:hi, None], suffix_cost[None, first:last], out=leaves)
+                blocks.append(_Block(g, lo, hi, first, last, float(leaves.min())))
+                examined += leaves.size
+    best = min(block.least for block in blocks)
+    if not np.isfinite(best):
+        return Leaves(best, 0, [], examined)
+
+    # Second look at the blocks that hold an optimum: count the ties and keep the first tie_cap
+    # of each block (row-major order within a block is lexicographic), then the first overall.
+    threshold = best + TIE_RTOL * best
+    count = 0
+    candidates: list[tuple[int, int, int]] = []
+    for block in blocks:
+        if block.least > threshold:
+            continue
+        members, suffix_cost = groups[block.group]
+        tied = (prefix_cost[members[block.lo:block.hi], None]
+                + suffix_cost[None, block.first:block.last]) <= threshold
+        count += int(np.count_nonzero(tied))
+        rows_at, columns_at = np.nonzero(tied)
+        rows_at, columns_at = rows_at[:tie_cap], columns_at[:tie_cap]
+        candidates.extend(zip(members[block.lo + rows_at].tolist(),
+                              [block.group] * len(rows_at),
+                              (block.first + columns_at).tolist(), strict=True))
+    candidates.sort()
+    return Leaves(best, count, candidates[:tie_cap], examined)
 
 
 def optimum(north: np.ndarray, west: np.ndarray, tie_cap: int, max_paths: int) -> Optimum:
@@ -177,49 +240,15 @@ def optimum(north: np.ndarray, west: np.ndarray, tie_cap: int, max_paths: int) -
     if total * length <= SMALL_TABLE_ENTRIES:
         return _small_optimum(north, west, tie_cap)
     prefixes, groups = _trees(north, west)
-    buffer = np.empty(BLOCK_LEAVES)
-    blocks: list[_Block] = []
-    examined = 0
-    for g, (members, prefix_cost, suffixes) in enumerate(groups):
-        width = min(len(suffixes.cost), BLOCK_LEAVES)
-        height = BLOCK_LEAVES // width
-        for lo in range(0, len(members), height):
-            hi = min(lo + height, len(members))
-            for first in range(0, len(suffixes.cost), width):
-                last = min(first + width, len(suffixes.cost))
-                leaves = buffer[: (hi - lo) * (last - first)].reshape(hi - lo, last - first)
-                np.add(prefix_cost[lo:hi, None], suffixes.cost[None, first:last], out=leaves)
-                blocks.append(_Block(g, lo, hi, first, last, float(leaves.min())))
-                examined += leaves.size
-    best = min(block.least for block in blocks)
-    work = prefixes.nodes + sum(suffixes.nodes for _, _, suffixes in groups) + examined
-    if not np.isfinite(best):
-        return Optimum(best, [], 0, examined, work)
-
-    # Second look at the blocks that hold an optimum: count the ties and keep the first tie_cap
-    # of each block (row-major order within a block is lexicographic), then the first overall.
-    threshold = best + TIE_RTOL * best
-    count = 0
-    candidates: list[tuple[int, int, int]] = []  # (prefix index, suffix index, group)
-    for block in blocks:
-        if block.least > threshold:
-            continue
-        members, prefix_cost, suffixes = groups[block.group]
-        tied = (prefix_cost[block.lo:block.hi, None]
-                + suffixes.cost[None, block.first:block.last]) <= threshold
-        count += int(np.count_nonzero(tied))
-        rows_at, columns_at = np.nonzero(tied)
-        rows_at, columns_at = rows_at[:tie_cap], columns_at[:tie_cap]
-        candidates.extend(zip(members[block.lo + rows_at].tolist(),
-                              (block.first + columns_at).tolist(),
-                              [block.group] * len(rows_at), strict=True))
-    candidates.sort()
+    found = cost_leaves(prefixes.cost, [(members, suffixes.cost) for members, suffixes in groups],
+                        tie_cap)
+    work = prefixes.nodes + sum(suffixes.nodes for _, suffixes in groups) + found.examined
     first = []
-    for prefix, suffix, group in candidates[:tie_cap]:
+    for prefix, group, suffix in found.ties:
         head = prefixes.codes_of(np.array([prefix]))[0]
-        tail = groups[group][2].codes_of(np.array([suffix]))[0]
+        tail = groups[group][1].codes_of(np.array([suffix]))[0]
         first.append([*head.tolist(), *tail.tolist()])
-    return Optimum(best, first, count, examined, work)
+    return Optimum(found.best, first, found.count, found.examined, work)
 
 
 @dataclass(frozen=True)
@@ -247,7 +276,7 @@ def _small_table(rows: int, cols: int) -> _Table:
     col = np.arange(length) - row
     edges = ((codes * rows + row) * cols + col).T.astype(np.int32)  # C-contiguous (L, P)
     prefixes, groups = _trees(zeros, zeros)
-    tree_nodes = prefixes.nodes + sum(suffixes.nodes for _, _, suffixes in groups)
+    tree_nodes = prefixes.nodes + sum(suffixes.nodes for _, suffixes in groups)
     codes = codes.astype(np.int8)
     for array in (edges, codes):
         array.setflags(write=False)

@@ -32,8 +32,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from functools import cached_property, partial
-from types import MappingProxyType
+from functools import partial
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
@@ -43,10 +42,10 @@ from planner import weights
 from planner.checks import check_cell_size, check_integer, check_positive, is_number
 from planner.errors import GridError
 from planner.grid import Grid
-from planner.moves import DIRECTION_ORDER, leaves_lattice, shifted_nd
+from planner.lattice_weights import WeightedLattice
+from planner.moves import DIRECTION_ORDER
 from planner.space.moves import (
     DELTA_TO_DIRECTION_3D,
-    DIRECTION_ORDER_3D,
     DIRECTIONS_3D,
     check_moves_3d,
     node_lrc,
@@ -85,7 +84,7 @@ def check_layer_height(layer_height_m: object) -> float:
 
 
 @dataclass(frozen=True, eq=False, repr=False)
-class SpaceGrid:
+class SpaceGrid(WeightedLattice):
     """A layers x rows x cols lattice with named, non-negative edge weights (module docstring).
 
     Build one with :meth:`from_edges` (the paper's matrix form, 3-D ids), :meth:`from_arrays`
@@ -106,64 +105,22 @@ class SpaceGrid:
     #: The lattice's moves: direction name -> ``(dlayer, drow, dcol)``, in listing order.
     deltas: ClassVar[Mapping[str, tuple[int, ...]]] = DIRECTIONS_3D
 
+    #: How messages name the lattice and its axes (:mod:`planner.lattice_weights`).
+    noun: ClassVar[str] = "lattice"
+    axes: ClassVar[str] = "layers, rows, cols"
+
     def __post_init__(self) -> None:
         layers = check_layers(self.layers)
         rows = check_integer("grid.rows", self.rows, 1, GridError)
         cols = check_integer("grid.cols", self.cols, 1, GridError)
         cell = check_cell_size(self.cell_size_m, GridError)
         height = check_layer_height(self.layer_height_m)
-        objectives = tuple(self.objectives)
-        if not objectives:
-            raise GridError("objectives", "must name at least one objective")
-        for name in objectives:
-            weights.check_objective_name("objectives", name)
-        if len(set(objectives)) != len(objectives):
-            raise GridError("objectives", f"names must be unique, got {objectives!r}")
-        shape = (layers, rows, cols)
-        blocked = np.array(self.blocked, dtype=bool)
-        if blocked.shape != shape:
-            raise GridError("blocked", f"shape {blocked.shape} does not match the lattice {shape}")
-        unknown = set(self.edge_costs) - set(DIRECTION_ORDER_3D)
-        if unknown:
-            raise GridError("edge_costs", f"unknown directions {sorted(unknown)}")
-        costs = {  # canonical order, whatever order the caller used
-            direction: _checked_costs(direction, self.edge_costs[direction],
-                                      (len(objectives), *shape))
-            for direction in DIRECTION_ORDER_3D if direction in self.edge_costs
-        }
-        for array in (*costs.values(), blocked):
-            array.setflags(write=False)
-        for name, value in (("layers", layers), ("rows", rows), ("cols", cols),
-                            ("cell_size_m", cell), ("layer_height_m", height),
-                            ("objectives", objectives), ("blocked", blocked),
-                            ("edge_costs", MappingProxyType(costs))):
-            object.__setattr__(self, name, value)
-
-    @cached_property
-    def _closed(self) -> Mapping[str, np.ndarray]:
-        """Per direction, bool ``(layers, rows, cols)``: the edge does not exist or touches a
-        blocked voxel. Derived once, when a solver first asks (the lattice is immutable)."""
-        closed: dict[str, np.ndarray] = {}
-        any_blocked = bool(self.blocked.any())
-        for direction, costs in self.edge_costs.items():
-            # An edge leaving the lattice is absent (NaN), so with nothing blocked absence is all.
-            closed_here = np.isnan(costs[0])
-            if any_blocked:
-                closed_here |= self.blocked
-                closed_here |= shifted_nd(self.blocked, DIRECTIONS_3D[direction], fill=True)
-            closed_here.setflags(write=False)
-            closed[direction] = closed_here
-        return MappingProxyType(closed)
-
-    @cached_property
-    def _flat_costs(self) -> tuple[memoryview | None, ...]:
-        """Per direction code (index into :data:`DIRECTION_ORDER_3D`): the edge weights as one
-        flat memoryview, objective ``k`` of the edge leaving voxel ``u = id - 1`` at
-        ``k * n_nodes + u`` (``None`` for a direction without edges), as :class:`Grid` has."""
-        return tuple(
-            memoryview(self.edge_costs[d].reshape(-1)) if d in self.edge_costs else None
-            for d in DIRECTION_ORDER_3D
-        )
+        objectives = self._checked_objectives()
+        blocked = self._checked_blocked((layers, rows, cols))
+        self._check_directions()
+        costs = self._checked_edge_costs((len(objectives), layers, rows, cols))
+        self._freeze(costs, blocked, layers=layers, rows=rows, cols=cols, cell_size_m=cell,
+                     layer_height_m=height, objectives=objectives)
 
     # ----------------------------------------------------------------- constructors
 
@@ -293,13 +250,7 @@ class SpaceGrid:
         """Float64 ``(n_objectives, *w)`` over ``window`` (3 slices, None for the lattice): the
         weights of the edges leaving each voxel in ``direction``, ``inf`` where the edge cannot
         be travelled (absent, leaves the lattice, or touches a blocked voxel). A fresh array."""
-        at = _window(window)
-        costs = self.edge_costs.get(direction)
-        if costs is None:
-            return np.full((len(self.objectives), *self._window_shape(at)), np.inf)
-        out = costs[(slice(None), *at)].copy()
-        np.copyto(out, np.inf, where=self._closed[direction][at])
-        return out
+        return self._travel_costs(direction, _window(window))
 
     def scalar_costs(self, direction: str, weights: np.ndarray,
                      window: Window = None) -> np.ndarray:
@@ -309,20 +260,7 @@ class SpaceGrid:
         As :meth:`planner.grid.Grid.scalar_costs`: a single objective of weight 1 is copied and
         all weights 1 are plain sums, so the user's numbers add up exactly.
         """
-        at = _window(window)
-        costs = self.edge_costs.get(direction)
-        if costs is None:
-            return np.full(self._window_shape(at), np.inf)
-        listed = weights.tolist()
-        nonzero = [k for k, weight in enumerate(listed) if weight]
-        if len(nonzero) == 1 and listed[nonzero[0]] == 1.0:
-            out = costs[(nonzero[0], *at)].copy()
-        elif all(weight == 1.0 for weight in listed):  # combined: plain sums, no multiplications
-            out = costs[(slice(None), *at)].sum(axis=0)
-        else:
-            out = np.tensordot(weights, costs[(slice(None), *at)], axes=1)
-        np.copyto(out, np.inf, where=self._closed[direction][at])
-        return out
+        return self._scalar_costs(direction, weights, _window(window))
 
     # ----------------------------------------------------------------- derived lattices
 
@@ -363,15 +301,6 @@ class SpaceGrid:
         return Grid(self.rows, self.cols, self.objectives, planar, self.blocked[0],
                     self.cell_size_m)
 
-    # ----------------------------------------------------------------- helpers
-
-    def _window_shape(self, at: tuple[slice, ...]) -> tuple[int, ...]:
-        return tuple(len(range(*s.indices(size))) for s, size in zip(at, self.shape, strict=True))
-
-    @property
-    def _size(self) -> str:
-        return " x ".join(map(str, self.shape))
-
     def __repr__(self) -> str:
         return (
             f"SpaceGrid(layers={self.layers}, rows={self.rows}, cols={self.cols}, "
@@ -389,26 +318,6 @@ def _window(window: Window) -> tuple[slice, ...]:
     if len(at) != 3 or not all(isinstance(s, slice) for s in at):
         raise GridError("window", f"must be 3 slices (layers, rows, cols), got {window!r}")
     return at
-
-
-def _checked_costs(direction: str, value: ArrayLike, shape: tuple[int, ...]) -> np.ndarray:
-    """A read-only-to-be float64 copy of ``edge_costs[direction]``, checked as a whole: its
-    shape, absence (NaN) in every objective or none, weights finite and >= 0, and no edge that
-    leaves the lattice."""
-    array = np.array(value, dtype=np.float64)
-    where = f"edge_costs.{direction}"
-    if array.shape != shape:
-        raise GridError(
-            where, f"shape {array.shape} must be (n_objectives, layers, rows, cols) = {shape}"
-        )
-    absent = np.isnan(array)
-    if (absent != absent[0]).any():
-        raise GridError(where, "an edge must be absent (NaN) in every objective or none")
-    if ((array < 0) | np.isinf(array)).any():
-        raise GridError(where, "weights must be finite and >= 0 (NaN = no edge)")
-    if not absent[0][leaves_lattice(shape[1:], DIRECTIONS_3D[direction])].all():
-        raise GridError(where, "edges leaving the lattice must be NaN")
-    return array
 
 
 def terrain_blocked(terrain_m: ArrayLike, layers: int, layer_height_m: float,

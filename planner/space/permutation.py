@@ -20,7 +20,8 @@ for all of them): each leaf of the full tree is one (prefix, suffix) pair, coste
 
 .. math:: \\mathrm{cost}(p \\Vert q) = \\mathrm{cost}(p) + \\mathrm{cost}(q),
 
-in blocks of at most :data:`planner.permutation.BLOCK_LEAVES` leaves, so memory stays bounded
+in blocks of at most :data:`planner.permutation.BLOCK_LEAVES` leaves (by
+:func:`planner.permutation.cost_leaves`, the plane's code), so memory stays bounded
 whatever the count. Every leaf is a distinct path and every one is costed and compared. Paths
 through closed voxels or missing edges cost ``inf``; they are examined all the same. A window of
 one layer (``c = 0``) grows the plane's trees and adds the same numbers in the same order, so it
@@ -37,8 +38,8 @@ import numpy as np
 
 from planner.checks import check_integer
 from planner.errors import TooManyPathsError
-from planner.paths import TIE_RTOL, Optimum, monotone_children, trace_back
-from planner.permutation import BLOCK_LEAVES
+from planner.paths import Optimum, monotone_children, trace_back
+from planner.permutation import cost_leaves
 from planner.space.moves import DIRECTION_ORDER_3D
 
 _LETTERS = "NWU"  # the moves in code order: move k is _LETTERS[k]
@@ -150,18 +151,6 @@ def _trees(edges: np.ndarray) -> tuple[_Forest, _Forest, list[tuple[np.ndarray, 
     return prefixes, suffixes, groups
 
 
-@dataclass(frozen=True)
-class _Block:
-    """Leaves ``members[lo:hi] x suffixes[first:last]`` of one group, and their least cost."""
-
-    group: int
-    lo: int
-    hi: int
-    first: int
-    last: int
-    least: float
-
-
 def optimum(north: np.ndarray, west: np.ndarray, up: np.ndarray, tie_cap: int,
             max_paths: int) -> Optimum:
     """Cost every monotone path of the window; return the optimum, its ties and their count.
@@ -192,40 +181,11 @@ def optimum(north: np.ndarray, west: np.ndarray, up: np.ndarray, tie_cap: int,
             count=total, limit=max_paths,
         )
     prefixes, suffixes, groups = _trees(np.stack([north, west, up]))
-    buffer = np.empty(BLOCK_LEAVES)
-    blocks: list[_Block] = []
-    for g, (members, start, end) in enumerate(groups):
-        prefix_cost = prefixes.cost[members]
-        width = min(end - start, BLOCK_LEAVES)
-        height = BLOCK_LEAVES // width
-        for lo in range(0, len(members), height):
-            hi = min(lo + height, len(members))
-            for first in range(start, end, width):
-                last = min(first + width, end)
-                leaves = buffer[: (hi - lo) * (last - first)].reshape(hi - lo, last - first)
-                np.add(prefix_cost[lo:hi, None], suffixes.cost[None, first:last], out=leaves)
-                blocks.append(_Block(g, lo, hi, first, last, float(leaves.min())))
-    best = min(block.least for block in blocks)
-    work = prefixes.nodes + suffixes.nodes + total
-    if not np.isfinite(best):
-        return Optimum(best, [], 0, total, work)
-
-    # Second look at the blocks that hold an optimum: count the ties and keep the first tie_cap
-    # of each block (row-major order within a block is lexicographic), then the first overall.
-    threshold = best + TIE_RTOL * best
-    count = 0
-    candidates: list[tuple[int, int]] = []  # (prefix index, suffix index)
-    for block in blocks:
-        if block.least > threshold:
-            continue
-        members = groups[block.group][0][block.lo:block.hi]
-        tied = (prefixes.cost[members, None]
-                + suffixes.cost[None, block.first:block.last]) <= threshold
-        count += int(np.count_nonzero(tied))
-        rows_at, columns_at = np.nonzero(tied)
-        candidates.extend(zip(members[rows_at[:tie_cap]].tolist(),
-                              (block.first + columns_at[:tie_cap]).tolist(), strict=True))
-    candidates.sort()  # a prefix has one group: this is lexicographic order of the whole paths
-    chosen = np.array(candidates[:tie_cap], dtype=np.int64).reshape(-1, 2)
+    found = cost_leaves(prefixes.cost,
+                        [(members, suffixes.cost[start:end]) for members, start, end in groups],
+                        tie_cap)
+    work = prefixes.nodes + suffixes.nodes + found.examined
+    chosen = np.array([(prefix, groups[group][1] + suffix) for prefix, group, suffix in found.ties],
+                      dtype=np.int64).reshape(-1, 2)
     first = np.hstack([prefixes.codes_of(chosen[:, 0]), suffixes.codes_of(chosen[:, 1])])
-    return Optimum(best, first.tolist(), count, total, work)
+    return Optimum(found.best, first.tolist(), found.count, found.examined, work)

@@ -202,7 +202,7 @@ def test_planner_curve_exports_its_api_and_the_error_of_its_curves() -> None:
 #: The grid's modules, bottom first: each may import, when it runs, only those before it here
 #: (and no curve module, see test_no_other_planner_module_reaches_into_the_curve_modules).
 GRID_LAYERS = ("planner.errors", "planner.checks", "planner.moves", "planner.weights",
-               "planner.grid", "planner.zones", "planner.zoned_grid")
+               "planner.lattice_weights", "planner.grid", "planner.zones", "planner.zoned_grid")
 
 
 @pytest.mark.parametrize("module", GRID_LAYERS)

@@ -9,19 +9,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planner import DIRECTION_ORDER, DIRECTIONS, Grid, paths
 
-
-def walked(grid: Grid, start: tuple[int, int], codes: list[int], weights: np.ndarray,
-           short_path: int) -> paths.Path:
-    """make_path with paths of up to ``short_path`` moves walked in Python."""
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(paths, "SHORT_PATH", short_path)
-        return paths.make_path(grid, start, codes, weights)
+from .conftest import walked
 
 
 @settings(derandomize=True, deadline=None, max_examples=60)

@@ -25,7 +25,7 @@ from planner import (
     solve,
 )
 
-from .conftest import codes_of
+from .conftest import RawEdges, codes_of
 
 NAMES = ("distance", "time", "fuel")
 # Totals compare exactly where the weights are whole numbers (raw_grids draws integers) and the
@@ -35,34 +35,16 @@ NAMES = ("distance", "time", "fuel")
 
 
 @dataclass(frozen=True)
-class RawGrid:
-    """What a user sends: edges in the paper's matrix form, plus blocked node ids."""
+class RawGrid(RawEdges):
+    """A raw grid (:class:`RawEdges`): rows x cols nodes."""
 
+    lattice = Grid
     rows: int
     cols: int
-    edges: dict[tuple[int, int], dict[str, float]]
-    blocked: tuple[int, ...]
-    objectives: tuple[str, ...]
-    moves: str
 
-    def grid(self) -> Grid:
-        return Grid.from_edges(self.rows, self.cols, self.edges, blocked=self.blocked)
-
-    def weight(self, cost: dict[str, float], objective: object) -> float:
-        if objective == "combined":
-            return sum(cost.values())
-        if isinstance(objective, dict):
-            return sum(w * cost[name] for name, w in objective.items())
-        return cost[objective]
-
-    def digraph(self, objective: object) -> nx.DiGraph:
-        """The oracle graph, built from the raw edges: blocked nodes have no edges at all."""
-        graph = nx.DiGraph()
-        graph.add_nodes_from(range(1, self.rows * self.cols + 1))
-        for (u, v), cost in self.edges.items():
-            if u not in self.blocked and v not in self.blocked:
-                graph.add_edge(u, v, weight=self.weight(cost, objective))
-        return graph
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.rows, self.cols
 
     def moves_of(self, nodes: list[int]) -> tuple[int, ...]:
         """A node sequence as direction codes (the planner's listing order)."""
@@ -88,7 +70,7 @@ def raw_grids(draw: st.DrawFn, moves: str, max_side: int = 7, min_weight: int = 
         edges[1, 2 if cols > 1 else 1 + cols] = dict.fromkeys(objectives, 1)
     n = rows * cols
     blocked = tuple(int(i) for i in np.flatnonzero(rng.random(n) < block) + 1 if i not in (1, n))
-    return RawGrid(rows, cols, edges, blocked, objectives, moves)
+    return RawGrid(edges, blocked, objectives, moves, rows=rows, cols=cols)
 
 
 def objectives_for(raw: RawGrid) -> list[object]:

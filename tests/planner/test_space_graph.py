@@ -19,6 +19,8 @@ from planner.space.grid import SpaceGrid
 from planner.space.moves import DIRECTION_ORDER_3D, DIRECTIONS_3D, MOVE_SETS_3D
 from planner.space.solve import solve_space
 
+from .conftest import RawEdges, walked
+
 NAMES = ("distance", "time", "fuel")
 # Totals compare exactly: every lattice here has whole-number weights and every objective weighs
 # them by whole numbers, so every sum is an integer, exact in float64 in any order, and Path
@@ -26,44 +28,21 @@ NAMES = ("distance", "time", "fuel")
 
 
 @dataclass(frozen=True)
-class RawLattice:
-    """What a user sends: edges in the paper's matrix form with 3-D ids, plus blocked ids."""
+class RawLattice(RawEdges):
+    """A raw lattice (:class:`RawEdges`): layers x rows x cols voxels, 3-D ids."""
 
+    lattice = SpaceGrid
     layers: int
     rows: int
     cols: int
-    edges: dict[tuple[int, int], dict[str, float]]
-    blocked: tuple[int, ...]
-    objectives: tuple[str, ...]
-    moves: str
 
     @property
-    def n(self) -> int:
-        return self.layers * self.rows * self.cols
-
-    def grid(self) -> SpaceGrid:
-        return SpaceGrid.from_edges(self.layers, self.rows, self.cols, self.edges,
-                                    blocked=self.blocked)
+    def shape(self) -> tuple[int, int, int]:
+        return self.layers, self.rows, self.cols
 
     def lrc(self, node: int) -> tuple[int, int, int]:
         layer, rest = divmod(node - 1, self.rows * self.cols)
         return (layer, *divmod(rest, self.cols))
-
-    def weight(self, cost: dict[str, float], objective: object) -> float:
-        if objective == "combined":
-            return sum(cost.values())
-        if isinstance(objective, dict):
-            return sum(w * cost[name] for name, w in objective.items())
-        return cost[objective]
-
-    def digraph(self, objective: object) -> nx.DiGraph:
-        """The oracle graph, from the raw edges: blocked voxels have no edges at all."""
-        graph = nx.DiGraph()
-        graph.add_nodes_from(range(1, self.n + 1))
-        for (u, v), cost in self.edges.items():
-            if u not in self.blocked and v not in self.blocked:
-                graph.add_edge(u, v, weight=self.weight(cost, objective))
-        return graph
 
     def codes(self, nodes: list[int] | tuple[int, ...]) -> tuple[int, ...]:
         """A voxel sequence as direction codes: the index of each move in DIRECTION_ORDER_3D."""
@@ -105,7 +84,7 @@ def raw_lattices(draw: st.DrawFn, moves: str, max_side: int = 3, min_weight: int
         edges[1, 2] = dict.fromkeys(objectives, 1)
     n = layers * rows * cols
     blocked = tuple(int(i) for i in np.flatnonzero(rng.random(n) < block) + 1 if i not in (1, n))
-    return RawLattice(layers, rows, cols, edges, blocked, objectives, moves)
+    return RawLattice(edges, blocked, objectives, moves, layers=layers, rows=rows, cols=cols)
 
 
 def shortest_paths(raw: RawLattice, graph: nx.DiGraph, start: int,
@@ -199,14 +178,6 @@ def test_a_uniform_lattice_counts_every_monotone_path_exactly_past_2_to_the_53(
 
 
 # ----------------------------------------------------------------------------- Path in space
-
-def walked(grid: SpaceGrid, start: tuple[int, int, int], codes: list[int], weights: np.ndarray,
-           short_path: int) -> paths.Path:
-    """make_path with paths of up to ``short_path`` moves walked in Python."""
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(paths, "SHORT_PATH", short_path)
-        return paths.make_path(grid, start, codes, weights)
-
 
 @settings(derandomize=True, deadline=None, max_examples=40)
 @given(seed=st.integers(0, 10**6), length=st.integers(1, 2 * paths.SHORT_PATH),

@@ -17,6 +17,8 @@ from planner.space import lattice as space_lattice
 from planner.space import permutation as space_permutation
 from planner.space.permutation import arrangements, path_count
 
+from .conftest import assert_bit_for_bit, one_layer_window
+
 INF = math.inf
 CODE = {"N": 0, "W": 1, "U": 8}  # DIRECTION_ORDER_3D codes
 SOLVERS = {
@@ -238,9 +240,6 @@ def test_costs_match_dijkstra_on_a_random_lattice(seed: int) -> None:
 
 # ----------------------------------------------------------------------------- the plane
 
-PLANE_WEIGHTS = st.sampled_from([0.0, -0.0, 1.0, 2.0, 3.0, 0.1, 0.2, 0.3, 1e-9, 0.7, INF])
-
-
 @settings(derandomize=True, deadline=None, max_examples=60)
 @given(rows=st.integers(1, 12), cols=st.integers(1, 12), tie_cap=st.integers(1, 20),
        data=st.data())
@@ -248,10 +247,6 @@ def test_one_layer_is_the_planes_dp(rows: int, cols: int, tie_cap: int,
                                     data: st.DataObject) -> None:
     """A window of one layer gives planner.lattice's Optimum, bit for bit (the layer is solved
     by the plane's code itself), whatever the up arrays hold."""
-    values = data.draw(st.lists(PLANE_WEIGHTS, min_size=3 * rows * cols,
-                                max_size=3 * rows * cols))
-    north, west, up = np.array(values).reshape(3, 1, rows, cols)
+    north, west, up = one_layer_window(data, rows, cols)
     found = space_lattice.optimum(north, west, up, tie_cap)
-    plane = lattice.optimum(north[0, :-1], west[0, :, :-1], tie_cap)
-    assert found == plane
-    assert math.copysign(1.0, found.value) == math.copysign(1.0, plane.value)
+    assert_bit_for_bit(found, lattice.optimum(north[0, :-1], west[0, :, :-1], tie_cap))

@@ -16,6 +16,8 @@ from planner.space import lattice as space_lattice
 from planner.space import permutation as space_permutation
 from planner.space.permutation import arrangements, path_count
 
+from .conftest import assert_bit_for_bit, one_layer_window
+
 INF = math.inf
 CODE = {"N": 0, "W": 1, "U": 8}  # DIRECTION_ORDER_3D codes
 STEP = {"N": (0, 1, 0), "W": (0, 0, 1), "U": (1, 0, 0)}  # (layer, row, col)
@@ -110,7 +112,7 @@ def test_small_blocks_give_the_same_answer_as_one_block(monkeypatch: pytest.Monk
     rng = np.random.default_rng(11)
     edges = [rng.integers(1, 3, (3, 4, 5)).astype(float) for _ in range(3)]
     whole = space_permutation.optimum(*edges, 50, 10**6)
-    monkeypatch.setattr(space_permutation, "BLOCK_LEAVES", 7)
+    monkeypatch.setattr(permutation, "BLOCK_LEAVES", 7)  # the blocks are the plane's code's
     blocked = space_permutation.optimum(*edges, 50, 10**6)
     assert blocked == whole  # exact: the same sums, costed in other blocks
     assert blocked.paths_examined == path_count(3, 4, 2)
@@ -143,9 +145,6 @@ def test_the_guard_limit_is_inclusive() -> None:
 
 # ----------------------------------------------------------------------------- the plane
 
-WEIGHTS = st.sampled_from([0.0, -0.0, 1.0, 2.0, 3.0, 0.1, 0.2, 0.3, 1e-9, 0.7, INF])
-
-
 @settings(derandomize=True, deadline=None, max_examples=60)
 @given(rows=st.integers(1, 8), cols=st.integers(1, 8), tie_cap=st.integers(1, 30),
        data=st.data())
@@ -153,9 +152,6 @@ def test_one_layer_is_the_planes_permutation_method(rows: int, cols: int, tie_ca
                                                     data: st.DataObject) -> None:
     """A window of one layer grows the plane's trees and adds the same numbers in the same
     order: planner.permutation's Optimum, bit for bit, whatever the up arrays hold."""
-    values = data.draw(st.lists(WEIGHTS, min_size=3 * rows * cols, max_size=3 * rows * cols))
-    north, west, up = np.array(values).reshape(3, 1, rows, cols)
+    north, west, up = one_layer_window(data, rows, cols)
     found = space_permutation.optimum(north, west, up, tie_cap, 10**6)
-    plane = permutation.optimum(north[0], west[0], tie_cap, 10**6)
-    assert found == plane
-    assert math.copysign(1.0, found.value) == math.copysign(1.0, plane.value)
+    assert_bit_for_bit(found, permutation.optimum(north[0], west[0], tie_cap, 10**6))

@@ -205,17 +205,21 @@ class TestProfileAndDocument:
 
 
 def mp_curvature_and_torsion(points: np.ndarray, t: float) -> tuple[float, float]:
-    """60-digit reference from the Bernstein form of the first three derivatives."""
+    """60-digit reference, ``0 <= t < 1``: curvature and torsion from the Bernstein form of the
+    first three derivatives (the path's differences are small integers, exact in any
+    precision). The Bernstein weights come by the ratio of neighbours, a few multiplications
+    each, so a degree-1000 curve is quick enough for bench/bench_curves.py, which reads its
+    accuracy figures from this same oracle."""
     with mpmath.workdps(60):
         n, tt = len(points) - 1, mpmath.mpf(t)
 
         def derivative(order: int) -> list[mpmath.mpf]:
-            degree, factor = n - order, mpmath.ff(n, order)
-            weights = [mpmath.binomial(degree, i) * tt**i * (1 - tt) ** (degree - i)
-                       for i in range(degree + 1)]
-            steps = np.diff(points, n=order, axis=0)  # exact: small integers
-            return [factor * mpmath.fdot(weights, [mpmath.mpf(float(v)) for v in column])
-                    for column in steps.T]
+            degree, values, ratio = n - order, [(1 - tt) ** (n - order)], tt / (1 - tt)
+            for i in range(1, degree + 1):
+                values.append(values[-1] * ratio * (degree - i + 1) / i)
+            steps = np.diff(points, n=order, axis=0)
+            return [mpmath.ff(n, order) * mpmath.fdot(values, [mpmath.mpf(float(v)) for v in c])
+                    for c in steps.T]
 
         a, b, c = derivative(1), derivative(2), derivative(3)
         cross = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
