@@ -16,7 +16,7 @@ fastest exact one (dp for ``"NW"``, dijkstra otherwise). Every method returns th
 the same tie count and the same first tied paths; they differ in speed and in what they report
 (``paths_examined`` only for the permutation method).
 
-The checks of a request's start, goal, objective and method, and ``_optimise`` (run a method,
+The checks of a request's start, goal, objective and method, and ``optimise`` (run a method,
 tell overflow from unreachability, make the paths and the front), take any lattice
 (:class:`planner.paths.Lattice`): :func:`planner.space.solve.solve_space` runs them on the voxel
 lattice.
@@ -95,12 +95,12 @@ def solve(
     """
     _check_grid(grid)
     directions = check_moves(moves)
-    start_rc, goal_rc = _endpoints(grid, start, goal, directions, _NOT_NORTH_WEST)
+    start_rc, goal_rc = check_endpoints(grid, start, goal, directions, _NOT_NORTH_WEST)
     tie_cap = check_integer("tie_cap", tie_cap, 1)
     max_permutation_paths = check_integer("max_permutation_paths", max_permutation_paths, 1)
-    weights, label = _objective(grid, objective)
-    chosen = _choose_method(method, moves)
-    return _optimise(_run, grid, weights, label, chosen, start_rc, goal_rc, directions, moves,
+    weights, label = objective_weights(grid, objective)
+    chosen = choose_method(method, moves)
+    return optimise(run_plane, grid, weights, label, chosen, start_rc, goal_rc, directions, moves,
                      tie_cap, max_permutation_paths)
 
 
@@ -116,20 +116,20 @@ def pareto_front(
     vector; ``Path.scalar`` is the combined sum. See :mod:`planner.pareto`."""
     _check_grid(grid)
     directions = check_moves(moves)
-    start_rc, goal_rc = _endpoints(grid, start, goal, directions, _NOT_NORTH_WEST)
+    start_rc, goal_rc = check_endpoints(grid, start, goal, directions, _NOT_NORTH_WEST)
     max_labels = check_integer("max_labels", max_labels, 1)
-    return _front(grid, start_rc, goal_rc, directions, moves, max_labels)
+    return front_paths(grid, start_rc, goal_rc, directions, moves, max_labels)
 
 
 # --------------------------------------------------------------------- shared by every lattice
 
 #: Runs one scalar method: ``run(method, grid, weights, start, goal, directions, tie_cap,
-#: max_permutation_paths) -> Optimum`` (:func:`_run` on the plane).
+#: max_permutation_paths) -> Optimum`` (:func:`run_plane` on the plane).
 Runner = Callable[[str, Lattice, np.ndarray, tuple[int, ...], tuple[int, ...], tuple[str, ...],
                    int, int], Optimum]
 
 
-def _objective(grid: Lattice, objective: object) -> tuple[np.ndarray, str]:
+def objective_weights(grid: Lattice, objective: object) -> tuple[np.ndarray, str]:
     """``(weights, label)`` of a checked objective, ``"pareto"`` included (its paths and ties
     are those of the combined objective)."""
     if isinstance(objective, str) and objective == "pareto":
@@ -137,7 +137,7 @@ def _objective(grid: Lattice, objective: object) -> tuple[np.ndarray, str]:
     return _objective_weights(grid, objective)
 
 
-def _optimise(run: Runner, grid: Lattice, weights: np.ndarray, label: str, chosen: str,
+def optimise(run: Runner, grid: Lattice, weights: np.ndarray, label: str, chosen: str,
               start: tuple[int, ...], goal: tuple[int, ...], directions: tuple[str, ...],
               moves: str, tie_cap: int, max_permutation_paths: int) -> Solution:
     """The :class:`Solution` of a checked request on any lattice (:mod:`planner.paths`):
@@ -180,7 +180,7 @@ def _optimise(run: Runner, grid: Lattice, weights: np.ndarray, label: str, chose
     )
 
 
-def _front(grid: Lattice, start: tuple[int, ...], goal: tuple[int, ...],
+def front_paths(grid: Lattice, start: tuple[int, ...], goal: tuple[int, ...],
            directions: tuple[str, ...], moves: str, max_labels: int) -> tuple[Path, ...]:
     """:func:`pareto_front` of a checked request on any lattice."""
     found = pareto.front(grid, start, goal, directions, max_labels)
@@ -192,7 +192,7 @@ def _front(grid: Lattice, start: tuple[int, ...], goal: tuple[int, ...],
 
 # --------------------------------------------------------------------- running a method
 
-def _run(method: str, grid: Grid, weights: np.ndarray, start_rc: tuple[int, int],
+def run_plane(method: str, grid: Grid, weights: np.ndarray, start_rc: tuple[int, int],
          goal_rc: tuple[int, int], directions: tuple[str, ...], tie_cap: int,
          max_permutation_paths: int) -> Optimum:
     (r0, c0), (r1, c1) = start_rc, goal_rc
@@ -245,7 +245,7 @@ def _endpoint(grid: Lattice, name: str, node_id: object) -> tuple[int, ...]:
     return index
 
 
-def _endpoints(grid: Lattice, start: object, goal: object, directions: tuple[str, ...],
+def check_endpoints(grid: Lattice, start: object, goal: object, directions: tuple[str, ...],
                not_ahead: str) -> tuple[tuple[int, ...], tuple[int, ...]]:
     """Start and goal positions (defaults: the first and the last node), checked: ids of the
     lattice, not blocked, distinct, and the goal at or past the start along every axis that no
@@ -299,7 +299,7 @@ def _objective_weights(grid: Lattice, objective: object) -> tuple[np.ndarray, st
     return weights, "weighted"
 
 
-def _choose_method(method: object, moves: str, monotone: str = "NW",
+def choose_method(method: object, moves: str, monotone: str = "NW",
                    about: str = "the paper's monotone moves") -> str:
     """The method to run: ``"auto"`` is the DP for the ``monotone`` move set (described as
     ``about`` in errors) and Dijkstra for any other; the permutation method and the DP take only

@@ -3,7 +3,7 @@
 ``solve_space(grid, objective, method, moves=...)`` minimises one scalar objective over the paths
 of a :class:`~planner.space.grid.SpaceGrid` from ``start`` to ``goal``; objectives, ties, the
 :class:`~planner.solve.Solution` and every error are :func:`planner.solve`'s, from the same code
-(:mod:`planner.solve`'s checks and its ``_optimise`` take any lattice). The move sets are
+(:mod:`planner.solve`'s checks and its ``optimise`` take any lattice). The move sets are
 :data:`~planner.space.moves.MOVE_SETS_3D`'s:
 
 * ``"NWU"``: north, west and up, the paper's monotone moves plus climbing. The goal is at or
@@ -33,8 +33,15 @@ from planner import graph, pareto
 from planner.checks import check_integer
 from planner.errors import PlannerError
 from planner.paths import Optimum, Path, flat_index
-from planner.solve import Solution, _choose_method, _endpoints, _front, _objective, _optimise
-from planner.solve import _run as _run_plane
+from planner.solve import (
+    Solution,
+    check_endpoints,
+    choose_method,
+    front_paths,
+    objective_weights,
+    optimise,
+    run_plane,
+)
 from planner.space import lattice, permutation
 from planner.space.grid import SpaceGrid
 from planner.space.moves import PLANE_MOVES, check_moves_3d
@@ -82,21 +89,20 @@ def solve_space(
     """
     _check_grid(grid)
     directions = check_moves_3d(moves)
-    start_at, goal_at = _endpoints(grid, start, goal, directions,
-                                         NOT_AHEAD.get(moves, ""))
+    start_at, goal_at = check_endpoints(grid, start, goal, directions, NOT_AHEAD.get(moves, ""))
     tie_cap = check_integer("tie_cap", tie_cap, 1)
     max_permutation_paths = check_integer("max_permutation_paths", max_permutation_paths, 1)
-    weights, label = _objective(grid, objective)
-    chosen = _choose_method(method, moves, MONOTONE, MONOTONE_ABOUT)  # checked in 3-D
+    weights, label = objective_weights(grid, objective)
+    chosen = choose_method(method, moves, MONOTONE, MONOTONE_ABOUT)  # checked in 3-D
     if grid.layers == 1:  # the plane's request, chosen by the plane's rule
         flat = grid.plane()
-        return _optimise(
-            _run_plane, flat, weights, label, _choose_method(method, PLANE_MOVES[moves]),
+        return optimise(
+            run_plane, flat, weights, label, choose_method(method, PLANE_MOVES[moves]),
             start_at[1:], goal_at[1:], flat.directions(PLANE_MOVES[moves]), moves, tie_cap,
             max_permutation_paths,
         )
-    return _optimise(_run, grid, weights, label, chosen, start_at, goal_at, directions,
-                           moves, tie_cap, max_permutation_paths)
+    return optimise(_run, grid, weights, label, chosen, start_at, goal_at, directions, moves,
+                    tie_cap, max_permutation_paths)
 
 
 def space_pareto_front(
@@ -112,14 +118,13 @@ def space_pareto_front(
     sum. :func:`planner.pareto_front` on the voxel lattice; one layer is the plane's front."""
     _check_grid(grid)
     directions = check_moves_3d(moves)
-    start_at, goal_at = _endpoints(grid, start, goal, directions,
-                                         NOT_AHEAD.get(moves, ""))
+    start_at, goal_at = check_endpoints(grid, start, goal, directions, NOT_AHEAD.get(moves, ""))
     max_labels = check_integer("max_labels", max_labels, 1)
     if grid.layers == 1:
         flat = grid.plane()
-        return _front(flat, start_at[1:], goal_at[1:],
-                            flat.directions(PLANE_MOVES[moves]), moves, max_labels)
-    return _front(grid, start_at, goal_at, directions, moves, max_labels)
+        return front_paths(flat, start_at[1:], goal_at[1:], flat.directions(PLANE_MOVES[moves]),
+                           moves, max_labels)
+    return front_paths(grid, start_at, goal_at, directions, moves, max_labels)
 
 
 def _run(method: str, grid: SpaceGrid, weights: np.ndarray, start: tuple[int, ...],
