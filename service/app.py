@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import AsyncIterator
-from contextlib import ExitStack, asynccontextmanager
+from contextlib import AsyncExitStack, ExitStack, asynccontextmanager
 from pathlib import Path
 from typing import Any
 
@@ -19,13 +19,15 @@ from fastapi.openapi.utils import get_openapi
 
 from mavlink.gcs.vehicles import VehicleLinks
 from mavlink.mock.autopilot import MockAutopilot
+from service.batch_jobs import Batches, BatchPlanner, DaskPlanner, WorkersPlanner, dask_client
 from service.http_methods import HttpMethods
 from service.http_server import header_timeout_protocol
+from service.link_locks import link_locks_for
 from service.plan_workers import PlanWorkers
 from service.problems.handlers import install_problem_handlers
 from service.problems.openapi import add_problem_schemas
 from service.request_guards import ApiKeyBeforeBody, BodyReadTimeout, BodySizeLimit
-from service.routes import autopilot, health, missions, plans, views
+from service.routes import autopilot, batches, health, missions, plans, views
 from service.settings import Settings
 from service.store import PlanStore
 from service.targets import Targets
@@ -74,10 +76,25 @@ async def _lifespan(app: FastAPI) -> AsyncIterator[None]:
             settings.autopilot_address,
             app.state.autopilot.gcs_url if app.state.autopilot is not None else None,
         )
+        # Entered before the links, so released after them: a transfer still running is
+        # cancelled before another replica may take its link.
+        link_locks = stack.enter_context(link_locks_for(app.state.store))
         # Closed before the embedded autopilot stops: operations still running are cancelled.
         app.state.links = stack.enter_context(VehicleLinks(signing_key=settings.signing_secret()))
-        app.state.transfer_pool = TransferPool()
-        yield
+        app.state.transfer_pool = TransferPool(link_locks=link_locks)
+        async with AsyncExitStack() as background:
+            # Closed first: the batches still planning are cancelled, then the Dask client.
+            if settings.dask_scheduler is None:
+                planner: BatchPlanner = WorkersPlanner(app.state.plan_workers)
+            else:
+                client = await background.enter_async_context(
+                    dask_client(settings.dask_scheduler)
+                )
+                planner = DaskPlanner(client, settings.limits())
+            app.state.batches = await background.enter_async_context(
+                Batches(planner, app.state.store, settings.max_batches_in_flight).running()
+            )
+            yield
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
@@ -108,6 +125,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.add_middleware(HttpMethods)
     app.include_router(plans.router)
     app.include_router(missions.router)
+    app.include_router(batches.router)
     app.include_router(autopilot.router)
     app.include_router(views.router)
     app.include_router(health.router)

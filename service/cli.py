@@ -11,7 +11,9 @@ import json
 import os
 import sys
 import tempfile
+import time
 from collections.abc import Sequence
+from contextlib import ExitStack
 from pathlib import Path
 
 from pydantic import ValidationError
@@ -27,11 +29,15 @@ from mavlink.mission.files import (
 )
 from service.pipeline import MISSION_FILES, make_plan, mission_file, stored_missions
 from service.schemas import PAPER_EXAMPLE, PlanRequest
+from service.settings import available_cpus
 from service.uploads import PlanUploadError
 from service.validation_messages import validation_messages
 
 EXIT_TRANSFER = 1  # the autopilot or the link failed; the message says which and why
 EXIT_USAGE = 2  # bad input: the request, a file, an argument
+EXIT_SOME_FAILED = 1  # batch: some lines were not planned; their files say why
+#: How long ``curveplan batch --scheduler`` waits to reach the scheduler.
+SCHEDULER_TIMEOUT_S = 10.0
 
 
 class UsageError(Exception):
@@ -174,6 +180,82 @@ def cmd_serve(args: argparse.Namespace) -> None:
     serve(host=args.host, port=args.port)
 
 
+def cluster_workers(text: str) -> int:
+    """``--workers``: a count of Dask worker processes, at least 1."""
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
+    return int(text)
+
+
+def scheduler_option(text: str) -> str:
+    """``--scheduler``: a Dask scheduler's address."""
+    from service.batch import scheduler_address
+
+    try:
+        return scheduler_address(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def batch_client(args: argparse.Namespace, stack: ExitStack):  # -> distributed.Client
+    """A client of the scheduler ``--scheduler`` names, or of a new ``LocalCluster`` of
+    ``--workers`` processes on loopback (no dashboard), closed with ``stack``."""
+    from distributed import Client
+
+    from service.batch import local_cluster
+
+    if args.scheduler is not None:
+        try:
+            return stack.enter_context(Client(args.scheduler, timeout=SCHEDULER_TIMEOUT_S))
+        except (OSError, TimeoutError) as exc:
+            raise UsageError(f"--scheduler: cannot reach {args.scheduler}: {exc}") from exc
+    return stack.enter_context(Client(stack.enter_context(local_cluster(args.workers))))
+
+
+def cmd_batch(args: argparse.Namespace) -> int:
+    from service.batch import BatchFolder, run_batch, warm_up
+    from service.settings import Settings
+    from service.store import PlanStore, StoreError
+
+    path, out_dir = Path(args.requests), Path(args.out)
+    if not path.is_file():
+        raise UsageError(f"{path}: no such file")
+    limits = Settings().limits()  # the service's limits: CURVEPLAN_MAX_* as the API reads them
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--out: cannot create {out_dir}: {exc.strerror}") from exc
+    with ExitStack() as stack:
+        store = None
+        if args.store is not None:
+            try:
+                store = stack.enter_context(PlanStore(args.store))
+            except (StoreError, ValueError) as exc:  # the message names the file or database
+                raise UsageError(f"--store: {exc}") from exc
+        started = time.perf_counter()
+        client = batch_client(args, stack)
+        client.run(warm_up)
+        ready_s = time.perf_counter() - started
+        try:
+            tally = run_batch(client, path, BatchFolder(out_dir, store), limits,
+                              ProgressBar(sys.stderr))
+        except OSError as exc:
+            raise UsageError(f"{path}: cannot read: {exc.strerror}") from exc
+    where = (args.scheduler if args.scheduler
+             else f"{args.workers} local worker{'s' if args.workers > 1 else ''}")
+    lines = [
+        f"curveplan batch: {tally.planned} planned, {tally.failed} failed in "
+        f"{tally.seconds:.2f} s: {tally.plans_per_second:.1f} plans/s on {where} "
+        f"(ready in {ready_s:.1f} s); files in {out_dir}",
+        *(f"curveplan batch: {error.message}" for error in tally.first_errors or ()),
+    ]
+    if tally.failed > len(tally.first_errors or ()):
+        lines.append(f"curveplan batch: ... and {tally.failed - len(tally.first_errors or ())} "
+                     f"more failures: {out_dir}/<line>.error.json")
+    print("\n".join(lines), file=sys.stderr)
+    return EXIT_SOME_FAILED if tally.failed else 0
+
+
 def cmd_openapi(args: argparse.Namespace) -> None:
     from service.app import write_openapi
 
@@ -282,6 +364,23 @@ def build_parser() -> argparse.ArgumentParser:
     mock.add_argument("--store", metavar="FILE", help="keep the missions in this JSON file")
     mock.set_defaults(run=cmd_mock_autopilot)
 
+    batch = commands.add_parser(
+        "batch", help="plan a file of requests, one per line, on a Dask cluster"
+    )
+    batch.add_argument("requests", metavar="REQUESTS.jsonl",
+                       help="plan requests, one JSON object per line (blank lines skipped)")
+    batch.add_argument("--out", metavar="DIR", required=True,
+                       help="write DIR/<line>.json for each plan, DIR/<line>.error.json for "
+                       "each line that failed")
+    batch.add_argument("--scheduler", metavar="tcp://HOST:PORT", type=scheduler_option,
+                       help="plan on this Dask scheduler's cluster (default: a local one)")
+    batch.add_argument("--store", metavar="DATABASE",
+                       help="also store every plan, as POST /plan does (a SQLite file, or a "
+                       "postgresql:// URL)")
+    batch.add_argument("--workers", type=cluster_workers, default=available_cpus(),
+                       metavar="N", help="processes of the local cluster (default: the CPUs)")
+    batch.set_defaults(run=cmd_batch)
+
     openapi = commands.add_parser("openapi", help="regenerate openapi/openapi.json")
     openapi.set_defaults(run=cmd_openapi)
     return parser
@@ -289,8 +388,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    status = None
     try:
-        args.run(args)
+        status = args.run(args)
     except (UsageError, ValueError) as exc:
         # planner/ and mavlink/ raise ValueError subclasses for bad input, whose messages name
         # the field: mavlink's InvalidInput branch (a mission file, a link URL) is one.
@@ -307,7 +407,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         # The reader went away (`curveplan plan | head`): nothing is wrong with the plan. Point
         # stdout at /dev/null so that the interpreter's final flush does not fail again.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-    return 0
+    # A command answers its own status when it has one to tell (batch: some lines failed).
+    return status or 0
 
 
 if __name__ == "__main__":

@@ -3,7 +3,7 @@
 ===================================  =========================  ================================
 variable                             default                    what it sets
 ===================================  =========================  ================================
-``CURVEPLAN_DATABASE``               ``curveplan.sqlite3``      the SQLite plan store's file
+``CURVEPLAN_DATABASE``               ``curveplan.sqlite3``      SQLite file or postgresql:// URL
 ``CURVEPLAN_AUTOPILOT_EMBEDDED``     ``true``                   run the mock autopilot inside
 ``CURVEPLAN_AUTOPILOT_ADDRESS``      ``udpin:127.0.0.1:14550``  where the mock autopilot listens
 ``CURVEPLAN_AUTOPILOT_TARGETS``      (the embedded mock only)   vehicles uploads may go to
@@ -18,6 +18,9 @@ variable                             default                    what it sets
 ``CURVEPLAN_BODY_IDLE_TIMEOUT_S``    ``20``                     a body's longest pause
 ``CURVEPLAN_BODY_TIMEOUT_S``         ``120``                    a whole body
 ``CURVEPLAN_PLANNING_WORKERS``       CPUs - 1, in [1, 8]        processes computing plans
+``CURVEPLAN_DASK_SCHEDULER``         (none: planning workers)   Dask scheduler of batches
+``CURVEPLAN_MAX_BATCH_REQUESTS``     ``1000``                   plan requests of one batch
+``CURVEPLAN_MAX_BATCHES_IN_FLIGHT``  ``2``                      batches planning at once
 ===================================  =========================  ================================
 
 The routes receive the one :class:`Settings` the app was created with (see
@@ -35,7 +38,9 @@ from pydantic import Field, SecretStr, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
 from mavlink.protocol.link import parse_url
+from service.batch import scheduler_address
 from service.pipeline import Limits
+from service.store.location import parse_location
 
 _DEFAULT_LIMITS = Limits()
 
@@ -57,8 +62,13 @@ class Settings(BaseSettings):
         env_prefix="CURVEPLAN_", extra="forbid", frozen=True, hide_input_in_errors=True
     )
 
-    database: Path = Field(
-        default=Path("curveplan.sqlite3"), description="SQLite file of the plan store."
+    # A string, not a Path (which would fold a URL's "//"). Left out of repr: a PostgreSQL URL
+    # may hold a password.
+    database: str = Field(
+        default="curveplan.sqlite3",
+        repr=False,
+        description="The plan store: a SQLite file (a path or sqlite:///PATH), or a PostgreSQL "
+        "database that replicas share (postgresql://USER@HOST:PORT/DB).",
     )
     autopilot_embedded: bool = Field(
         default=True, description="Run the built-in mock autopilot while the service runs."
@@ -109,6 +119,38 @@ class Settings(BaseSettings):
         description="Processes that compute plans (default: one per CPU but one, at least 1 "
         "and at most 8); 0 plans in a thread of the service's own process, one at a time.",
     )
+    # Batches: a fleet's night of missions goes to a Dask cluster when one is named, so the
+    # service's own workers stay free for interactive POST /plan; without one, batches share the
+    # planning workers, each using at most one per worker at a time (service.batch_jobs).
+    dask_scheduler: str | None = Field(
+        default=None,
+        description="Address of a Dask distributed scheduler (tcp://HOST:PORT) that plans "
+        "`POST /batches`; none plans batches in the service's own planning workers.",
+    )
+    max_batch_requests: int = Field(
+        default=1000, ge=1, le=100_000,
+        description="Plan requests one `POST /batches` may hold (the body limit applies too).",
+    )
+    max_batches_in_flight: int = Field(
+        default=2, ge=1, le=1000,
+        description="Batches planning at once; one more is refused with 429 and Retry-After, "
+        "so that one caller's batches cannot take every worker from the others.",
+    )
+
+    @field_validator("database", mode="before")
+    @classmethod
+    def _a_store_location(cls, database: object) -> object:
+        if isinstance(database, str | Path):
+            parse_location(database, name="CURVEPLAN_DATABASE")  # a ValueError naming it
+            return str(database)
+        return database
+
+    @field_validator("dask_scheduler")
+    @classmethod
+    def _a_scheduler_address(cls, address: str | None) -> str | None:
+        if not address:  # unset, or set to nothing: the planning workers
+            return None
+        return scheduler_address(address)  # a ValueError saying what an address looks like
 
     @field_validator("autopilot_address")
     @classmethod

@@ -2,7 +2,8 @@
 
 :class:`UploadRequest` is the body of ``POST /plans/{id}/upload`` (and the ``upload`` of
 ``POST /plan``); :func:`upload_in_pool` runs one in a transfer thread, tracked by the
-:class:`~service.uploads.UploadTracker`, and raises its failure as the problem that answers it.
+:class:`~service.uploads.UploadTracker`, owning the vehicle's link among replicas meanwhile
+(:mod:`service.link_locks`), and raises its failure as the problem that answers it.
 Both the missions and the plans routers use these, so they live below the routers; the upload
 itself, with no HTTP in it, is :mod:`service.uploads`.
 """
@@ -10,12 +11,14 @@ itself, with no HTTP in it, is :mod:`service.uploads`.
 from __future__ import annotations
 
 import time
+from contextlib import ExitStack
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from mavlink.gcs.vehicles import Vehicle, VehicleLinks
 from mavlink.mission.files import PlanFile
+from service.link_locks import LinkHeldElsewhere, LinkLocks
 from service.pipeline import stored_missions
 from service.problems.document import ProblemError
 from service.problems.mapping import mavlink_problem, plan_not_found, transfers_busy
@@ -94,11 +97,33 @@ def perform_upload(
     links: VehicleLinks,
     uploads: UploadTracker,
     started: float,
+    locks: LinkLocks,
 ) -> dict[str, Any]:
     """Upload ``missions`` to ``vehicle`` within ``spec.timeout_s`` of ``started``, tracked
-    under ``plan_id``; the answer as JSON data, or the mavlink failure raised as the problem
-    that answers it (its detail naming the type that failed and what was uploaded before it),
-    recorded as the upload's end."""
+    under ``plan_id``, owning the vehicle's link among replicas (``locks``) meanwhile; the answer
+    as JSON data, or the mavlink failure raised as the problem that answers it (its detail
+    naming the type that failed and what was uploaded before it), recorded as the upload's end.
+
+    A link another replica owns is a 409 before anything is tracked: this replica has not
+    begun an upload, and the plan's previous one stays in view."""
+    with ExitStack() as owned:
+        try:
+            owned.enter_context(locks.hold(vehicle.url))
+        except LinkHeldElsewhere as exc:
+            raise mavlink_problem(exc) from exc
+        return _tracked_upload(plan_id, missions, vehicle, spec, links, uploads, started)
+
+
+def _tracked_upload(
+    plan_id: str,
+    missions: PlanFile,
+    vehicle: Vehicle,
+    spec: UploadRequest,
+    links: VehicleLinks,
+    uploads: UploadTracker,
+    started: float,
+) -> dict[str, Any]:
+    """:func:`perform_upload` once the link is this replica's."""
     transfers = plan_transfers(missions)
     total = sum(len(mission.items) for _, mission in transfers)
     try:
@@ -133,12 +158,14 @@ async def upload_in_pool(
     pool: TransferPool, plan_id: str, missions: PlanFile, vehicle: Vehicle,
     spec: UploadRequest, links: VehicleLinks, uploads: UploadTracker,
 ) -> dict[str, Any]:
-    """:func:`perform_upload` in a transfer thread; its time limit runs from now."""
+    """:func:`perform_upload` in a transfer thread, under the pool's link locks; its time
+    limit runs from now."""
     started = time.monotonic()
     try:
         return await pool.run(
             started + spec.timeout_s,
             perform_upload, plan_id, missions, vehicle, spec, links, uploads, started,
+            pool.link_locks,
         )
     except TransfersBusyError as exc:
         raise transfers_busy(exc) from exc

@@ -33,6 +33,7 @@ from mavlink.mission import Mission
 from mavlink.mission.files import PlanFile
 from mavlink.mission.items import MissionType
 from mavlink.protocol.timing import Timing
+from service.link_locks import LinkLocks
 from service.store import iso_utc, utc_now
 
 UploadState = Literal["running", "succeeded", "failed"]
@@ -150,10 +151,14 @@ class TransfersBusyError(Exception):
 
 
 class TransferPool:
-    """Threads for the operations that talk to vehicles, at most ``threads`` at once; create
-    it in the service's event loop."""
+    """Threads for the operations that talk to vehicles, at most ``threads`` at once, and the
+    links this replica owns among replicas (``link_locks``; none by default, as with one
+    replica on SQLite); create it in the service's event loop."""
 
-    def __init__(self, threads: int = TRANSFER_THREADS) -> None:
+    def __init__(
+        self, threads: int = TRANSFER_THREADS, *, link_locks: LinkLocks | None = None
+    ) -> None:
+        self.link_locks = link_locks if link_locks is not None else LinkLocks()
         self._admitted = anyio.CapacityLimiter(threads)
         # The threads themselves: as many as are admitted, so taking one never waits.
         self._threads = anyio.CapacityLimiter(threads)

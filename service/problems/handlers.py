@@ -26,6 +26,7 @@ from service.problems.mapping import (
     store_unavailable,
     validation_problem,
 )
+from service.store import StoreUnavailableError
 
 logger = logging.getLogger(__name__)
 
@@ -42,7 +43,8 @@ def _answering(to_problem: Callable[[E], ProblemError]) -> Handler[E]:
     return handler
 
 
-async def _on_store_error(request: Request, exc: sqlite3.Error) -> JSONResponse:
+async def _on_store_error(request: Request,
+                          exc: sqlite3.Error | StoreUnavailableError) -> JSONResponse:
     # Logged here because it is answered here (a handled error is not logged by the server).
     logger.error("plan store failed on %s %s", request.method, request.url.path, exc_info=exc)
     return problem_answer(store_unavailable(), request.url.path)
@@ -62,6 +64,7 @@ def install_problem_handlers(app: FastAPI) -> None:
     app.add_exception_handler(RequestValidationError, _answering(validation_problem))
     app.add_exception_handler(PlannerError, _answering(planner_problem))
     app.add_exception_handler(sqlite3.Error, _on_store_error)
+    app.add_exception_handler(StoreUnavailableError, _on_store_error)
     app.add_exception_handler(PlanningUnavailableError, _on_planner_unavailable)
     app.add_exception_handler(MavlinkError, _answering(mavlink_problem))
     # The server logs the traceback (Starlette re-raises after answering); the client learns

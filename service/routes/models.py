@@ -643,3 +643,73 @@ class AutopilotMission(BaseModel):
     flavour: str = Field(description="The autopilot it behaves like: ardupilot or px4.")
     count: int = Field(description="How many items it holds.")
     items: list[MissionItemDocument] = Field(description="The items, in order.")
+
+
+BATCH_ID_EXAMPLE = "5f0c1d2e-8a4b-4c3d-9e7f-1a2b3c4d5e6f"
+
+
+class BatchAccepted(BaseModel):
+    """A batch accepted for planning: where to follow it."""
+
+    model_config = _example(
+        {"id": BATCH_ID_EXAMPLE, "total": 3, "status": f"/batches/{BATCH_ID_EXAMPLE}"}
+    )
+
+    id: str = Field(description="The batch's id.")
+    total: int = Field(description="How many plan requests the batch holds.")
+    status: str = Field(description="Where its progress is: `/batches/{id}` (also `Location`).")
+
+
+class BatchPlan(BaseModel):
+    """A line of a batch that was planned, and the stored plan it made."""
+
+    model_config = _example({"line": 1, "id": EXAMPLE_ID})
+
+    line: int = Field(description="The request's line (JSON lines) or position from 1 (array).")
+    id: str = Field(description="The stored plan's id: `GET /plans/{id}` reads it.")
+
+
+class BatchLineError(BaseModel):
+    """A line of a batch that was not planned, and why."""
+
+    model_config = _example(
+        {"line": 3, "field": "goal",
+         "reason": "node 16 is unreachable from start node 1 with moves 'NW'"}
+    )
+
+    line: int = Field(description="The request's line (JSON lines) or position from 1 (array).")
+    field: str = Field(description="The request field at fault, as `curveplan plan` names it.")
+    reason: str = Field(description="Why it was refused.")
+
+
+class BatchStatus(BaseModel):
+    """How far a batch has come: the lines done and failed, the plans made so far."""
+
+    model_config = _example(
+        {
+            "id": BATCH_ID_EXAMPLE,
+            "state": "running",
+            "total": 3,
+            "done": 2,
+            "failed": 1,
+            "created_at": EXAMPLE_TIME,
+            "plans": [{"line": 1, "id": EXAMPLE_ID}],
+            "errors": [
+                {"line": 3, "field": "goal",
+                 "reason": "node 16 is unreachable from start node 1 with moves 'NW'"}
+            ],
+        }
+    )
+
+    id: str = Field(description="The batch's id.")
+    state: Literal["running", "done"] = Field(
+        description="`running` while lines are planning, `done` once every line is."
+    )
+    total: int = Field(description="How many plan requests the batch holds.")
+    done: int = Field(description="Lines finished: planned and stored, or failed.")
+    failed: int = Field(description="Lines that were not planned (see `errors`).")
+    created_at: str = Field(
+        description="When the batch was accepted (UTC).", json_schema_extra={"format": "date-time"}
+    )
+    plans: list[BatchPlan] = Field(description="The lines planned so far, in line order.")
+    errors: list[BatchLineError] = Field(description="The lines that failed, in line order.")

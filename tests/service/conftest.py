@@ -13,6 +13,10 @@ from fastapi.testclient import TestClient
 from service.app import create_app
 from service.problems.handlers import install_problem_handlers
 from service.settings import Settings
+from service.store import PlanStore
+
+#: The plan store's backends; a test taking ``database`` runs once on each.
+BACKENDS = ("sqlite", "postgres")
 
 
 @pytest.fixture(autouse=True)
@@ -31,6 +35,23 @@ def settings(tmp_path) -> Settings:
     return Settings(
         database=tmp_path / "plans.sqlite3", autopilot_embedded=False, planning_workers=0
     )
+
+
+@pytest.fixture(params=BACKENDS)
+def database(request: pytest.FixtureRequest, tmp_path) -> str:
+    """Where the test's plan store lives, once per backend: a new SQLite file, or a new, empty
+    PostgreSQL database on the session's throwaway server (skipped, or failed under CI, when
+    PostgreSQL is missing)."""
+    if request.param == "sqlite":
+        return str(tmp_path / "plans.sqlite3")
+    return request.getfixturevalue("postgres_database")
+
+
+@pytest.fixture
+def store(database: str) -> Iterator[PlanStore]:
+    """An open plan store on ``database`` (each backend in turn)."""
+    with PlanStore(database) as opened:
+        yield opened
 
 
 @pytest.fixture
