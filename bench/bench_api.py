@@ -101,7 +101,7 @@ def bench_in_process(count: int, store_dir: Path) -> None:
 class Server:
     """``curveplan``'s API under uvicorn in a child process, on a port the OS chose."""
 
-    def __init__(self, store: Path, **settings: str) -> None:
+    def __init__(self, store: Path | str, **settings: str) -> None:
         env = os.environ | {
             "CURVEPLAN_DATABASE": str(store),
             "CURVEPLAN_AUTOPILOT_EMBEDDED": "false",
@@ -176,35 +176,47 @@ async def raw_load(url: str, method: str, path: str, body: bytes | None, total: 
     """The same load from a minimal HTTP/1.1 keep-alive client (a request written as bytes, the
     answer read by its Content-Length), so that on a 2-core machine the load generator leaves
     the server the CPU that httpx's own machinery would take."""
-    host, port = url.removeprefix("http://").split(":")
-    payload = body or b""
-    request = (
-        f"{method} {path} HTTP/1.1\r\nhost: {host}\r\ncontent-type: application/json\r\n"
-        f"content-length: {len(payload)}\r\n\r\n"
-    ).encode() + payload
-    remaining, errors = clients, 0
+    rate, errors, _ = await timed_load([url], method, path, body, total, clients)
+    return rate, errors
 
-    async def worker() -> None:
+
+async def timed_load(urls: list[str], method: str, path: str, body: bytes | None, total: int,
+                     clients: int) -> tuple[float, int, list[float]]:
+    """:func:`raw_load` spread over ``urls`` (client ``i`` talks to ``urls[i % len(urls)]``, as
+    a load balancer would spread connections): requests per second, errors, and each request's
+    latency in seconds."""
+    payload = body or b""
+    remaining, errors, latencies = clients, 0, []
+
+    async def worker(url: str) -> None:
         nonlocal remaining, errors
+        host, port = url.removeprefix("http://").split(":")
+        request = (
+            f"{method} {path} HTTP/1.1\r\nhost: {host}\r\ncontent-type: application/json\r\n"
+            f"content-length: {len(payload)}\r\n\r\n"
+        ).encode() + payload
         reader, writer = await asyncio.open_connection(host, int(port))
         try:
             while remaining > 0:
                 remaining -= 1
+                sent = time.perf_counter()
                 writer.write(request)
                 head = await reader.readuntil(b"\r\n\r\n")
                 length = re.search(rb"(?im)^content-length: *(\d+)", head)
                 await reader.readexactly(int(length[1]) if length else 0)
+                latencies.append(time.perf_counter() - sent)
                 errors += int(head[9:12]) >= 400
         except (OSError, asyncio.IncompleteReadError):
             errors += 1
         finally:
             writer.close()
 
-    await asyncio.gather(*(worker() for _ in range(clients)))  # one each: warm up
-    remaining, errors = total, 0
+    targets = [urls[i % len(urls)] for i in range(clients)]
+    await asyncio.gather(*(worker(url) for url in targets))  # one each: warm up
+    remaining, errors, latencies = total, 0, []
     started = time.perf_counter()
-    await asyncio.gather(*(worker() for _ in range(clients)))
-    return total / (time.perf_counter() - started), errors
+    await asyncio.gather(*(worker(url) for url in targets))
+    return total / (time.perf_counter() - started), errors, latencies
 
 
 def bench_server(server: Server, in_process: Server, total: int, clients: int) -> None:
