@@ -17,21 +17,30 @@ And one caller cannot start batches without end: at most ``max_in_flight`` plan 
 (:class:`BatchesBusyError` beyond, which the route answers 429 with ``Retry-After``).
 
 Each plan is stored as ``POST /plan`` stores it, as soon as it is planned; a line that fails
-keeps its field and reason. The registry lives in memory, so a batch's progress is lost when the
-service stops (its stored plans are not), and only the :data:`KEPT_FINISHED` newest finished
-batches are kept.
+keeps its field and reason. A batch's progress lives in the plan store
+(:mod:`service.store.batch_records`), so ``GET /batches/{id}`` answers alike on every replica of
+one database, and after a restart. The replica planning a batch records the outcomes of each
+group it gets back from its planner in one transaction (a group is one request in the service's
+workers, so one transaction per outcome; on Dask, a task's few requests), and beats a heartbeat
+every :data:`HEARTBEAT_S` seconds while it plans. A ``running`` batch whose heartbeat has not
+moved for :data:`STALLED_AFTER_S` is reported ``stalled``: its replica died or lost the store,
+and no one will finish it (resubmit its unplanned lines).
+
+Only the cap on batches in flight stays in memory: it bounds this replica's own work.
 """
 
 from __future__ import annotations
 
 import json
 import logging
+import os
+import socket
 import uuid
-from collections import OrderedDict
 from collections.abc import AsyncIterator, Iterator
 from contextlib import asynccontextmanager
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Literal, Protocol
+from datetime import datetime
+from typing import TYPE_CHECKING, Any, Protocol
 
 import anyio
 from anyio.abc import TaskGroup
@@ -46,15 +55,21 @@ from service.batch import (
 from service.pipeline import Limits
 from service.plan_workers import PlanningUnavailableError, PlanWorkers
 from service.schemas import PlanRequest
-from service.store import PlanStore, iso_utc, utc_now
+from service.store import PlanStore, utc_now
+from service.store.batch_records import BatchLine, BatchRecord
 
 if TYPE_CHECKING:
     from distributed import Client
 
 logger = logging.getLogger(__name__)
 
-#: Finished batches kept for ``GET /batches/{id}``, newest first; older ones are forgotten.
-KEPT_FINISHED = 100
+#: How often the replica planning a batch says, in the store, that it still is.
+HEARTBEAT_S = 5.0
+#: A running batch whose heartbeat is older than this is reported ``stalled``: twelve missed
+#: beats, so a slow store or a pause of the process is not taken for a dead replica, and a
+#: caller polling learns within a minute that no one is planning the batch any more. Replicas'
+#: clocks are compared: keep them in step (NTP), as any cluster does.
+STALLED_AFTER_S = 60.0
 #: How long the service waits for the Dask scheduler when it starts.
 SCHEDULER_TIMEOUT_S = 10.0
 
@@ -158,51 +173,72 @@ async def dask_client(address: str) -> AsyncIterator[Client]:
         await client.close()
 
 
+def replica_name() -> str:
+    """This process, as a batch's ``owner`` names it to an operator: host, pid and a nonce
+    (a pid is reused after a restart)."""
+    return f"{socket.gethostname()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
+
+
+def batch_document(record: BatchRecord, now: datetime,
+                   stalled_after_s: float = STALLED_AFTER_S) -> dict[str, Any]:
+    """The batch as ``GET /batches/{id}`` answers it at ``now``: plans and errors in line
+    order, ``stalled`` for a running batch no replica has advanced for ``stalled_after_s``."""
+    state = record.state
+    if state == "running" and (now - record.updated).total_seconds() > stalled_after_s:
+        state = "stalled"
+    return {
+        "id": record.id,
+        "state": state,
+        "total": record.total,
+        "done": len(record.lines),
+        "failed": record.failed,
+        "created_at": record.created_at,
+        "updated_at": record.updated_at,
+        "plans": [{"line": x.line, "id": x.plan_id} for x in record.lines if not x.failed],
+        "errors": [{"line": x.line, "field": x.field, "reason": x.reason}
+                   for x in record.lines if x.failed],
+    }
+
+
+def _outcome(error: LineError) -> BatchLine:
+    return BatchLine(error.line, field=error.field, reason=error.reason)
+
+
 @dataclass
 class BatchJob:
-    """One batch: its lines, how many are done, the plans made and the lines that failed."""
+    """A batch this replica plans: the lines whose outcome is in the store, and the outcomes
+    not yet written there (the store failed; written with the next ones)."""
 
     id: str
-    total: int
-    created_at: str
-    plans: dict[int, str] = field(default_factory=dict)
-    errors: list[LineError] = field(default_factory=list)
-    state: Literal["running", "done"] = "running"
-
-    @property
-    def done(self) -> int:
-        return len(self.plans) + len(self.errors)
-
-    def document(self) -> dict[str, Any]:
-        """The batch as ``GET /batches/{id}`` answers it: plans and errors in line order."""
-        return {
-            "id": self.id,
-            "state": self.state,
-            "total": self.total,
-            "done": self.done,
-            "failed": len(self.errors),
-            "created_at": self.created_at,
-            "plans": [{"line": line, "id": plan} for line, plan in sorted(self.plans.items())],
-            "errors": [error.as_dict() for error in sorted(self.errors, key=lambda e: e.line)],
-        }
+    recorded: set[int] = field(default_factory=set)
+    pending: list[BatchLine] = field(default_factory=list)
 
 
 class Batches:
     """The batches of one app, planned by ``planner`` into ``store``; use :meth:`running`
     around the app's life (it owns the background tasks)."""
 
-    def __init__(self, planner: BatchPlanner, store: PlanStore, max_in_flight: int) -> None:
+    def __init__(self, planner: BatchPlanner, store: PlanStore, max_in_flight: int, *,
+                 owner: str | None = None, heartbeat_s: float = HEARTBEAT_S,
+                 stalled_after_s: float = STALLED_AFTER_S) -> None:
         self.planner = planner
         self.store = store
         self.max_in_flight = max_in_flight
-        self._jobs: OrderedDict[str, BatchJob] = OrderedDict()
+        self.owner = owner or replica_name()
+        self.heartbeat_s = heartbeat_s
+        self.stalled_after_s = stalled_after_s
+        self._jobs: dict[str, BatchJob] = {}
+        #: Batches this replica plans or is starting: the cap counts both.
+        self._in_flight = 0
         self._tasks: TaskGroup | None = None
 
     @asynccontextmanager
     async def running(self) -> AsyncIterator[Batches]:
-        """Batches may be started while inside; leaving cancels the ones still planning."""
+        """Batches may be started while inside; leaving cancels the ones still planning (they
+        are reported ``stalled`` once their heartbeat is old)."""
         async with anyio.create_task_group() as tasks:
             self._tasks = tasks
+            tasks.start_soon(self._heartbeat, name="batch heartbeat")
             try:
                 yield self
             finally:
@@ -210,34 +246,50 @@ class Batches:
                 tasks.cancel_scope.cancel()
 
     def in_flight(self) -> int:
-        return sum(job.state == "running" for job in self._jobs.values())
+        return self._in_flight
 
     def check_room(self) -> None:
         """:class:`BatchesBusyError` when no batch may start now."""
-        if self.in_flight() >= self.max_in_flight:
+        if self._in_flight >= self.max_in_flight:
             raise BatchesBusyError(
                 f"{self.max_in_flight} batches are planning, as many as this service plans at "
                 "once; try again when one is done"
             )
 
-    def start(self, requests: Group) -> BatchJob:
-        """Start planning ``requests`` (line, request) in the background; the new batch."""
+    async def start(self, requests: Group) -> BatchRecord:
+        """Record a new batch of ``requests`` (line, request) in the store and start planning
+        it in the background; the new batch."""
         self.check_room()
         if self._tasks is None:
             raise RuntimeError("Batches.start outside Batches.running")
-        job = BatchJob(str(uuid.uuid4()), len(requests), iso_utc(utc_now()))
+        self._in_flight += 1  # before the await: two requests at once cannot both take the last
+        try:
+            record = await anyio.to_thread.run_sync(
+                self.store.create_batch, len(requests), self.owner)
+        except BaseException:
+            self._in_flight -= 1
+            raise
+        job = BatchJob(record.id)
         self._jobs[job.id] = job
-        self._forget_old()
         self._tasks.start_soon(self._plan, job, requests, name=f"batch {job.id}")
-        return job
+        return record
 
-    def get(self, batch_id: str) -> BatchJob | None:
-        return self._jobs.get(batch_id)
+    async def status(self, batch_id: str) -> dict[str, Any] | None:
+        """The batch's document as the store has it (whichever replica plans it), or
+        ``None``."""
+        record = await anyio.to_thread.run_sync(self.store.get_batch, batch_id)
+        return None if record is None else batch_document(record, utc_now(),
+                                                          self.stalled_after_s)
 
-    def _forget_old(self) -> None:
-        finished = [job.id for job in self._jobs.values() if job.state == "done"]
-        for batch_id in finished[: max(0, len(finished) - KEPT_FINISHED)]:
-            del self._jobs[batch_id]
+    async def _heartbeat(self) -> None:
+        while True:
+            await anyio.sleep(self.heartbeat_s)
+            if not self._jobs:
+                continue
+            try:
+                await anyio.to_thread.run_sync(self.store.heartbeat_batches, list(self._jobs))
+            except Exception as exc:  # the store is away: the next beat tries again
+                logger.warning("batch heartbeat failed: %s", exc)
 
     async def _plan(self, job: BatchJob, requests: Group) -> None:
         groups = self.planner.groups(requests)
@@ -247,31 +299,38 @@ class Batches:
             # Workers of one batch share its iterator: next() does not wait, so no two take
             # the same group.
             for group in groups:
-                for result in await self.planner.plan(group):
-                    await self._record(job, result, request_of)
+                outcomes = [await self._store_plan(job, result, request_of)
+                            for result in await self.planner.plan(group)]
+                await self._record(job, outcomes)
 
+        finished = False
         try:
             concurrency = await self.planner.concurrency()
             async with anyio.create_task_group() as workers:
                 for _ in range(min(concurrency, len(requests))):
                     workers.start_soon(plan_groups)
+            finished = True
         except Exception:  # a bug: this batch's unfinished lines fail, the service goes on
             logger.exception("batch %s stopped", job.id)
-            failed = {error.line for error in job.errors}
-            job.errors.extend(
-                LineError(line, "request", "not planned: the batch stopped (a bug in curveplan)")
-                for line, _ in requests if line not in job.plans and line not in failed
-            )
+            unplanned = [
+                BatchLine(line, field="request",
+                          reason="not planned: the batch stopped (a bug in curveplan)")
+                for line, _ in requests
+                if line not in job.recorded and all(p.line != line for p in job.pending)
+            ]
+            await self._record(job, unplanned)
+            finished = True
         finally:
-            job.state = "done"
-            self._forget_old()
+            del self._jobs[job.id]
+            self._in_flight -= 1
+        if finished:
+            await self._finish(job)
 
-    async def _record(self, job: BatchJob, result: Result,
-                      request_of: dict[int, PlanRequest]) -> None:
-        """Store a planned line (as ``POST /plan`` does), or keep why it failed."""
+    async def _store_plan(self, job: BatchJob, result: Result,
+                          request_of: dict[int, PlanRequest]) -> BatchLine:
+        """Store a planned line (as ``POST /plan`` does); its outcome, or why it failed."""
         if isinstance(result, LineError):
-            job.errors.append(result)
-            return
+            return _outcome(result)
         line, document = result
 
         def store() -> dict[str, Any]:
@@ -282,6 +341,29 @@ class Batches:
             stored = await anyio.to_thread.run_sync(store)
         except Exception as exc:  # the store failed: this line's plan is lost, not the batch
             logger.error("batch %s: storing line %d failed", job.id, line, exc_info=exc)
-            job.errors.append(LineError(line, "request", "planned, but the plan store failed"))
-            return
-        job.plans[line] = stored["id"]
+            return BatchLine(line, field="request", reason="planned, but the plan store failed")
+        return BatchLine(line, plan_id=stored["id"])
+
+    async def _record(self, job: BatchJob, outcomes: list[BatchLine]) -> bool:
+        """Write ``outcomes`` (and any the store failed to take before) in one transaction;
+        ``False`` when the store fails again (they wait for the next write)."""
+        lines = [*job.pending, *outcomes]
+        try:
+            await anyio.to_thread.run_sync(self.store.record_batch_lines, job.id, lines)
+        except Exception as exc:
+            logger.error("batch %s: recording %d outcomes failed", job.id, len(lines),
+                         exc_info=exc)
+            job.pending = lines
+            return False
+        job.pending = []
+        job.recorded.update(outcome.line for outcome in lines)
+        return True
+
+    async def _finish(self, job: BatchJob) -> None:
+        """Mark the batch done, once every outcome is in the store; if the store cannot take
+        them, the batch is left running, and is reported ``stalled`` in time."""
+        try:
+            if await self._record(job, []):
+                await anyio.to_thread.run_sync(self.store.finish_batch, job.id)
+        except Exception as exc:
+            logger.error("batch %s: marking it done failed", job.id, exc_info=exc)

@@ -2,7 +2,8 @@
 
 ``POST /batches`` takes a JSON array of plan requests, or JSON lines
 (``application/x-ndjson``), checks every one as ``POST /plan`` would check it, and answers 202 at
-once; ``GET /batches/{id}`` says how far the batch has come, with the id of each stored plan.
+once; ``GET /batches/{id}`` says how far the batch has come, with the id of each stored plan, as
+the plan store has it: through any replica on the same database, and after a restart.
 A body with any request that is no plan request is refused whole (422, each bad line named), so
 a batch never half-starts; a request that is valid but cannot be planned (an unreachable goal,
 a grid over the service's limits) fails its line only, and the batch's status names it.
@@ -74,11 +75,10 @@ def batches_busy(exc: BatchesBusyError) -> ProblemError:
 
 
 def batch_not_found(batch_id: str) -> ProblemError:
-    """404: no batch has this id (or it finished long ago and was forgotten)."""
+    """404: no batch has this id in the store."""
     return ProblemError(
         404, "batch-not-found", "Batch not found", f"no batch with id {batch_id!r}",
-        errors=[FieldError(field="batch_id", in_="path",
-                           reason="no batch has this id (finished batches are kept a while)")],
+        errors=[FieldError(field="batch_id", in_="path", reason="no batch has this id")],
     )
 
 
@@ -118,7 +118,7 @@ def _parser(content_type: str | None):
             "headers": {"Location": {"description": "`/batches/{id}`",
                                      "schema": {"type": "string"}}},
         },
-        **problem_responses(401, 408, 413, 415, 422),
+        **problem_responses(401, 408, 413, 415, 422, 503),
         429: problem_responses(429)[429] | {
             "description": "As many batches as the service plans at once are planning; retry "
             "after `Retry-After` seconds."
@@ -148,7 +148,7 @@ async def create_batch(
     if not entries:
         raise invalid_input("request", "holds no plan request")
     try:
-        job = batches.start(entries)  # type: ignore[arg-type]  # every entry parsed
+        job = await batches.start(entries)  # type: ignore[arg-type]  # every entry parsed
     except BatchesBusyError as exc:
         raise batches_busy(exc) from exc
     status = f"/batches/{job.id}"
@@ -160,12 +160,12 @@ async def create_batch(
     "/batches/{batch_id}",
     response_model=BatchStatus,
     summary="How far a batch has come",
-    responses=problem_responses(404, 422),
+    responses=problem_responses(404, 422, 503),
 )
 async def get_batch(batch_id: BatchId, batches: BatchesDep) -> JSONResponse:
     """The lines done and failed so far, the id of each plan made, and why each failed line
-    failed."""
-    job = batches.get(batch_id)
-    if job is None:
+    failed; `stalled` when the replica planning it has stopped."""
+    document = await batches.status(batch_id)
+    if document is None:
         raise batch_not_found(batch_id)
-    return JSONResponse(job.document())
+    return JSONResponse(document)

@@ -693,6 +693,7 @@ class BatchStatus(BaseModel):
             "done": 2,
             "failed": 1,
             "created_at": EXAMPLE_TIME,
+            "updated_at": EXAMPLE_TIME,
             "plans": [{"line": 1, "id": EXAMPLE_ID}],
             "errors": [
                 {"line": 3, "field": "goal",
@@ -702,14 +703,21 @@ class BatchStatus(BaseModel):
     )
 
     id: str = Field(description="The batch's id.")
-    state: Literal["running", "done"] = Field(
-        description="`running` while lines are planning, `done` once every line is."
+    state: Literal["running", "done", "stalled"] = Field(
+        description="`running` while lines are planning, `done` once every line is; "
+        "`stalled` when it was running but no replica has advanced it for a minute (the one "
+        "planning it stopped): its missing lines will not be planned, resubmit them."
     )
     total: int = Field(description="How many plan requests the batch holds.")
     done: int = Field(description="Lines finished: planned and stored, or failed.")
     failed: int = Field(description="Lines that were not planned (see `errors`).")
     created_at: str = Field(
         description="When the batch was accepted (UTC).", json_schema_extra={"format": "date-time"}
+    )
+    updated_at: str = Field(
+        description="When the batch last advanced, or its replica last said it is planning "
+        "(every few seconds) (UTC).",
+        json_schema_extra={"format": "date-time"},
     )
     plans: list[BatchPlan] = Field(description="The lines planned so far, in line order.")
     errors: list[BatchLineError] = Field(description="The lines that failed, in line order.")

@@ -6,6 +6,8 @@ the same ``created_at`` spelling, the same summaries, JSON text and listing curs
 
     plans          seq (monotone, never reused, in commit order), id, created_at, summary, document
     plan_requests  plan_seq -> plans.seq (ON DELETE CASCADE), request
+    batches        id, created_at, total, state, owner, updated_at    (see batch_records)
+    batch_lines    batch_id -> batches.id (ON DELETE CASCADE), line, plan_id | field, reason
 
 The request sits in a table of its own because it can be megabytes (dense weight arrays of a big
 grid) while listings and reads of a plan never need it; the figures, which redraw a plan, do.
@@ -20,7 +22,7 @@ from __future__ import annotations
 import json
 import uuid
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -29,6 +31,7 @@ from typing import Any
 import pydantic_core
 
 from service.schemas import PlanRequest
+from service.store.batch_records import BatchLine, BatchRecord, BatchState, new_batch_id
 
 _REQUEST_FIELDS = set(PlanRequest.model_fields)
 
@@ -219,6 +222,54 @@ class PlanStore(ABC):
             {"id": row.id, "created_at": row.created_at, **json.loads(row.summary)} for row in rows
         ]
         return PlanPage(items, encode_cursor(rows[-1].seq) if more else None, total)
+
+    # Batches: their progress in the store, so any replica on the database reads it.
+
+    def create_batch(self, total: int, owner: str) -> BatchRecord:
+        """A new ``running`` batch of ``total`` lines, planned by the replica ``owner``."""
+        now = iso_utc(self._clock())
+        record = BatchRecord(new_batch_id(), now, now, total, "running", owner)
+        self._insert_batch(record)
+        return record
+
+    def record_batch_lines(self, batch_id: str, lines: Sequence[BatchLine]) -> None:
+        """Record the outcomes of ``lines`` and move the batch's ``updated_at``, in one
+        transaction; a line already recorded keeps its first outcome."""
+        if lines:
+            self._record_batch_lines(batch_id, lines, iso_utc(self._clock()))
+
+    def finish_batch(self, batch_id: str, state: BatchState = "done") -> None:
+        """Set the batch's final ``state``; its ``updated_at`` says when."""
+        self._set_batch_state(batch_id, state, iso_utc(self._clock()))
+
+    def heartbeat_batches(self, batch_ids: Sequence[str]) -> int:
+        """Move ``updated_at`` of those of ``batch_ids`` still running: their owner is alive,
+        if slow. The number of batches touched."""
+        if not batch_ids:
+            return 0
+        return self._touch_batches(batch_ids, iso_utc(self._clock()))
+
+    def get_batch(self, batch_id: str) -> BatchRecord | None:
+        """The batch with its lines done so far, in line order; ``None`` for an unknown id."""
+        return self._read_batch(batch_id)
+
+    @abstractmethod
+    def _insert_batch(self, record: BatchRecord) -> None: ...
+
+    @abstractmethod
+    def _record_batch_lines(
+        self, batch_id: str, lines: Sequence[BatchLine], updated_at: str
+    ) -> None: ...
+
+    @abstractmethod
+    def _set_batch_state(self, batch_id: str, state: BatchState, updated_at: str) -> None: ...
+
+    @abstractmethod
+    def _touch_batches(self, batch_ids: Sequence[str], updated_at: str) -> int: ...
+
+    @abstractmethod
+    def _read_batch(self, batch_id: str) -> BatchRecord | None:
+        """The batch's row and its lines from one snapshot."""
 
     @abstractmethod
     def _insert(self, plan: NewPlan) -> None:

@@ -3,7 +3,7 @@
 Each database records the steps it has in ``schema_version`` (one row per applied version), so
 a store opened by this curveplan is brought up to :data:`SCHEMA_VERSION` in one transaction, and
 one written by a newer curveplan is refused instead of misread. A versioned table rather than
-Alembic: two tables and one migration, no SQLAlchemy models to generate steps from, and no
+Alembic: a few tables and steps, no SQLAlchemy models to generate steps from, and no
 second schema tool for an operator to run; a new step is one more :class:`Migration` below.
 
 Both backends apply the steps under a lock held for the whole transaction (SQLite's write lock,
@@ -61,6 +61,50 @@ MIGRATIONS: tuple[Migration, ...] = (
             """CREATE TABLE plan_requests (
                 plan_seq bigint PRIMARY KEY REFERENCES plans (seq) ON DELETE CASCADE,
                 request json NOT NULL
+            )""",
+        ),
+    ),
+    Migration(
+        2,
+        "batches, and the outcome of each of their lines",
+        # No foreign key from batch_lines.plan_id to plans: deleting a plan must not rewrite a
+        # batch's history, which says what the batch made (GET /plans/{id} then answers 404).
+        sqlite=(
+            """CREATE TABLE batches (
+                id TEXT PRIMARY KEY,
+                created_at TEXT NOT NULL,
+                updated_at TEXT NOT NULL,
+                total INTEGER NOT NULL,
+                state TEXT NOT NULL CHECK (state IN ('running', 'done')),
+                owner TEXT NOT NULL
+            )""",
+            """CREATE TABLE batch_lines (
+                batch_id TEXT NOT NULL REFERENCES batches (id) ON DELETE CASCADE,
+                line INTEGER NOT NULL,
+                plan_id TEXT,
+                field TEXT,
+                reason TEXT,
+                PRIMARY KEY (batch_id, line),
+                CHECK ((plan_id IS NULL) = (reason IS NOT NULL))
+            )""",
+        ),
+        postgres=(
+            """CREATE TABLE batches (
+                id text PRIMARY KEY,
+                created_at timestamptz NOT NULL,
+                updated_at timestamptz NOT NULL,
+                total integer NOT NULL,
+                state text NOT NULL CHECK (state IN ('running', 'done')),
+                owner text NOT NULL
+            )""",
+            """CREATE TABLE batch_lines (
+                batch_id text NOT NULL REFERENCES batches (id) ON DELETE CASCADE,
+                line integer NOT NULL,
+                plan_id text,
+                field text,
+                reason text,
+                PRIMARY KEY (batch_id, line),
+                CHECK ((plan_id IS NULL) = (reason IS NOT NULL))
             )""",
         ),
     ),

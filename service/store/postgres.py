@@ -3,7 +3,7 @@
 Access is psycopg 3 through a :class:`psycopg_pool.ConnectionPool`: the driver's own pool (each
 request borrows a connection, checked before it is lent, so a restarted server costs no failed
 request), parameters bound by the server, and statements it prepares once they repeat; no ORM
-between the service and two small tables.
+between the service and a few small tables.
 
 Order and cursors
     ``seq`` comes from an identity sequence, which never hands a value out twice. A sequence
@@ -31,7 +31,7 @@ Failures
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from datetime import datetime
 from pathlib import Path
@@ -51,6 +51,7 @@ from service.store.base import (
     new_plan_id,
     utc_now,
 )
+from service.store.batch_records import BatchLine, BatchRecord, BatchState
 from service.store.location import PostgresDatabase, parse_location
 from service.store.migrations import to_apply
 
@@ -224,3 +225,57 @@ class PostgresStore(PlanStore):
             if seq is not None
         ]
         return summaries, total
+
+    def _insert_batch(self, record: BatchRecord) -> None:
+        with self._connection() as connection:
+            connection.execute(
+                "INSERT INTO batches (id, created_at, updated_at, total, state, owner) "
+                "VALUES (%s, %s::timestamptz, %s::timestamptz, %s, %s, %s)",
+                (record.id, record.created_at, record.updated_at, record.total, record.state,
+                 record.owner),
+            )
+
+    def _record_batch_lines(
+        self, batch_id: str, lines: Sequence[BatchLine], updated_at: str
+    ) -> None:
+        with self._connection() as connection, connection.transaction():
+            with connection.cursor() as cursor:
+                cursor.executemany(
+                    "INSERT INTO batch_lines (batch_id, line, plan_id, field, reason) "
+                    "VALUES (%s, %s, %s, %s, %s) ON CONFLICT DO NOTHING",
+                    [(batch_id, x.line, x.plan_id, x.field, x.reason) for x in lines],
+                )
+            connection.execute(
+                "UPDATE batches SET updated_at = %s::timestamptz WHERE id = %s",
+                (updated_at, batch_id),
+            )
+
+    def _set_batch_state(self, batch_id: str, state: BatchState, updated_at: str) -> None:
+        with self._connection() as connection:
+            connection.execute(
+                "UPDATE batches SET state = %s, updated_at = %s::timestamptz WHERE id = %s",
+                (state, updated_at, batch_id),
+            )
+
+    def _touch_batches(self, batch_ids: Sequence[str], updated_at: str) -> int:
+        with self._connection() as connection:
+            return connection.execute(
+                "UPDATE batches SET updated_at = %s::timestamptz "
+                "WHERE state = 'running' AND id = ANY(%s)",
+                (updated_at, list(batch_ids)),
+            ).rowcount
+
+    def _read_batch(self, batch_id: str) -> BatchRecord | None:
+        # One statement: the row and its lines come from one snapshot.
+        row = self._one(
+            "SELECT b.id, b.created_at, b.updated_at, b.total, b.state, b.owner, "
+            "coalesce((SELECT json_agg(json_build_array(l.line, l.plan_id, l.field, l.reason) "
+            "ORDER BY l.line) FROM batch_lines l WHERE l.batch_id = b.id), '[]') "
+            "FROM batches b WHERE b.id = %s",
+            (batch_id,),
+        )
+        if row is None:
+            return None
+        batch, created, updated, total, state, owner, lines = row
+        return BatchRecord(batch, iso_utc(created), iso_utc(updated), total, state, owner,
+                           lines=tuple(BatchLine(*line) for line in lines))

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import sqlite3
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from datetime import datetime
 from pathlib import Path
@@ -37,6 +37,7 @@ from service.store.base import (
     new_plan_id,
     utc_now,
 )
+from service.store.batch_records import BatchLine, BatchRecord, BatchState
 from service.store.location import SqliteFile, parse_location
 from service.store.migrations import MIGRATIONS, SCHEMA_VERSION, to_apply
 
@@ -178,3 +179,61 @@ class SqliteStore(PlanStore):
             finally:
                 self._connection.execute("COMMIT")
         return [SummaryRow(*row) for row in rows], total
+
+    def _insert_batch(self, record: BatchRecord) -> None:
+        with self._transaction() as connection:
+            connection.execute(
+                "INSERT INTO batches (id, created_at, updated_at, total, state, owner) "
+                "VALUES (?, ?, ?, ?, ?, ?)",
+                (record.id, record.created_at, record.updated_at, record.total, record.state,
+                 record.owner),
+            )
+
+    def _record_batch_lines(
+        self, batch_id: str, lines: Sequence[BatchLine], updated_at: str
+    ) -> None:
+        with self._transaction() as connection:
+            connection.executemany(
+                "INSERT INTO batch_lines (batch_id, line, plan_id, field, reason) "
+                "VALUES (?, ?, ?, ?, ?) ON CONFLICT DO NOTHING",
+                [(batch_id, x.line, x.plan_id, x.field, x.reason) for x in lines],
+            )
+            connection.execute(
+                "UPDATE batches SET updated_at = ? WHERE id = ?", (updated_at, batch_id)
+            )
+
+    def _set_batch_state(self, batch_id: str, state: BatchState, updated_at: str) -> None:
+        with self._transaction() as connection:
+            connection.execute(
+                "UPDATE batches SET state = ?, updated_at = ? WHERE id = ?",
+                (state, updated_at, batch_id),
+            )
+
+    def _touch_batches(self, batch_ids: Sequence[str], updated_at: str) -> int:
+        with self._transaction() as connection:
+            marks = ", ".join("?" * len(batch_ids))
+            return connection.execute(
+                f"UPDATE batches SET updated_at = ? WHERE state = 'running' AND id IN ({marks})",
+                (updated_at, *batch_ids),
+            ).rowcount
+
+    def _read_batch(self, batch_id: str) -> BatchRecord | None:
+        with self._lock:
+            # One read transaction: the lines are those of the row's moment.
+            self._connection.execute("BEGIN")
+            try:
+                row = self._connection.execute(
+                    "SELECT id, created_at, updated_at, total, state, owner FROM batches "
+                    "WHERE id = ?",
+                    (batch_id,),
+                ).fetchone()
+                lines = self._connection.execute(
+                    "SELECT line, plan_id, field, reason FROM batch_lines WHERE batch_id = ? "
+                    "ORDER BY line",
+                    (batch_id,),
+                ).fetchall()
+            finally:
+                self._connection.execute("COMMIT")
+        if row is None:
+            return None
+        return BatchRecord(*row, lines=tuple(BatchLine(*line) for line in lines))

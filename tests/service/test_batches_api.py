@@ -7,11 +7,14 @@ from __future__ import annotations
 import json
 import logging
 import time
+from datetime import UTC, datetime, timedelta
 
 import pytest
 from distributed import LocalCluster
 
 from service.schemas import paper_example
+from service.store import PlanStore
+from service.store.batch_records import BatchLine
 
 PAPER = paper_example()
 UNREACHABLE = PAPER | {"blocked": [2, 5]}
@@ -113,6 +116,40 @@ def test_beyond_the_batches_in_flight_the_next_is_429_with_retry_after(make_clie
     # A cap, not a ban: once the first is done, the next is accepted.
     assert finished(client, first.json())["done"] == 2
     assert client.post("/batches", json=[PAPER]).status_code == 202
+
+
+def test_a_batch_posted_through_one_replica_is_followed_through_another(make_client,
+                                                                        postgres_database):
+    taker = make_client(database=postgres_database)
+    other = make_client(database=postgres_database)
+    response = taker.post("/batches", json=[PAPER, UNREACHABLE, PAPER | {"objective": "time"}])
+    assert response.status_code == 202, response.text
+    accepted = response.json()
+    early = other.get(accepted["status"])  # at once, not only when it is done
+    assert early.status_code == 200, early.text
+    assert early.json()["total"] == 3
+
+    status = finished(other, accepted)
+    assert status == taker.get(accepted["status"]).json()
+    assert (status["state"], status["done"], status["failed"]) == ("done", 3, 1)
+    assert [plan["line"] for plan in status["plans"]] == [1, 3]
+    assert [error["line"] for error in status["errors"]] == [2]
+    for plan in status["plans"]:
+        assert other.get(f"/plans/{plan['id']}").json()["id"] == plan["id"]
+
+
+def test_a_batch_whose_replica_stopped_is_reported_stalled(make_client, tmp_path):
+    database = str(tmp_path / "replicas.sqlite3")
+    client = make_client(database=database)
+    # A replica that took a batch two minutes ago, planned one line, then died.
+    two_minutes_ago = datetime.now(UTC) - timedelta(minutes=2)
+    with PlanStore(database, clock=lambda: two_minutes_ago) as gone:
+        batch = gone.create_batch(3, owner="gone-replica")
+        gone.record_batch_lines(batch.id, [BatchLine(1, plan_id="plan-1")])
+    status = client.get(f"/batches/{batch.id}").json()
+    assert (status["state"], status["done"], status["total"]) == ("stalled", 1, 3)
+    assert status["updated_at"] == batch.updated_at  # when it last moved
+    assert status["plans"] == [{"line": 1, "id": "plan-1"}]
 
 
 def test_an_unknown_batch_is_404(client, assert_problem):

@@ -21,6 +21,9 @@ import pytest
 
 from service.schemas import PlanRequest, paper_example
 from service.store import SCHEMA_VERSION, PlanStore, StoreError, StoreUnavailableError
+from service.store import postgres as postgres_backend
+from service.store import sqlite as sqlite_backend
+from service.store.batch_records import BatchLine
 from service.store.migrations import MIGRATIONS
 from tests.postgres_server import free_port
 
@@ -444,7 +447,32 @@ def test_a_sqlite_file_from_before_the_schema_table_is_adopted_with_its_plans(tm
     with PlanStore(path) as store:
         assert store.get("old") == {"id": "old"}
     with sqlite3.connect(path) as connection:
-        assert connection.execute("SELECT version FROM schema_version").fetchall() == [(1,)]
+        versions = connection.execute("SELECT version FROM schema_version").fetchall()
+    assert versions == [(step.version,) for step in MIGRATIONS]  # 1 adopted, the rest applied
+
+
+def test_a_store_of_the_previous_version_gains_the_batches_and_keeps_its_plans(database, sql):
+    # The store as the curveplan before batches were stored wrote it: schema version 1.
+    backend = "postgres" if is_postgres(database) else "sqlite"
+    module = postgres_backend if backend == "postgres" else sqlite_backend
+    sql(module._SCHEMA_VERSION_TABLE)
+    for statement in getattr(MIGRATIONS[0], backend):
+        sql(statement)
+    sql(f"INSERT INTO schema_version (version, description) "
+        f"VALUES (1, '{MIGRATIONS[0].description}')")
+    sql("INSERT INTO plans (id, created_at, summary, document) "
+        "VALUES ('old', '2024-01-01T00:00:00Z', '{}', '{\"id\": \"old\"}')")
+    if backend == "sqlite":
+        sql("PRAGMA user_version = 1")
+
+    with PlanStore(database) as store:
+        assert store.get("old") == {"id": "old"}
+        assert store.count() == 1
+        batch = store.create_batch(1, owner="replica-a")
+        store.record_batch_lines(batch.id, [BatchLine(1, plan_id="old")])
+        assert store.get_batch(batch.id).lines == (BatchLine(1, plan_id="old"),)
+    versions = sql("SELECT version FROM schema_version ORDER BY version")
+    assert versions == [(step.version,) for step in MIGRATIONS]
 
 
 def test_the_sqlite_file_is_in_wal_mode(tmp_path):
@@ -609,3 +637,61 @@ def test_the_database_setting_keeps_sqlite_the_default_and_hides_a_password(monk
     assert settings.database == "postgresql://planner:hunter2@db:5432/plans"
     assert "hunter2" not in repr(settings)
 
+
+
+# Batches: their progress in the store, read alike by every replica and after a restart.
+
+
+def test_a_batchs_outcomes_read_back_in_line_order_and_survive_reopening(database):
+    with PlanStore(database, clock=ticking_clock()) as store:
+        batch = store.create_batch(4, owner="replica-a")
+        assert (batch.state, batch.total, batch.lines) == ("running", 4, ())
+        store.record_batch_lines(batch.id, [BatchLine(3, plan_id="plan-3")])
+        store.record_batch_lines(batch.id, [BatchLine(2, field="goal", reason="unreachable"),
+                                            BatchLine(1, plan_id="plan-1")])
+        store.finish_batch(batch.id)
+    with PlanStore(database) as store:
+        read = store.get_batch(batch.id)
+    assert read.lines == (BatchLine(1, plan_id="plan-1"),
+                          BatchLine(2, field="goal", reason="unreachable"),
+                          BatchLine(3, plan_id="plan-3"))
+    assert (read.state, read.total, read.failed, read.owner) == ("done", 4, 1, "replica-a")
+    assert read.created_at == "2024-05-01T12:00:00Z"
+    assert read.updated_at == "2024-05-01T12:00:03Z"  # three writes after its creation
+
+
+def test_a_line_recorded_twice_keeps_its_first_outcome(store):
+    batch = store.create_batch(1, owner="replica-a")
+    store.record_batch_lines(batch.id, [BatchLine(1, plan_id="first")])
+    store.record_batch_lines(batch.id, [BatchLine(1, plan_id="second")])
+    assert store.get_batch(batch.id).lines == (BatchLine(1, plan_id="first"),)
+
+
+def test_an_unknown_batch_reads_as_none(store):
+    assert store.get_batch("no-such-batch") is None
+
+
+def test_the_heartbeat_moves_only_the_running_batches_named(database):
+    with PlanStore(database, clock=ticking_clock()) as store:
+        running, other, finished = (store.create_batch(1, owner="a") for _ in range(3))
+        store.finish_batch(finished.id)  # at 12:00:03
+        assert store.heartbeat_batches([running.id, finished.id]) == 1  # at 12:00:04
+        assert store.heartbeat_batches([]) == 0
+        assert store.get_batch(running.id).updated_at == "2024-05-01T12:00:04Z"
+        assert store.get_batch(other.id).updated_at == "2024-05-01T12:00:01Z"
+        assert store.get_batch(finished.id).updated_at == "2024-05-01T12:00:03Z"
+
+
+def test_a_batchs_status_outlives_the_app_on_either_backend(make_client, database):
+    first = make_client(database=database)
+    accepted = first.post("/batches", json=[paper_example(),
+                                             paper_example() | {"blocked": [2, 5]}]).json()
+    deadline = time.monotonic() + 60
+    while (status := first.get(accepted["status"]).json())["state"] != "done":
+        assert time.monotonic() < deadline, status
+        time.sleep(0.02)
+    first.__exit__(None, None, None)  # the app shuts down: the store closes
+    second = make_client(database=database)
+    assert second.get(accepted["status"]).json() == status
+    assert (status["done"], status["failed"], [p["line"] for p in status["plans"]]) == (2, 1, [1])
+    assert second.get(f"/plans/{status['plans'][0]['id']}").status_code == 200
