@@ -9,13 +9,14 @@ clearance reported here is one the curve has.
 
 :func:`fly_clear` tries the curves in turn: the tie-break's winner as asked, then in the other
 curve kind, then the other tied paths in the tie-break's order, each as asked and then in the
-other kind; the first that keeps clear of every zone is flown.
+other kind; the first that keeps clear of every zone (and of what else the caller measures: in
+3-D, the zones with altitude bounds and the terrain) is flown.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -155,11 +156,13 @@ class Flight:
 
 
 def fly_clear(tie_break: TieBreak, candidates: Sequence[ArrayLike], zones: Sequence[Zone], *,
-              kind: str, cell_size_m: float, profile_samples: int,
-              margin_m: float = 0.0) -> Flight:
-    """The first curve, in the order of the module docstring, that keeps clear of ``zones``;
-    ``candidates`` are the tied paths' node positions, in the order of ``tie_break``'s reports.
-    Raises :class:`ZoneError` naming the zone the last curve tried entered when none is clear."""
+              kind: str, cell_size_m: float, profile_samples: int, margin_m: float = 0.0,
+              also: Callable[[CurveReport], Sequence[Violation]] | None = None) -> Flight:
+    """The first curve, in the order of the module docstring, that keeps clear of ``zones``
+    and has none of the violations ``also`` finds in it; ``candidates`` are the tied paths' node
+    positions, in the order of ``tie_break``'s reports. Raises :class:`ZoneError` naming what
+    the last curve tried violated first (a zone, or the field ``also`` names) when none is
+    clear."""
     other = next(k for k in CURVE_KINDS if k != kind)
     attempts: list[Attempt] = []
     for tie in tie_break.order:
@@ -169,10 +172,11 @@ def fly_clear(tie_break: TieBreak, candidates: Sequence[ArrayLike], zones: Seque
                 profile_samples=profile_samples)
             clearance = report_clearance(report, zones, cell_size_m=cell_size_m,
                                          margin_m=margin_m)
-            attempts.append(Attempt(tie, curve_kind, tuple(v.zone for v in clearance.violations)))
-            if not clearance.violations:
+            violations = (*clearance.violations, *(also(report) if also else ()))
+            attempts.append(Attempt(tie, curve_kind, tuple(v.zone for v in violations)))
+            if not violations:
                 return Flight(tie, report, clearance, tuple(attempts))
-    worst = clearance.violations[0]
+    worst = violations[0]
     raise ZoneError(worst.zone, f"no curve through the planned paths keeps clear of it "
                     f"({len(attempts)} tried: {len(tie_break.order)} tied paths in both curve "
                     f"kinds, margin_m {margin_m:g}); the last comes within "

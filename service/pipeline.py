@@ -38,6 +38,7 @@ from service.zones import (
     request_fence,
     request_rally,
     solve_around,
+    space_violations,
     zones_document,
 )
 
@@ -215,14 +216,16 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
             profile_samples=request.curve.profile_samples,
         )
         flight = None
-        # The zones without altitude bounds; those with bounds are checked in 3-D below.
+        # The zones on the map; in 3-D also those with altitude bounds, and the terrain.
         walls = () if zoned is None else clear_of(zoned)
-        if closes_anything(walls):
-            # A curve cuts corners: it may enter a zone the path keeps out of.
+        in_space = space_violations(request, zoned)
+        if closes_anything(walls) or in_space is not None:
+            # A curve cuts corners: it may enter a zone the path keeps out of, or dip under the
+            # terrain's clearance the path's voxels keep.
             flight = planner.fly_clear(
                 tie_break, candidates, walls, kind=request.curve.kind,
                 cell_size_m=grid.cell_size_m, profile_samples=request.curve.profile_samples,
-                margin_m=request.margin_m,
+                margin_m=request.margin_m, also=in_space,
             )
         flown = tie_break.winner if flight is None else flight.tie
         chosen = tie_break.reports[flown] if flight is None else flight.report
@@ -273,7 +276,8 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
         "zones": (None if zoned is None
                   else zones_document(zoned, flight, request.margin_m, banded)),
         "vehicle": vehicle,
-        "space": space_document(request, grid, chosen) if isinstance(grid, SpaceGrid) else None,
+        "space": (space_document(request, grid, chosen, flight) if isinstance(grid, SpaceGrid)
+                  else None),
         "timings_ms": watch.ms,
     }
 

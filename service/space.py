@@ -10,9 +10,10 @@ from __future__ import annotations
 
 from typing import Any
 
+from planner.clearance import Flight
 from planner.space.energy import EnergyModel
 from planner.space.grid import SpaceGrid, terrain_blocked
-from planner.space.terrain import terrain_clearance
+from planner.space.terrain import TerrainClearance, terrain_clearance
 from planner.tiebreak import CurveReport
 from service.schemas import PlanRequest
 
@@ -55,22 +56,29 @@ def build_space_grid(request: PlanRequest) -> SpaceGrid:
     return grid
 
 
-def space_document(request: PlanRequest, grid: SpaceGrid,
-                   flown: CurveReport) -> dict[str, Any]:
-    """The plan document's ``"space"``: the lattice's altitudes, how many voxels are closed,
-    and how high the flown curve stays above the terrain (null without terrain)."""
+def terrain_check(request: PlanRequest, report: CurveReport) -> TerrainClearance | None:
+    """How high ``report``'s curve flies above the request's terrain; None without terrain."""
     spec = request.grid
-    terrain = None
-    if spec.terrain_m is not None and flown.curve.dimension == 3:
-        terrain = terrain_clearance(
-            flown, spec.terrain_m, base_alt_m=base_alt_m(request), cell_size_m=spec.cell_size_m,
-            clearance_m=spec.terrain_clearance_m,
-        ).as_dict()
+    if spec.terrain_m is None:
+        return None
+    return terrain_clearance(report, spec.terrain_m, base_alt_m=base_alt_m(request),
+                             cell_size_m=spec.cell_size_m, clearance_m=spec.terrain_clearance_m)
+
+
+def space_document(request: PlanRequest, grid: SpaceGrid, flown: CurveReport,
+                   flight: Flight | None) -> dict[str, Any]:
+    """The plan document's ``"space"``: the lattice's altitudes, how many voxels are closed,
+    how high the flown curve stays above the terrain (null without terrain), and the curves
+    tried to keep it clear of the terrain and the zones (``fallback``, ``attempts``)."""
+    spec = request.grid
+    terrain = terrain_check(request, flown)
     return {
         "layers": grid.layers,
         "layer_height_m": grid.layer_height_m,
         "base_alt_m": base_alt_m(request),
         "terrain_clearance_m": spec.terrain_clearance_m,
         "blocked_voxels": int(grid.blocked.sum()),
-        "terrain": terrain,
+        "terrain": None if terrain is None else terrain.as_dict(),
+        "fallback": flight.fallback if flight else None,
+        "attempts": [attempt.as_dict() for attempt in flight.attempts] if flight else [],
     }

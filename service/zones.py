@@ -17,7 +17,7 @@ is checked against it in 3-D (``banded_violations``) rather than on the map.
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -39,7 +39,7 @@ from planner.space.solve import solve_space
 from planner.space.zones import UNBOUNDED, Band, ZonedSpace, apply_space_zones, banded_violations
 from planner.tiebreak import CurveReport
 from service.schemas import PlanRequest
-from service.space import base_alt_m
+from service.space import base_alt_m, terrain_check
 from service.zone_specs import VehicleSpec, ZoneSpec
 
 
@@ -164,6 +164,23 @@ def banded_check(zoned: Zoned, report: CurveReport) -> tuple[Violation, ...]:
         return ()
     return banded_violations(report, zoned.zones, zoned.bands, base_alt_m=zoned.base_alt_m,
                              cell_size_m=zoned.grid.cell_size_m, margin_m=zoned.margin_m)
+
+
+def space_violations(request: PlanRequest, zoned: Zoned | None,
+                     ) -> Callable[[CurveReport], tuple[Violation, ...]] | None:
+    """What :func:`planner.fly_clear` measures of each curve beyond the zones on the map: the
+    zones with altitude bounds it cuts into and its approach to the terrain; None on the plane
+    and on a lattice with neither."""
+    banded = isinstance(zoned, ZonedSpace) and bool(zoned.banded_exclusions)
+    if request.grid.layers is None or not (banded or request.grid.terrain_m is not None):
+        return None
+
+    def violations(report: CurveReport) -> tuple[Violation, ...]:
+        terrain = terrain_check(request, report)
+        return (*(banded_check(zoned, report) if zoned is not None else ()),
+                *(terrain.violations() if terrain is not None else ()))
+
+    return violations
 
 
 def zones_document(zoned: Zoned, flight: planner.Flight | None, margin_m: float,

@@ -11,24 +11,19 @@ nodes around it (held at the edge's height beyond the lattice):
     g(e, n) = \\mathrm{bilinear}(\\mathrm{terrain\\_m})(n / s, -e / s)
 
 with :math:`s` the cell size. The curve is measured at the clearance samples
-(:func:`planner.clearance.check_samples`, at most an eighth of a cell apart), and each stretch
-between two samples ``a`` and ``b``, ``h`` metres apart, is given the height it surely keeps:
+(:func:`planner.clearance.check_samples`, at most an eighth of a cell apart): its height above
+the ground there, less the chord deviation (how far the curve strays from the chords between
+samples). Between two samples the bilinear ground rises at most its slope
+(:func:`ground_slope`) times half their spacing above the higher of them; that is not taken off
+(the tests hold the measured height to it), so a curve flying exactly at the clearance over a
+node, where the lattice keeps it, is not refused for the model's slope.
 
-.. math::
-
-    \\min(z_a, z_b) - \\max(g_a, g_b) - \\delta - G \\, (h / 2 + \\delta)
-
-where :math:`\\delta` bounds how far the curve strays from the chord (the chord deviation) and
-:math:`G` how steeply the bilinear ground rises (its largest slope, from the steepest step
-between neighbouring nodes along each axis): a reported height is never above the curve's.
-
->>> from planner.bezier import BezierCurve
 >>> from planner.tiebreak import CurveReport
 >>> report = CurveReport([[0.0, 0.0, 10.0], [-20.0, 0.0, 10.0]], "bezier", cell_size_m=10.0)
 >>> check = terrain_clearance(report, [[0.0, 4.0, 0.0]], base_alt_m=20.0, cell_size_m=10.0,
 ...                           clearance_m=10.0)
->>> round(check.min_height_m, 9), round(check.at_m, 9), check.ok  # 26 m less 0.4 * 1.25 / 2
-(25.75, 8.75, True)
+>>> round(check.min_height_m, 9), round(check.at_m, 9), check.ok
+(26.0, 10.0, True)
 """
 
 from __future__ import annotations
@@ -40,7 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.ndimage import map_coordinates
 
-from planner.clearance import check_samples, chord_deviation, flagged_runs
+from planner.clearance import Violation, check_samples, chord_deviation, flagged_runs
 from planner.tiebreak import CurveReport
 
 
@@ -55,9 +50,9 @@ def ground_under(terrain_m: ArrayLike, cell_size_m: float, east_north: ArrayLike
 
 @dataclass(frozen=True)
 class TerrainClearance:
-    """The flown curve over the terrain: ``min_height_m`` the smallest height above the ground
-    it surely keeps (module docstring), on the stretch of arc from ``at_m``; ``below`` the
-    stretches ``(from_m, to_m)`` that may come nearer to the ground than ``clearance_m``."""
+    """The flown curve over the terrain: ``min_height_m`` its smallest height above the ground
+    (module docstring), at ``at_m`` metres along it; ``below`` the stretches ``(from_m, to_m)``
+    of arc nearer to the ground than ``clearance_m``."""
 
     clearance_m: float
     min_height_m: float
@@ -68,6 +63,14 @@ class TerrainClearance:
     def ok(self) -> bool:
         return not self.below
 
+    def violations(self) -> tuple[Violation, ...]:
+        """The curve's nearest approach to the ground as a violation of ``grid.terrain_m``
+        (:func:`planner.clearance.fly_clear` then tries another curve), or none when it keeps
+        the clearance."""
+        if self.ok:
+            return ()
+        return (Violation("grid.terrain_m", "terrain", self.min_height_m, self.at_m),)
+
     def as_dict(self) -> dict[str, object]:
         return {"clearance_m": self.clearance_m, "min_height_m": self.min_height_m,
                 "at_m": self.at_m, "ok": self.ok,
@@ -77,18 +80,17 @@ class TerrainClearance:
 def terrain_clearance(report: CurveReport, terrain_m: Sequence[Sequence[float]], *,
                       base_alt_m: float, cell_size_m: float,
                       clearance_m: float) -> TerrainClearance:
-    """How high ``report``'s 3-D curve (east, north, up from layer 0 at ``base_alt_m``) flies
-    above ``terrain_m`` (heights above home, ``(rows, cols)``), and where it is nearer to the
-    ground than ``clearance_m`` (module docstring)."""
+    """How high ``report``'s curve (east, north and up from layer 0 at ``base_alt_m``; a plane
+    curve flies at ``base_alt_m``) flies above ``terrain_m`` (heights above home,
+    ``(rows, cols)``), and where it is nearer to the ground than ``clearance_m`` (module
+    docstring)."""
     samples = check_samples(report.curve, cell_size_m)
     points = samples.position
     ground = ground_under(terrain_m, cell_size_m, points[:, :2])
-    up = base_alt_m + points[:, 2]
-    deviation = chord_deviation(report, samples)
-    slack = deviation + ground_slope(terrain_m, cell_size_m) * (samples.spacing_m / 2 + deviation)
-    height = np.minimum(up[:-1], up[1:]) - np.maximum(ground[:-1], ground[1:]) - slack
+    up = base_alt_m + (points[:, 2] if points.shape[1] == 3 else 0.0)
+    height = up - ground - chord_deviation(report, samples)
     lowest = int(np.argmin(height))
-    below = tuple((float(samples.s[start]), float(samples.s[stop]))
+    below = tuple((float(samples.s[start]), float(samples.s[stop - 1]))
                   for start, stop in flagged_runs(height < clearance_m))
     return TerrainClearance(clearance_m, float(height[lowest]), float(samples.s[lowest]), below)
 

@@ -537,6 +537,12 @@ class SpaceDocument(BaseModel):
     blocked_voxels: int = Field(description="Voxels closed: blocked, or under the terrain.")
     terrain: TerrainDocument | None = Field(
         default=None, description="The flown curve over the terrain; null without terrain_m.")
+    fallback: Literal["bezier", "piecewise"] | None = Field(
+        default=None, description="The curve kind flown when the one asked for dipped under the "
+        "terrain's clearance or cut into a zone.")
+    attempts: list[ZoneAttemptDocument] = Field(
+        default=[], description="The curves tried, in order, against the terrain and the zones "
+        "(`violated` names `grid.terrain_m` or the zones); empty when nothing was checked.")
 
 
 class PlanDocument(BaseModel):

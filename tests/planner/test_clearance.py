@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from planner import make_curve, rank_by_curvature
 from planner.clearance import (
+    Violation,
     check_samples,
     check_turns,
     chord_deviation,
@@ -83,6 +84,24 @@ def test_nothing_clear_is_refused_naming_the_zone() -> None:
         fly_clear(tie_break, [L_PATH], [on_the_path], kind="bezier", cell_size_m=1.0,
                   profile_samples=101)
     assert raised.value.field == "zones[2]"
+
+
+def test_what_else_the_caller_measures_decides_too_and_names_its_field_if_none_clears() -> None:
+    # Only the piecewise curve passes the caller's own check (as the terrain's in 3-D would).
+    def bezier_dips(report: CurveReport) -> tuple[Violation, ...]:
+        if report.curve.kind == "piecewise":
+            return ()
+        return (Violation("grid.terrain_m", "terrain", 3.0, 1.5),)
+
+    tie_break = rank_by_curvature([L_PATH], kind="bezier", cell_size_m=1.0)
+    flight = fly_clear(tie_break, [L_PATH], [], kind="bezier", cell_size_m=1.0,
+                       profile_samples=101, also=bezier_dips)
+    assert [(a.kind, a.violated) for a in flight.attempts] == [
+        ("bezier", ("grid.terrain_m",)), ("piecewise", ())]
+    with pytest.raises(ZoneError, match="no curve through the planned paths") as raised:
+        fly_clear(tie_break, [L_PATH], [], kind="bezier", cell_size_m=1.0, profile_samples=101,
+                  also=lambda report: (Violation("grid.terrain_m", "terrain", 3.0, 1.5),))
+    assert raised.value.field == "grid.terrain_m"
 
 
 def test_leaving_the_inclusion_zone_is_a_violation_and_inside_it_the_boundary_counts() -> None:

@@ -24,7 +24,7 @@ def test_the_ground_is_bilinear_between_nodes_and_held_beyond_the_edge():
 @given(st.lists(st.tuples(st.integers(-3, 0), st.integers(0, 3), st.integers(0, 4)),
                 min_size=2, max_size=6, unique=True),
        st.integers(0, 2**31 - 1))
-def test_the_lowest_height_is_never_above_a_dense_sampling_of_the_curve(nodes, seed):
+def test_the_lowest_height_is_a_dense_sampling_of_the_curves_within_a_samples_slack(nodes, seed):
     terrain = np.random.default_rng(seed).uniform(0, 30, size=(4, 4))
     points = np.array([[c * CELL, r * CELL, up * 10.0] for c, r, up in nodes])
     report = CurveReport(points, "bezier", cell_size_m=CELL)
@@ -32,10 +32,10 @@ def test_the_lowest_height_is_never_above_a_dense_sampling_of_the_curve(nodes, s
                               clearance_m=5.0)
     dense = report.curve.evaluate(np.linspace(0.0, 1.0, 20_001))
     heights = 20.0 + dense[:, 2] - ground_under(terrain, CELL, dense[:, :2])
-    assert check.min_height_m <= heights.min()
-    # Within what the bound allows: the ground's rise and the curve's sink over one sample.
+    # Within what the ground's model may rise, and the curve sink, between two samples.
     spacing = CELL / 8
-    assert check.min_height_m >= heights.min() - (1 + ground_slope(terrain, CELL)) * spacing
+    slack = (1 + ground_slope(terrain, CELL)) * spacing
+    assert heights.min() - slack <= check.min_height_m <= heights.min() + slack
 
 
 def test_a_curve_that_cuts_under_the_clearance_names_the_stretch():
@@ -46,11 +46,20 @@ def test_a_curve_that_cuts_under_the_clearance_names_the_stretch():
     check = terrain_clearance(report, terrain, base_alt_m=20.0, cell_size_m=CELL,
                               clearance_m=10.0)
     assert not check.ok
-    # 5 m at the mound's top, less the ground's rise over half a sample (2 m per metre).
-    assert 5.0 - 2.0 * CELL / 16 - 1e-9 <= check.min_height_m <= 5.0
+    assert check.min_height_m == pytest.approx(5.0, abs=1e-9)  # over the mound's top
     assert check.at_m == pytest.approx(10.0, abs=CELL / 8)
     (start, stop), = check.below
     # 25 - 2 s under 10 m from s = 7.5 m to 12.5 m (the ground rises 2 m per metre).
     assert start == pytest.approx(7.5, abs=CELL / 8)
     assert stop == pytest.approx(12.5, abs=CELL / 8)
     assert check.as_dict()["below"] == [{"from_m": start, "to_m": stop}]
+
+
+def test_a_curve_exactly_at_the_clearance_over_a_node_keeps_it():
+    # The lattice keeps a voxel exactly at the ground plus the clearance: so does the check.
+    report = CurveReport([[0.0, 0.0, 10.0], [-20.0, 0.0, 10.0]], "bezier", cell_size_m=CELL)
+    check = terrain_clearance(report, [[0.0, 20.0, 0.0]], base_alt_m=20.0, cell_size_m=CELL,
+                              clearance_m=10.0)
+    assert check.ok
+    assert check.min_height_m == pytest.approx(10.0, abs=1e-9)
+    assert check.violations() == ()

@@ -51,7 +51,8 @@ def layer_of(node: int, rows: int, cols: int) -> int:
 def test_a_plan_on_layers_flies_each_waypoint_at_base_alt_plus_its_height(client):
     plan = planned(client, lattice())
     assert plan["space"] == {"layers": 3, "layer_height_m": 10.0, "base_alt_m": 20.0,
-                             "terrain_clearance_m": 10.0, "blocked_voxels": 0, "terrain": None}
+                             "terrain_clearance_m": 10.0, "blocked_voxels": 0, "terrain": None,
+                             "fallback": None, "attempts": []}
     assert plan["path"]["nodes"][0] == 1
     assert plan["path"]["nodes"][-1] == 48
     assert np.asarray(plan["curve"]["points"]).shape[1] == 3
@@ -170,3 +171,20 @@ def test_terrain_over_the_start_is_a_422_naming_the_start(client, assert_problem
     grid = lattice()["grid"] | {"terrain_m": [[100, 0, 0, 0]] + [[0] * 4] * 3}
     problem = assert_problem(client.post("/plan", json=lattice(grid=grid)), 422, "start")
     assert "blocked" in problem["detail"]
+
+
+def test_a_curve_that_dips_under_the_terrains_clearance_is_replaced_by_one_that_keeps_it(client):
+    # The ridge example asked as a single Bézier: its corners sag toward the saddle, so the
+    # planner flies the piecewise curve, which keeps to the voxels the lattice cleared.
+    request = json.loads((EXAMPLES_DIR / "ridge-3d.json").read_text())
+    request["curve"] = {"kind": "bezier"}
+    plan = planned(client, request)
+    space = plan["space"]
+    assert space["fallback"] == "piecewise"
+    assert plan["curve"]["kind"] == "piecewise"
+    assert space["attempts"][0] == {"tie": plan["tie_break"]["winner"], "kind": "bezier",
+                                    "violated": ["grid.terrain_m"]}
+    assert space["attempts"][-1]["violated"] == []
+    assert space["terrain"]["ok"]
+    assert space["terrain"]["min_height_m"] >= space["terrain_clearance_m"]
+
