@@ -22,11 +22,13 @@ from mavlink.mission.geo import Origin
 from planner.arclength import Waypoints
 from planner.climb import check_climb
 from planner.curve import CurveError
+from planner.moves import DIRECTION_ORDER, MOVE_SETS
 from planner.space.grid import SpaceGrid
+from planner.space.moves import DIRECTION_ORDER_3D, MOVE_SETS_3D
 from planner.space.solve import solve_space
 from planner.tiebreak import CurveReport, rank_by_curvature
 from service.objectives import planner_objective
-from service.schemas import PlanRequest
+from service.schemas import MAX_OBJECTIVES, PlanRequest
 from service.space import base_alt_m, build_space_grid, space_document
 from service.zone_specs import VehicleSpec
 from service.zones import (
@@ -55,6 +57,13 @@ class Limits:
     max_profile_samples: int = 10_000
 
     @property
+    def max_weight_cells(self) -> int:
+        """The edge weights a grid may hold (nodes x objectives x directions): what the plane
+        holds at most, 8 objectives in 8 directions on the largest grid (2 GB of float64). A
+        lattice of 26 directions reaches it on a third of the nodes."""
+        return WEIGHT_CELLS_PER_NODE * self.max_grid_nodes
+
+    @property
     def max_zone_nodes(self) -> int:
         """The grid nodes the zones' windows may hold in all: each zone is tested over the nodes
         near it, so ten zones as large as the largest grid cost some ten times its planning."""
@@ -63,6 +72,27 @@ class Limits:
 
 #: How many times over the zones may cover the largest grid (see Limits.max_zone_nodes).
 ZONE_COVER = 10
+#: Weights per node the largest grid may hold (see Limits.max_weight_cells).
+WEIGHT_CELLS_PER_NODE = MAX_OBJECTIVES * len(DIRECTION_ORDER)
+
+
+def weight_cells(request: PlanRequest, nodes: int) -> int:
+    """The most edge weights the request's grid can hold, known before any is read: its nodes
+    times its objectives (the energy model's included) times the directions its weights may
+    give (the move set's for random weights, those given for arrays, at most one a listed edge
+    for edges)."""
+    weights, spatial = request.weights, request.grid.layers is not None
+    all_directions = len(DIRECTION_ORDER_3D if spatial else DIRECTION_ORDER)
+    if weights.random is not None:
+        objectives = len(weights.random.objectives)
+        directions = len((MOVE_SETS_3D if spatial else MOVE_SETS)[request.moves])
+    elif weights.arrays is not None:
+        objectives = len(weights.arrays)
+        directions = max(len(given) for given in weights.arrays.values())
+    else:
+        objectives = len({name for edge in weights.edges for name in edge.cost})
+        directions = min(all_directions, len(weights.edges))
+    return nodes * (objectives + (request.energy is not None)) * directions
 
 
 def build_grid(request: PlanRequest) -> planner.Grid | SpaceGrid:
@@ -173,6 +203,12 @@ def make_plan(request: PlanRequest, limits: Limits = Limits()) -> dict[str, Any]
         raise planner.GridError(
             "grid", f"{' x '.join(map(str, sizes))} = {nodes} nodes exceed "
             f"the limit of {limits.max_grid_nodes}"
+        )
+    cells = weight_cells(request, nodes)
+    if cells > limits.max_weight_cells:
+        raise planner.GridError(
+            "weights", f"{nodes} nodes x objectives x directions = {cells} edge weights exceed "
+            f"the limit of {limits.max_weight_cells}; use fewer objectives, moves or nodes"
         )
     samples = request.curve.profile_samples
     if samples > limits.max_profile_samples:

@@ -14,7 +14,8 @@ from pymavlink import mavwp
 from mavlink.mission import diff_items, item_from_dict, mission_from_dict
 from mavlink.mission.files import loads_plan, loads_waypoints
 from mavlink.mission.items import Command
-from service.schemas import EXAMPLES_DIR, paper_example
+from service.pipeline import weight_cells
+from service.schemas import EXAMPLES_DIR, PlanRequest, paper_example
 
 ORIGIN = {"lat": 47.397742, "lon": 8.545594, "alt_m": 488.0}
 
@@ -188,3 +189,31 @@ def test_a_curve_that_dips_under_the_terrains_clearance_is_replaced_by_one_that_
     assert space["terrain"]["ok"]
     assert space["terrain"]["min_height_m"] >= space["terrain_clearance_m"]
 
+
+
+def test_a_small_body_asking_for_more_weights_than_the_plane_holds_is_a_422(
+    client, assert_problem
+):
+    # 4 M voxels in 26 directions with 8 random objectives would be 6.6 GB of weights: refused
+    # before any is drawn, at the plane's most (8 objectives in 8 directions on 4 M nodes).
+    objectives = [f"objective{i}" for i in range(8)]
+    request = lattice(grid={"rows": 200, "cols": 200, "layers": 100}, moves="26",
+                      weights={"random": {"objectives": objectives}})
+    problem = assert_problem(client.post("/plan", json=request), 422, "weights")
+    assert "832000000 edge weights exceed the limit of 256000000" in problem["detail"]
+    # The same lattice with the monotone moves (3 directions) and 2 objectives is within it.
+    assert weight_cells(PlanRequest.model_validate(lattice(
+        grid={"rows": 200, "cols": 200, "layers": 100})), 4_000_000) == 4_000_000 * 2 * 3
+
+
+def test_the_weights_counted_are_those_each_form_can_give():
+    arrays = {"t": {"N": [[[1]]], "U": [[[1]]]}, "d": {"N": [[[1]]], "U": [[[1]]]}}
+    edges = [{"from": 1, "to": 2, "cost": {"t": 1}}, {"from": 2, "to": 3, "cost": {"t": 1}}]
+    grid = {"rows": 1, "cols": 3, "layers": 1}
+    assert weight_cells(PlanRequest.model_validate(
+        lattice(grid=grid, weights={"arrays": arrays})), 3) == 3 * 2 * 2
+    assert weight_cells(PlanRequest.model_validate(
+        lattice(grid=grid, weights={"edges": edges}, energy=ENERGY)), 3) == 3 * 2 * 2
+
+
+ENERGY = {"mass_kg": 2.0, "cruise_power_w": 150.0, "speed_mps": 10.0, "efficiency": 0.5}
