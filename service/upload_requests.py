@@ -11,7 +11,8 @@ itself, with no HTTP in it, is :mod:`service.uploads`.
 from __future__ import annotations
 
 import time
-from contextlib import ExitStack
+from collections.abc import Iterator
+from contextlib import ExitStack, contextmanager
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -89,6 +90,18 @@ def missions_of(document: dict[str, Any] | None, plan_id: str, status: int) -> P
     return missions
 
 
+@contextmanager
+def _owned_link(locks: LinkLocks, url: str) -> Iterator[None]:
+    """Hold ``url``'s link among replicas for the block; a link another replica owns is the
+    409 that answers it."""
+    with ExitStack() as owned:
+        try:
+            owned.enter_context(locks.hold(url))
+        except LinkHeldElsewhere as exc:
+            raise mavlink_problem(exc) from exc
+        yield
+
+
 def perform_upload(
     plan_id: str,
     missions: PlanFile,
@@ -106,52 +119,35 @@ def perform_upload(
 
     A link another replica owns is a 409 before anything is tracked: this replica has not
     begun an upload, and the plan's previous one stays in view."""
-    with ExitStack() as owned:
+    with _owned_link(locks, vehicle.url):
+        transfers = plan_transfers(missions)
+        total = sum(len(mission.items) for _, mission in transfers)
         try:
-            owned.enter_context(locks.hold(vehicle.url))
-        except LinkHeldElsewhere as exc:
-            raise mavlink_problem(exc) from exc
-        return _tracked_upload(plan_id, missions, vehicle, spec, links, uploads, started)
-
-
-def _tracked_upload(
-    plan_id: str,
-    missions: PlanFile,
-    vehicle: Vehicle,
-    spec: UploadRequest,
-    links: VehicleLinks,
-    uploads: UploadTracker,
-    started: float,
-) -> dict[str, Any]:
-    """:func:`perform_upload` once the link is this replica's."""
-    transfers = plan_transfers(missions)
-    total = sum(len(mission.items) for _, mission in transfers)
-    try:
-        status = uploads.begin(plan_id, vehicle.url, total, [kind for kind, _ in transfers])
-    except UploadInProgressError as exc:
-        raise ProblemError(409, "upload-in-progress", "Upload in progress", str(exc)) from exc
-    try:
-        reports = upload_plan(
-            missions,
-            vehicle,
-            links,
-            verify=spec.verify,
-            timeout_s=spec.timeout_s,
-            started=started,
-            progress=status.advance,
-            on_report=status.record,
-        )
-    except PlanUploadError as exc:
-        cause = mavlink_problem(exc.cause)
-        problem = ProblemError(
-            cause.status_code, cause.kind, cause.title, str(exc), errors=cause.errors,
-            headers=cause.headers,
-        )
-        status.fail(problem.document(f"/plans/{plan_id}/upload"), exc.kind)
-        raise problem from exc
-    document = reports_document(reports)
-    status.succeed(document)
-    return document
+            status = uploads.begin(plan_id, vehicle.url, total, [kind for kind, _ in transfers])
+        except UploadInProgressError as exc:
+            raise ProblemError(409, "upload-in-progress", "Upload in progress", str(exc)) from exc
+        try:
+            reports = upload_plan(
+                missions,
+                vehicle,
+                links,
+                verify=spec.verify,
+                timeout_s=spec.timeout_s,
+                started=started,
+                progress=status.advance,
+                on_report=status.record,
+            )
+        except PlanUploadError as exc:
+            cause = mavlink_problem(exc.cause)
+            problem = ProblemError(
+                cause.status_code, cause.kind, cause.title, str(exc), errors=cause.errors,
+                headers=cause.headers,
+            )
+            status.fail(problem.document(f"/plans/{plan_id}/upload"), exc.kind)
+            raise problem from exc
+        document = reports_document(reports)
+        status.succeed(document)
+        return document
 
 
 async def upload_in_pool(
