@@ -88,7 +88,7 @@ def weight_cells(request: PlanRequest, nodes: int) -> int:
         directions = len((MOVE_SETS_3D if spatial else MOVE_SETS)[request.moves])
     elif weights.arrays is not None:
         objectives = len(weights.arrays)
-        directions = max(len(given) for given in weights.arrays.values())
+        directions = max((len(given) for given in weights.arrays.values()), default=0)
     else:
         objectives = len({name for edge in weights.edges for name in edge.cost})
         directions = min(all_directions, len(weights.edges))

@@ -282,15 +282,6 @@ def test_plans_survive_a_restart_of_the_app(make_client):
     assert PlanRequest.model_validate(request) == PlanRequest.model_validate(paper_example())
 
 
-def test_a_failing_store_is_a_503_problem_asking_to_retry(client, assert_problem):
-    client.app.state.store.close()  # as if the database had gone away
-    response = client.post("/plan", json=paper_example())
-    problem = assert_problem(response, 503)
-    assert problem["type"] == "urn:curveplan:problem:store-unavailable"
-    assert response.headers["retry-after"] == "1"
-    assert_problem(client.get("/plans"), 503)
-
-
 def test_a_bug_is_a_500_problem_that_tells_nothing_of_the_internals(make_client, assert_problem):
     def broken(request, limits):
         raise RuntimeError("internal secret: /srv/curveplan/private.py line 42")

@@ -216,4 +216,11 @@ def test_the_weights_counted_are_those_each_form_can_give():
         lattice(grid=grid, weights={"edges": edges}, energy=ENERGY)), 3) == 3 * 2 * 2
 
 
+def test_weights_that_give_no_objective_are_named_before_they_are_counted(
+    client, assert_problem
+):
+    request = paper_example() | {"weights": {"arrays": {}}}
+    assert_problem(client.post("/plan", json=request), 422, "weights.arrays")
+
+
 ENERGY = {"mass_kg": 2.0, "cruise_power_w": 150.0, "speed_mps": 10.0, "efficiency": 0.5}
