@@ -76,11 +76,12 @@ class ArcLengthTable:
     def __init__(self, pieces: ChebyshevPieces, component: int = 0) -> None:
         self._breaks = pieces.breaks
         self._h = pieces.half_widths
-        self._speed = pieces.coefficients[:, :, component]
+        self._rows = pieces.rows
+        self._speed = pieces.coefficients[:, :, component]  # by row, as the pieces share them
         integrate, _, _ = _integration_matrices(self._speed.shape[1])
         # Antiderivatives from x = -1, in units of x; times h they are metres.
         self._integral = self._speed @ integrate
-        piece_lengths = self._h * self._integral.sum(axis=1)  # T_j(1) = 1
+        piece_lengths = self._h * self._integral.sum(axis=1)[self._rows]  # T_j(1) = 1
         self.cumulative = np.zeros(piece_lengths.size + 1)
         np.cumsum(piece_lengths, out=self.cumulative[1:])  # s at every break, from 0
         self.length = float(self.cumulative[-1])
@@ -91,7 +92,7 @@ class ArcLengthTable:
         interpolation in it is within ~1e-3 of a piece, so Newton needs two or three steps
         from there. Built on first use: a tie-break's losers are never sampled."""
         _, grid, tabulate = _integration_matrices(self._speed.shape[1])
-        along = self._integral @ tabulate
+        along = (self._integral @ tabulate)[self._rows]
         guess_t = (self._breaks[:-1, None] + self._h[:, None] * (grid + 1.0)).ravel()
         guess_s = (self.cumulative[:-1, None] + self._h[:, None] * along).ravel()
         return guess_s, guess_t
@@ -108,7 +109,7 @@ class ArcLengthTable:
         piece = self._breaks[1:-1].searchsorted(t, side="right")  # inner breaks at or before t
         x = ((t - self._breaks[piece]) / self._h[piece] - 1.0).clip(-1.0, 1.0)
         return self.cumulative[piece] + self._h[piece] * chebyshev_values(
-            x, self._integral[piece].T
+            x, self._integral[self._rows[piece]].T
         )
 
     def parameters(self, s: np.ndarray) -> np.ndarray:
@@ -121,7 +122,8 @@ class ArcLengthTable:
         piece = (np.searchsorted(self.cumulative, s, side="right") - 1).clip(0, self._h.size - 1)
         h = self._h[piece]
         target = (s - self.cumulative[piece]) / h
-        integral, speed = self._integral[piece], self._speed[piece]
+        row = self._rows[piece]
+        integral, speed = self._integral[row], self._speed[row]
         terms = integral.shape[1]
         x = ((self.approximate_parameters(s) - self._breaks[piece]) / h - 1.0).clip(-1.0, 1.0)
         lo, hi = np.full_like(x, -1.0), np.ones_like(x)

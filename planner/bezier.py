@@ -274,6 +274,8 @@ class BezierCurve(CurveMethods):
     """
 
     kind = "bezier"
+    #: One polynomial: its pieces between breakpoints are no copies of one another.
+    shapes = None
 
     def __init__(self, control_points: ArrayLike) -> None:
         self._nodes = as_points(control_points)

@@ -93,26 +93,28 @@ class ChebyshevPieces:
     r"""A piecewise Chebyshev approximation of a vector function on ``[0, 1]``.
 
     On piece ``p`` (``breaks[p] <= t <= breaks[p + 1]``) component ``c`` is
-    :math:`\sum_j a_{pjc} T_j(x)` with :math:`x = 2 (t - b_p) / (b_{p+1} - b_p) - 1`.
+    :math:`\sum_j a_{rjc} T_j(x)` with :math:`x = 2 (t - b_p) / (b_{p+1} - b_p) - 1` and
+    ``r = rows[p]``. Pieces on copies of one shape (:func:`approximate`) hold the same function
+    of ``x``: they share one row of the arrays below, computed once.
 
     Attributes:
         breaks: ``(P + 1,)`` increasing, from 0 to 1.
-        coefficients: ``(P, q, C)``.
-        nodes: ``(P, q)`` the parameters where the function was sampled.
-        values: ``(P, q, C)`` the samples there, NaN where the function is undefined (such
-            samples count as 0 in the coefficients).
-        errors: ``(P, C)`` the largest rounding error of any sample of the piece, as the
+        rows: ``(P,)`` the row each piece reads.
+        coefficients: ``(R, q, C)``.
+        values: ``(R, q, C)`` the samples the row was made from, NaN where the function is
+            undefined (such samples count as 0 in the coefficients).
+        errors: ``(R, C)`` the largest rounding error of any sample of the row, as the
             function bounded it: values within it of 0 are 0 as far as doubles can tell.
-        tolerance: ``(P, C)`` the accuracy each piece was accepted at (its trailing
+        tolerance: ``(R, C)`` the accuracy each row was accepted at (its trailing
             coefficients were below it); the polynomial is good to a small multiple of it.
-        resolved: ``(P,)`` False for pieces accepted only because they reached
+        resolved: ``(R,)`` False for rows accepted only because their piece reached
             :data:`MIN_PIECE_WIDTH` (or the piece cap): next to a point where the curve stops,
             whose curvature is unbounded. Their polynomials are not to be trusted.
     """
 
     breaks: np.ndarray
+    rows: np.ndarray
     coefficients: np.ndarray
-    nodes: np.ndarray
     values: np.ndarray
     errors: np.ndarray
     tolerance: np.ndarray
@@ -129,9 +131,8 @@ class ChebyshevPieces:
         .. math:: \int_{-1}^{1} T_j = \frac{2}{1 - j^2} \text{ for even } j, \; 0 \text{ odd}.
         """
         weights = _even_integrals(self.coefficients.shape[1])
-        return self.half_widths[:, None] * np.einsum(
-            "pjc,j->pc", self.coefficients[:, ::2], weights
-        )
+        per_row = np.einsum("rjc,j->rc", self.coefficients[:, ::2], weights)
+        return self.half_widths[:, None] * per_row[self.rows]
 
     def locate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The piece index ``(m,)`` of every parameter and its local coordinate ``x``: the
@@ -143,7 +144,11 @@ class ChebyshevPieces:
     def evaluate(self, t: np.ndarray, component: int) -> np.ndarray:
         """One component of the approximation at parameters ``t`` ``(m,)``."""
         piece, x = self.locate(t)
-        return chebyshev_values(x, self.coefficients[piece, :, component].T)
+        return chebyshev_values(x, self.coefficients[self.rows[piece], :, component].T)
+
+    def first_piece(self, row: int) -> int:
+        """The first piece along ``[0, 1]`` that reads ``row``."""
+        return int(np.argmax(self.rows == row))
 
 
 @cache
@@ -158,19 +163,72 @@ def _even_integrals(q: int) -> np.ndarray:
 def approximate(
     function: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
     breaks: np.ndarray,
+    shapes: np.ndarray | None = None,
     *,
     rtol: float = CHEBYSHEV_RTOL,
 ) -> ChebyshevPieces:
     """Approximate a vector function on ``[0, 1]`` by Chebyshev pieces.
 
     ``function`` maps parameters ``(m,)`` to values ``(m, C)`` and a bound on their rounding
-    errors ``(m, C)``. Starting from the pieces between ``breaks``, every piece is halved
+    errors ``(m, C)``. Starting from the intervals between ``breaks``, every piece is halved
     whose trailing coefficients exceed ``rtol`` times the largest magnitude seen for that
     component and the noise its samples carry (splitting cannot resolve noise), all pieces of
     a round sampled in one vectorised call.
+
+    ``shapes`` ``(s,)`` labels the intervals: intervals of one label hold the same function of
+    their local coordinate (a curve's translated copies of one segment). Only the first of
+    each label is sampled; its pieces are laid along the others. Without labels every interval
+    is its own.
     """
+    breaks = np.asarray(breaks, float)
+    count = breaks.size - 1
+    if shapes is None:
+        first, shape_of = np.arange(count), np.arange(count)
+    else:
+        _, first, label = np.unique(shapes, return_index=True, return_inverse=True)
+        # Number the shapes in the order they first occur along [0, 1].
+        order = np.argsort(first)
+        rank = np.empty_like(order)
+        rank[order] = np.arange(order.size)
+        first, shape_of = first[order], rank[label.ravel()]
+    lo, hi, *rows = _resolve(function, breaks[first], breaks[first + 1], rtol)
+    return _laid_along(breaks, first, shape_of, lo, hi, rows)
+
+
+def _laid_along(
+    breaks: np.ndarray, first: np.ndarray, shape_of: np.ndarray,
+    lo: np.ndarray, hi: np.ndarray, rows: list[np.ndarray],
+) -> ChebyshevPieces:
+    """The pieces of every interval between ``breaks``: interval ``i`` takes the pieces
+    ``lo, hi`` (in order, with their ``rows`` of arrays) resolved on the first interval of
+    its shape, ``first[shape_of[i]]``, scaled into its own span."""
+    shape_lo, shape_hi = breaks[first], breaks[first + 1]
+    owner = shape_lo.searchsorted(lo, side="right") - 1  # the shape each row was resolved on
+    per_shape = np.bincount(owner, minlength=first.size)
+    start = np.concatenate([[0], np.cumsum(per_shape)[:-1]])
+    counts = per_shape[shape_of]
+    interval = np.repeat(np.arange(shape_of.size), counts)
+    within = np.arange(interval.size) - np.repeat(np.cumsum(counts) - counts, counts)
+    piece_rows = start[shape_of][interval] + within
+    # Each piece's start as a fraction of its shape's interval, exactly 0 for the first.
+    fraction = (lo - shape_lo[owner]) / (shape_hi - shape_lo)[owner]
+    span = breaks[1:] - breaks[:-1]
+    starts = breaks[:-1][interval] + fraction[piece_rows] * span[interval]
+    coefficients, values, errors, tolerance, resolved = rows
+    return ChebyshevPieces(
+        breaks=np.concatenate([starts, breaks[-1:]]), rows=piece_rows,
+        coefficients=coefficients, values=values, errors=errors, tolerance=tolerance,
+        resolved=resolved,
+    )
+
+
+def _resolve(
+    function: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
+    lo: np.ndarray, hi: np.ndarray, rtol: float,
+) -> tuple[np.ndarray, ...]:
+    """The adaptive splitting of :func:`approximate` on the pieces ``lo, hi``: the accepted
+    pieces' ``lo, hi, coefficients, values, errors, tolerance, resolved``, in order of ``lo``."""
     x, transform = _chebyshev_transform(CHEBYSHEV_POINTS)
-    lo, hi = np.asarray(breaks[:-1], float), np.asarray(breaks[1:], float)
     done: list[tuple[np.ndarray, ...]] = []
     scale: np.ndarray | None = None
     total = 0
@@ -209,27 +267,12 @@ def approximate(
             # undefined throughout (a curve that never moves) has nothing to resolve.
             undefined = (~finite).all(axis=1).any(axis=1)
             accept = resolved | undefined | (hi - lo <= MIN_PIECE_WIDTH) | (total >= MAX_PIECES)
+        round_ = (lo, hi, coefficients, values, largest_error, tolerance, resolved)
         if not done and accept.all():  # resolved at once: the pieces are already in order
-            return ChebyshevPieces(
-                breaks=np.concatenate([lo, hi[-1:]]), coefficients=coefficients, nodes=nodes,
-                values=values, errors=largest_error, tolerance=tolerance, resolved=resolved,
-            )
-        done.append(
-            (lo[accept], hi[accept], coefficients[accept], nodes[accept], values[accept],
-             largest_error[accept], tolerance[accept], resolved[accept])
-        )
+            return round_
+        done.append(tuple(part[accept] for part in round_))
         mid = 0.5 * (lo + hi)[~accept]
         lo, hi = np.concatenate([lo[~accept], mid]), np.concatenate([mid, hi[~accept]])
-    lo, hi, coefficients, nodes, values, errors, tolerance, resolved = (
-        np.concatenate(parts) for parts in zip(*done, strict=True)
-    )
-    order = np.argsort(lo)
-    return ChebyshevPieces(
-        breaks=np.concatenate([lo[order], hi[order][-1:]]),
-        coefficients=coefficients[order],
-        nodes=nodes[order],
-        values=values[order],
-        errors=errors[order],
-        tolerance=tolerance[order],
-        resolved=resolved[order],
-    )
+    parts = [np.concatenate(part) for part in zip(*done, strict=True)]
+    order = np.argsort(parts[0])
+    return tuple(part[order] for part in parts)

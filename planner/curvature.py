@@ -292,7 +292,7 @@ def analyse(curve: Curve) -> CurveAnalysis:
         errors[:, 2] = 2.0 * np.abs(kappa) * kappa_error * speed + square * speed_error
         return values, errors
 
-    pieces = approximate(speed_curvature_energy, curve.breakpoints)
+    pieces = approximate(speed_curvature_energy, curve.breakpoints, curve.shapes)
     return CurveAnalysis(pieces=pieces, arc_length_table=ArcLengthTable(pieces, component=0))
 
 
@@ -434,11 +434,12 @@ def _finite_or_none(value: float) -> float | None:
 
 
 def _polished_extremes(
-    pieces: ChebyshevPieces, piece: np.ndarray, x: np.ndarray, sign: np.ndarray,
+    pieces: ChebyshevPieces, row: np.ndarray, x: np.ndarray, sign: np.ndarray,
     component: int = 1,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The extremes (``sign`` +1 maximum, -1 minimum) of one component of ``pieces`` (the
-    curvature unless told) on ``piece`` near ``x``, and where they are (the pieces' ``x``).
+    curvature unless told) on the pieces of ``row`` near ``x``, and where they are (the
+    pieces' ``x``).
 
     Newton's method on the slope of the piece's polynomial, with the slope and its change
     taken from three values :data:`EXTREMUM_STEP` apart (a parabola through them); the best
@@ -446,7 +447,7 @@ def _polished_extremes(
     """
     # Each extreme's series three times (one per stencil point), times its sign: negating
     # the terms negates their sum exactly, so this is sign * value, bit for bit.
-    own = pieces.coefficients[piece, :, component] * sign[:, None]
+    own = pieces.coefficients[row, :, component] * sign[:, None]
     stencil = np.repeat(own, 3, axis=0)
     offsets = np.array([-EXTREMUM_STEP, 0.0, EXTREMUM_STEP])
     best = at = None
@@ -480,8 +481,8 @@ def _summary_grid(q: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _dense(pieces: ChebyshevPieces, component: int) -> tuple[np.ndarray, np.ndarray]:
-    """One component on a fine grid of every piece ``(P, g)`` (in order along the curve), and
-    that grid in the pieces' own coordinate ``(g,)``."""
+    """One component on a fine grid of every row of pieces ``(R, g)``, and that grid in the
+    pieces' own coordinate ``(g,)``."""
     grid, tabulate = _summary_grid(pieces.coefficients.shape[1])
     return pieces.coefficients[:, :, component] @ tabulate, grid
 
@@ -489,10 +490,10 @@ def _dense(pieces: ChebyshevPieces, component: int) -> tuple[np.ndarray, np.ndar
 def _curvature_along(
     pieces: ChebyshevPieces, length: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The curvature on a fine grid of every piece ``(P, g)`` (in order along the curve), that
-    grid in the pieces' own coordinate ``(g,)``, and which pieces are determined ``(P,)``.
+    """The curvature on a fine grid of every row of pieces ``(R, g)``, that grid in the
+    pieces' own coordinate ``(g,)``, and which rows are determined ``(R,)``.
 
-    A piece whose curvature doubles cannot determine (unresolved, or rounding error above
+    A row whose curvature doubles cannot determine (unresolved, or rounding error above
     :data:`CURVATURE_UNDETERMINED` / length: only next to a point where the curve stops) is
     0 if all its samples are, a straight stop, and NaN otherwise: a stop with a turn, where
     the curvature is unbounded.
@@ -539,20 +540,23 @@ def _summarize_plane(curve: Curve) -> CurvatureSummary:
     # argmax would pick a NaN; nanargmax skips them, by way of a masked copy, needed only
     # where there are some.
     argmax, argmin = (np.nanargmax, np.nanargmin) if unbounded else (np.argmax, np.argmin)
-    piece, at = np.divmod(np.array([argmax(dense), argmin(dense)]), dense.shape[1])
-    extremes = dense[piece, at]
-    polish = determined[piece]  # a straight stop's 0 has no polynomial worth polishing
+    row, at = np.divmod(np.array([argmax(dense), argmin(dense)]), dense.shape[1])
+    extremes = dense[row, at]
+    polish = determined[row]  # a straight stop's 0 has no polynomial worth polishing
     if polish.any():
         signs = np.array([1.0, -1.0])[polish]
-        extremes[polish] = _polished_extremes(pieces, piece[polish], grid[at[polish]], signs)[0]
+        extremes[polish] = _polished_extremes(pieces, row[polish], grid[at[polish]], signs)[0]
     # Zero: below a radius of a billion lengths, or within what the piece's polynomial can
     # tell from zero (its accuracy includes the rounding of its samples).
     zero = np.maximum(CURVATURE_ZERO_RTOL / length, APPROXIMATION_MARGIN * pieces.tolerance[:, 1])
-    extremes = np.where(np.abs(extremes) > zero[piece], extremes, 0.0)
+    extremes = np.where(np.abs(extremes) > zero[row], extremes, 0.0)
     top, bottom = (float(v) for v in extremes)
     max_abs = max(abs(top), abs(bottom))
-    sides = np.sign(dense[np.abs(dense) > zero[:, None]])  # in order; NaN is never > zero
-    sign_changes = int(np.count_nonzero(sides[1:] != sides[:-1]))
+    # Each row's sides (0 within zero; NaN is never > zero), then read along the curve.
+    sides = np.where(np.abs(dense) > zero[:, None], np.sign(dense), 0.0).astype(np.int8)
+    along = sides[pieces.rows].ravel()
+    along = along[along != 0]
+    sign_changes = int(np.count_nonzero(along[1:] != along[:-1]))
     energy = math.inf if unbounded else float(pieces.integrals()[:, 2].sum())
     return CurvatureSummary(
         max=top,
@@ -595,7 +599,7 @@ def analyse_space(curve: Curve) -> ChebyshevPieces:
         errors[:, 3] = np.where(undefined, speed_error, 0.0)
         return values, errors
 
-    return approximate(torsion_and_climb, curve.breakpoints)
+    return approximate(torsion_and_climb, curve.breakpoints, curve.shapes)
 
 
 def _trusted_dense(pieces: ChebyshevPieces, component: int) -> tuple[np.ndarray, np.ndarray]:
@@ -614,14 +618,15 @@ def _extreme(
     dense, grid = _trusted_dense(pieces, component)
     if np.isnan(dense).all():
         return math.nan, None
-    piece, at = divmod(int(np.nanargmax(sign * dense)), dense.shape[1])
+    row, at = divmod(int(np.nanargmax(sign * dense)), dense.shape[1])
     (value,), (x,) = _polished_extremes(
-        pieces, np.array([piece]), grid[[at]], np.array([sign]), component
+        pieces, np.array([row]), grid[[at]], np.array([sign]), component
     )
-    accuracy = APPROXIMATION_MARGIN * pieces.tolerance[piece, component]
+    accuracy = APPROXIMATION_MARGIN * pieces.tolerance[row, component]
     zero = max(CURVATURE_ZERO_RTOL / length, accuracy)
     if not sign * value > zero:
         return 0.0, None
+    piece = pieces.first_piece(row)
     t = pieces.breaks[piece] + (x + 1.0) * pieces.half_widths[piece]
     # Within [0, length]: the arc length of a parameter at an end may round just past it.
     return float(value), min(max(float(table.arc_length(np.array([t]))[0]), 0.0), length)

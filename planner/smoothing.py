@@ -61,17 +61,16 @@ def _length_rule() -> tuple[np.ndarray, np.ndarray]:
     return bernstein_basis(3, 0.5 * (x + 1.0)), 0.5 * w
 
 
-def _corner_segments(
-    vertices: np.ndarray, directions: np.ndarray, sizes: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """The two cubic halves of every corner: ``(c, 4, d)`` each (see the module docstring)."""
+def _corner_segments(directions: np.ndarray, sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The two cubic halves of every corner ``(c, 4, d)`` each (see the module docstring),
+    relative to the corner's vertex: computed without it, so that equal corners anywhere on
+    the path have equal halves, bit for bit."""
     u1, u2 = directions[:-1], directions[1:]
-    corner = vertices[1:-1, None, :]
     d = sizes[:, None, None]
-    junction = corner[:, 0] + 0.5 * BETA * sizes[:, None] * (u2 - u1)
+    junction = 0.5 * BETA * sizes[:, None] * (u2 - u1)
     along_in = np.array([1.0, ALPHA, BETA])[None, :, None]
-    arriving = corner - d * along_in * u1[:, None, :]
-    leaving = corner + d * along_in[:, ::-1] * u2[:, None, :]
+    arriving = -(d * along_in * u1[:, None, :])
+    leaving = d * along_in[:, ::-1] * u2[:, None, :]
     first_half = np.concatenate([arriving, junction[:, None]], axis=1)
     second_half = np.concatenate([junction[:, None], leaving], axis=1)
     return first_half, second_half
@@ -108,18 +107,43 @@ def _corners(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return vertices, steps / lengths[:, None], lengths
 
 
+def _largest_norms(nodes: np.ndarray) -> np.ndarray:
+    """The largest row norm of every segment's nodes ``(s, 4, d)``: ``(s,)``."""
+    return np.sqrt(np.einsum("sjd,sjd->sj", nodes, nodes).max(axis=1))
+
+
+def _shape_labels(local: np.ndarray) -> np.ndarray:
+    """A label per segment ``(s,)`` from its shape ``(s, 4, d)``, equal for equal shapes: a
+    lexicographic sort, then a new label wherever a row differs from the one before."""
+    keys = local.reshape(len(local), -1) + 0.0  # -0.0 becomes 0.0: the same point
+    order = np.lexsort(keys.T[::-1])
+    ordered = keys[order]
+    new = np.ones(len(keys), dtype=bool)
+    np.any(ordered[1:] != ordered[:-1], axis=1, out=new[1:])
+    labels = np.empty(len(keys), dtype=np.intp)
+    labels[order] = np.cumsum(new) - 1
+    return labels
+
+
 class PiecewiseCurve(CurveMethods):
     """A curve of cubic Bézier segments traversed in order; ``t`` in proportion to length.
 
     Args:
         segments: ``(s, 4, d)`` control points, each segment's last equal to the next's first.
+        shapes: ``(s, 4, d)`` each segment's control points relative to a point of its own,
+            computed without where the segment lies (:meth:`through` does). The derivatives,
+            which do not depend on where a segment lies, are taken from these; segments of equal
+            shapes are translated copies, analysed once for all
+            (:func:`planner.chebyshev.approximate`). Default: relative to each segment's first
+            control point.
 
-    Most callers want :meth:`through`, which builds the rounded-corner curve of a path.
+    Most callers want :meth:`through`, which builds the rounded-corner curve of a path and
+    knows its shapes: a grid path turns the same few corners thousands of times.
     """
 
     kind = "piecewise"
 
-    def __init__(self, segments: ArrayLike) -> None:
+    def __init__(self, segments: ArrayLike, shapes: ArrayLike | None = None) -> None:
         array = np.array(segments, dtype=np.float64)
         if array.ndim != 3 or array.shape[1] != 4 or array.shape[2] not in (2, 3):
             raise CurveError(
@@ -129,18 +153,29 @@ class PiecewiseCurve(CurveMethods):
         as_points(array.reshape(-1, array.shape[2]))  # finiteness, with the usual message
         array.flags.writeable = False
         self._segments = array
-        first, second = derivative_nodes(array)
+        local = array - array[:, :1] if shapes is None else np.asarray(shapes, dtype=np.float64)
+        if local.shape != array.shape:
+            raise CurveError(
+                "shapes", f"expected the shape of the segments, {array.shape}, got {local.shape}"
+            )
+        as_points(local.reshape(-1, array.shape[2]), "shapes")
+        self._local = local
+        # One set of derivative nodes, one length and one bound per shape, taken from its
+        # first segment and shared by its copies.
+        self.shapes = _shape_labels(local)
+        _, self._representatives = np.unique(self.shapes, return_index=True)
+        first, second = derivative_nodes(local[self._representatives])
+        lengths = self._segment_lengths(first)[self.shapes]
+        first, second = first[self.shapes], second[self.shapes]
         self._stacked_rows = np.concatenate([array, first, second], axis=2)
         d = self.dimension
         self._slices = tuple(slice(k * d, (k + 1) * d) for k in range(4))
-        lengths = self._segment_lengths(first)
         self._knots = np.concatenate([[0.0], np.cumsum(lengths)]) / lengths.sum()
         self._knots[-1] = 1.0
         self._spans = np.diff(self._knots)
         # Per segment, in the global t: |z'| and |z''| never exceed these (convex hull).
         self._bounds = (
-            np.linalg.norm(first, axis=2).max(axis=1) / self._spans,
-            np.linalg.norm(second, axis=2).max(axis=1) / self._spans**2,
+            _largest_norms(first) / self._spans, _largest_norms(second) / self._spans**2
         )
         self.stationary_speed = STATIONARY_RTOL * float(self._bounds[0].max())
 
@@ -149,10 +184,10 @@ class PiecewiseCurve(CurveMethods):
         """Every segment's control points and three derivatives stacked ``(s, 4, 4 d)``, and the
         bound ``(s,)`` on the third derivative's size in the global ``t``: built when torsion is
         first asked for."""
-        third = derivative_nodes(self._segments, 3)[2]
+        third = derivative_nodes(self._local[self._representatives], 3)[2][self.shapes]
         return (
             np.concatenate([self._stacked_rows, third], axis=2),
-            np.linalg.norm(third, axis=2).max(axis=1) / self._spans**3,
+            _largest_norms(third) / self._spans**3,
         )
 
     @classmethod
@@ -168,11 +203,18 @@ class PiecewiseCurve(CurveMethods):
         sizes = np.minimum.reduce(
             [2.0 * CORNER_DEVIATION * cell / (BETA * sines), shares[:-1], shares[1:]]
         )
-        first_half, second_half = _corner_segments(vertices, directions, sizes)
+        first_local, second_local = _corner_segments(directions, sizes)
+        corner = vertices[1:-1, None, :]
+        first_half, second_half = corner + first_local, corner + second_local
         starts = np.concatenate([vertices[:1], second_half[:, -1]])
         ends = np.concatenate([first_half[:, 0], vertices[-1:]])
         straights = _straight_segment(starts, ends)
         runs = np.linalg.norm(ends - starts, axis=1) > 1e-12 * cell
+        # Each run's shape, computed without where it lies: its leg less the corners' parts.
+        taken = np.concatenate([[0.0], sizes]) + np.concatenate([sizes, [0.0]])
+        run_local = _straight_segment(
+            np.zeros_like(directions), directions * (lengths - taken)[:, None]
+        )
         # Where a run is empty its two ends differ only by rounding: make them one point, so
         # the curve is exactly continuous and starts and ends exactly at the path's ends.
         empty = np.flatnonzero(~runs)
@@ -183,19 +225,23 @@ class PiecewiseCurve(CurveMethods):
         # Order: run 0, corner 1 (two halves), run 1, corner 2, ..., run k; empty runs dropped.
         corners = len(sizes)
         pieces = np.empty((3 * corners + 1, 4, vertices.shape[1]))
-        pieces[0::3] = straights
-        pieces[1::3] = first_half
-        pieces[2::3] = second_half
+        local = np.empty_like(pieces)
+        for every, absolute, relative in (
+            (slice(0, None, 3), straights, run_local),
+            (slice(1, None, 3), first_half, first_local),
+            (slice(2, None, 3), second_half, second_local),
+        ):
+            pieces[every], local[every] = absolute, relative
         keep = np.ones(len(pieces), dtype=bool)
         keep[0::3] = runs
-        return cls(pieces[keep])
+        return cls(pieces[keep], local[keep])
 
     @staticmethod
     def _segment_lengths(first: np.ndarray) -> np.ndarray:
         """Each segment's length ``(s,)`` from its derivative nodes ``(s, 4, d)``."""
         basis, weights = _length_rule()
-        speed = np.linalg.norm(np.einsum("gj,sjd->sgd", basis, first), axis=2)
-        return speed @ weights
+        velocity = basis @ first  # (s, g, d)
+        return np.sqrt(np.einsum("sgd,sgd->sg", velocity, velocity)) @ weights
 
     @property
     def control_points(self) -> np.ndarray:

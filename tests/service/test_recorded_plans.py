@@ -41,11 +41,20 @@ def differences(now: object, then: object, where: str = "") -> list[str]:
     return [] if now == then else [f"{where}: {now!r} != {then!r}"]
 
 
+def without_curvature(exact: dict) -> dict:
+    """A large plan's exact parts without the curvature figures of its paths, which are floats
+    from the curve (compared within :data:`RTOL`, like every other float)."""
+    def bare(path: dict) -> dict:
+        return {key: value for key, value in path.items() if key != "curvature"}
+    return exact | {"path": bare(exact["path"]), "ties": [bare(tie) for tie in exact["ties"]]}
+
+
 @pytest.mark.parametrize("record", RECORDS, ids=[record["name"] for record in RECORDS])
 def test_a_recorded_request_plans_as_it_was_recorded(record):
     now, then = answer(record["request"]), record["answer"]
     if "summary" in then:
-        assert now["summary"]["exact"] == then["summary"]["exact"]
+        exact_now, exact_then = now["summary"]["exact"], then["summary"]["exact"]
+        assert without_curvature(exact_now) == without_curvature(exact_then)
     assert differences(now, then) == []
 
 
