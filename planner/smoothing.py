@@ -166,6 +166,8 @@ class PiecewiseCurve(CurveMethods):
         _, self._representatives = np.unique(self.shapes, return_index=True)
         first, second = derivative_nodes(local[self._representatives])
         lengths = self._segment_lengths(first)[self.shapes]
+        # |z'| and |z''| in the segment's own parameter never exceed these (convex hull).
+        first_bound, second_bound = (_largest_norms(v)[self.shapes] for v in (first, second))
         first, second = first[self.shapes], second[self.shapes]
         self._stacked_rows = np.concatenate([array, first, second], axis=2)
         d = self.dimension
@@ -173,10 +175,8 @@ class PiecewiseCurve(CurveMethods):
         self._knots = np.concatenate([[0.0], np.cumsum(lengths)]) / lengths.sum()
         self._knots[-1] = 1.0
         self._spans = np.diff(self._knots)
-        # Per segment, in the global t: |z'| and |z''| never exceed these (convex hull).
-        self._bounds = (
-            _largest_norms(first) / self._spans, _largest_norms(second) / self._spans**2
-        )
+        # The same bounds in the global t.
+        self._bounds = (first_bound / self._spans, second_bound / self._spans**2)
         self.stationary_speed = STATIONARY_RTOL * float(self._bounds[0].max())
 
     @cached_property
@@ -184,10 +184,10 @@ class PiecewiseCurve(CurveMethods):
         """Every segment's control points and three derivatives stacked ``(s, 4, 4 d)``, and the
         bound ``(s,)`` on the third derivative's size in the global ``t``: built when torsion is
         first asked for."""
-        third = derivative_nodes(self._local[self._representatives], 3)[2][self.shapes]
+        third = derivative_nodes(self._local[self._representatives], 3)[2]
         return (
-            np.concatenate([self._stacked_rows, third], axis=2),
-            _largest_norms(third) / self._spans**3,
+            np.concatenate([self._stacked_rows, third[self.shapes]], axis=2),
+            _largest_norms(third)[self.shapes] / self._spans**3,
         )
 
     @classmethod
@@ -209,12 +209,10 @@ class PiecewiseCurve(CurveMethods):
         starts = np.concatenate([vertices[:1], second_half[:, -1]])
         ends = np.concatenate([first_half[:, 0], vertices[-1:]])
         straights = _straight_segment(starts, ends)
-        runs = np.linalg.norm(ends - starts, axis=1) > 1e-12 * cell
         # Each run's shape, computed without where it lies: its leg less the corners' parts.
-        taken = np.concatenate([[0.0], sizes]) + np.concatenate([sizes, [0.0]])
-        run_local = _straight_segment(
-            np.zeros_like(directions), directions * (lengths - taken)[:, None]
-        )
+        run = lengths - (np.concatenate([[0.0], sizes]) + np.concatenate([sizes, [0.0]]))
+        run_local = _straight_segment(np.zeros_like(directions), directions * run[:, None])
+        runs = run > 1e-12 * cell
         # Where a run is empty its two ends differ only by rounding: make them one point, so
         # the curve is exactly continuous and starts and ends exactly at the path's ends.
         empty = np.flatnonzero(~runs)

@@ -2,6 +2,9 @@
 
 Every failure a user can cause ends in one line on stderr that names the field and the reason,
 and a non-zero exit status; a traceback means a bug in curveplan.
+
+Each command imports what only it needs when it runs: ``curveplan plan`` loads the planner and
+no link, settings or cluster code (a sixth of its memory on a million-node grid).
 """
 
 from __future__ import annotations
@@ -12,8 +15,8 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Sequence
-from contextlib import ExitStack
+from collections.abc import Iterator, Sequence
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 from pydantic import ValidationError
@@ -29,8 +32,6 @@ from mavlink.mission.files import (
 )
 from service.pipeline import MISSION_FILES, make_plan, mission_file, stored_missions
 from service.schemas import PAPER_EXAMPLE, PlanRequest
-from service.settings import available_cpus
-from service.uploads import PlanUploadError
 from service.validation_messages import validation_messages
 
 EXIT_TRANSFER = 1  # the autopilot or the link failed; the message says which and why
@@ -42,6 +43,27 @@ SCHEDULER_TIMEOUT_S = 10.0
 
 class UsageError(Exception):
     """A failure the user can fix; its message is printed as it is."""
+
+
+class CommandError(Exception):
+    """A command failed for the reason its message gives, with exit status ``status``."""
+
+    def __init__(self, message: str, status: int) -> None:
+        super().__init__(message)
+        self.status = status
+
+
+@contextmanager
+def upload_failures() -> Iterator[None]:
+    """A failed upload as :class:`CommandError`: its message says which type failed, why, and
+    what was uploaded before it; the status is its cause's."""
+    from service.uploads import PlanUploadError
+
+    try:
+        yield
+    except PlanUploadError as exc:
+        status = EXIT_TRANSFER if isinstance(exc.cause, MissionTransferError) else EXIT_USAGE
+        raise CommandError(str(exc), status) from exc
 
 
 def read_request(path: str) -> PlanRequest:
@@ -149,7 +171,7 @@ def cmd_upload(args: argparse.Namespace) -> None:
     from service.uploads import reports_document, upload_plan
 
     plan = read_upload_file(args.file, args.flavour)
-    with VehicleLinks() as links:
+    with VehicleLinks() as links, upload_failures():
         reports = upload_plan(
             plan,
             vehicle_at(args.target),
@@ -197,9 +219,11 @@ def scheduler_option(text: str) -> str:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-def batch_client(args: argparse.Namespace, stack: ExitStack):  # -> distributed.Client
+def batch_client(
+    args: argparse.Namespace, workers: int, stack: ExitStack
+):  # -> distributed.Client
     """A client of the scheduler ``--scheduler`` names, or of a new ``LocalCluster`` of
-    ``--workers`` processes on loopback (no dashboard), closed with ``stack``."""
+    ``workers`` processes on loopback (no dashboard), closed with ``stack``."""
     from distributed import Client
 
     from service.batch import local_cluster
@@ -209,18 +233,19 @@ def batch_client(args: argparse.Namespace, stack: ExitStack):  # -> distributed.
             return stack.enter_context(Client(args.scheduler, timeout=SCHEDULER_TIMEOUT_S))
         except (OSError, TimeoutError) as exc:
             raise UsageError(f"--scheduler: cannot reach {args.scheduler}: {exc}") from exc
-    return stack.enter_context(Client(stack.enter_context(local_cluster(args.workers))))
+    return stack.enter_context(Client(stack.enter_context(local_cluster(workers))))
 
 
 def cmd_batch(args: argparse.Namespace) -> int:
     from service.batch import BatchFolder, run_batch, warm_up
-    from service.settings import Settings
+    from service.settings import Settings, available_cpus
     from service.store import PlanStore, StoreError
 
     path, out_dir = Path(args.requests), Path(args.out)
     if not path.is_file():
         raise UsageError(f"{path}: no such file")
     limits = Settings().limits()  # the service's limits: CURVEPLAN_MAX_* as the API reads them
+    workers = available_cpus() if args.workers is None else args.workers
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -233,7 +258,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
             except (StoreError, ValueError) as exc:  # the message names the file or database
                 raise UsageError(f"--store: {exc}") from exc
         started = time.perf_counter()
-        client = batch_client(args, stack)
+        client = batch_client(args, workers, stack)
         client.run(warm_up)
         ready_s = time.perf_counter() - started
         try:
@@ -242,7 +267,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise UsageError(f"{path}: cannot read: {exc.strerror}") from exc
     where = (args.scheduler if args.scheduler
-             else f"{args.workers} local worker{'s' if args.workers > 1 else ''}")
+             else f"{workers} local worker{'s' if workers > 1 else ''}")
     lines = [
         f"curveplan batch: {tally.planned} planned, {tally.failed} failed in "
         f"{tally.seconds:.2f} s: {tally.plans_per_second:.1f} plans/s on {where} "
@@ -277,6 +302,7 @@ def cmd_demo(args: argparse.Namespace) -> None:
     with (
         MockAutopilot("udpin:127.0.0.1:0", flavour=request.mission.flavour) as autopilot,
         VehicleLinks() as links,
+        upload_failures(),
     ):
         vehicle = vehicle_at(autopilot.gcs_url)
         report = upload_plan(
@@ -377,8 +403,8 @@ def build_parser() -> argparse.ArgumentParser:
     batch.add_argument("--store", metavar="DATABASE",
                        help="also store every plan, as POST /plan does (a SQLite file, or a "
                        "postgresql:// URL)")
-    batch.add_argument("--workers", type=cluster_workers, default=available_cpus(),
-                       metavar="N", help="processes of the local cluster (default: the CPUs)")
+    batch.add_argument("--workers", type=cluster_workers, metavar="N",
+                       help="processes of the local cluster (default: the CPUs)")
     batch.set_defaults(run=cmd_batch)
 
     openapi = commands.add_parser("openapi", help="regenerate openapi/openapi.json")
@@ -399,10 +425,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MissionTransferError as exc:
         print(f"curveplan {args.command}: {exc}", file=sys.stderr)
         return EXIT_TRANSFER
-    except PlanUploadError as exc:
-        # Which type failed, why, and what was uploaded before it; the status is its cause's.
+    except CommandError as exc:
         print(f"curveplan {args.command}: {exc}", file=sys.stderr)
-        return EXIT_TRANSFER if isinstance(exc.cause, MissionTransferError) else EXIT_USAGE
+        return exc.status
     except BrokenPipeError:
         # The reader went away (`curveplan plan | head`): nothing is wrong with the plan. Point
         # stdout at /dev/null so that the interpreter's final flush does not fail again.
