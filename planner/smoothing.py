@@ -159,34 +159,32 @@ class PiecewiseCurve(CurveMethods):
                 "shapes", f"expected the shape of the segments, {array.shape}, got {local.shape}"
             )
         as_points(local.reshape(-1, array.shape[2]), "shapes")
-        self._local = local
         # One set of derivative nodes, one length and one bound per shape, taken from its
         # first segment and shared by its copies.
         self.shapes = _shape_labels(local)
-        _, self._representatives = np.unique(self.shapes, return_index=True)
-        first, second = derivative_nodes(local[self._representatives])
+        _, representatives = np.unique(self.shapes, return_index=True)
+        self._shape_points = local[representatives]
+        first, second = derivative_nodes(self._shape_points)
+        self._shape_derivatives = np.concatenate([first, second], axis=2)  # (shapes, 4, 2 d)
         lengths = self._segment_lengths(first)[self.shapes]
-        # |z'| and |z''| in the segment's own parameter never exceed these (convex hull).
-        first_bound, second_bound = (_largest_norms(v)[self.shapes] for v in (first, second))
-        first, second = first[self.shapes], second[self.shapes]
-        self._stacked_rows = np.concatenate([array, first, second], axis=2)
-        d = self.dimension
-        self._slices = tuple(slice(k * d, (k + 1) * d) for k in range(4))
         self._knots = np.concatenate([[0.0], np.cumsum(lengths)]) / lengths.sum()
         self._knots[-1] = 1.0
         self._spans = np.diff(self._knots)
-        # The same bounds in the global t.
-        self._bounds = (first_bound / self._spans, second_bound / self._spans**2)
+        # |z'| and |z''| never exceed these on a segment (convex hull), in the global t.
+        self._bounds = (
+            _largest_norms(first)[self.shapes] / self._spans,
+            _largest_norms(second)[self.shapes] / self._spans**2,
+        )
         self.stationary_speed = STATIONARY_RTOL * float(self._bounds[0].max())
 
     @cached_property
     def _with_third(self) -> tuple[np.ndarray, np.ndarray]:
-        """Every segment's control points and three derivatives stacked ``(s, 4, 4 d)``, and the
-        bound ``(s,)`` on the third derivative's size in the global ``t``: built when torsion is
-        first asked for."""
-        third = derivative_nodes(self._local[self._representatives], 3)[2]
+        """Every shape's three derivatives stacked ``(shapes, 4, 3 d)``, and the bound ``(s,)``
+        on the third derivative's size on each segment in the global ``t``: built when torsion
+        is first asked for."""
+        third = derivative_nodes(self._shape_points, 3)[2]
         return (
-            np.concatenate([self._stacked_rows, third[self.shapes]], axis=2),
+            np.concatenate([self._shape_derivatives, third], axis=2),
             _largest_norms(third)[self.shapes] / self._spans**3,
         )
 
@@ -264,19 +262,21 @@ class PiecewiseCurve(CurveMethods):
     def evaluate(self, t: ArrayLike) -> np.ndarray:
         """Points ``(m, d)`` at parameters ``t`` ``(m,)``."""
         segment, u = self._locate(t)
-        nodes = self._stacked_rows[segment][:, :, : self.dimension]
-        return np.einsum("mj,mjd->md", bernstein_basis(3, u), nodes)
+        return np.einsum("mj,mjd->md", bernstein_basis(3, u), self._segments[segment])
 
     def derivatives(self, t: ArrayLike, order: int = 2) -> tuple[np.ndarray, ...]:
         """Position and the first ``order`` (2 or 3) derivatives with respect to the global
         ``t``, ``(m, d)`` each."""
         segment, u = self._locate(t)
-        rows = self._stacked_rows if order == 2 else self._with_third[0]
-        values = np.einsum("mj,mjk->mk", bernstein_basis(3, u), rows[segment])
-        scale = 1.0 / self._spans[segment][:, None]
-        position, first, second, *third = (values[:, s] for s in self._slices[: order + 1])
-        derivatives = position, first * scale, second * scale**2
-        return derivatives if order == 2 else (*derivatives, third[0] * scale**3)
+        basis = bernstein_basis(3, u)
+        position = np.einsum("mj,mjd->md", basis, self._segments[segment])
+        rows = self._shape_derivatives if order == 2 else self._with_third[0]
+        values = np.einsum("mj,mjk->mk", basis, rows[self.shapes[segment]])
+        d, scale = self.dimension, 1.0 / self._spans[segment][:, None]
+        derivatives = [position]
+        for k in range(order):  # the k + 1-th derivative: its columns, scaled to the global t
+            derivatives.append(values[:, k * d: (k + 1) * d] * scale ** (k + 1))
+        return tuple(derivatives)
 
     def derivative_bounds(self, t: ArrayLike, order: int = 2) -> tuple[np.ndarray, ...]:
         r"""Bounds ``(m,)`` on the size of the first ``order`` (2 or 3) derivatives on the

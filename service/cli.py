@@ -10,6 +10,7 @@ no link, settings or cluster code (a sixth of its memory on a million-node grid)
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import sys
@@ -413,6 +414,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    # What the imports made lives as long as the process: the collector need not walk it again
+    # (a full collection of it costs ~70 ms, and a million-node plan triggers one).
+    gc.freeze()
     args = build_parser().parse_args(argv)
     status = None
     try:
