@@ -361,6 +361,22 @@ def from_random(
                           moves=moves, move_set=check_moves)
 
 
+#: Entries converted at a time by :func:`_as_floats_in_place`: 512 KB of work space.
+CONVERSION_CHUNK = 1 << 16
+
+
+def _as_floats_in_place(integers: np.ndarray) -> np.ndarray:
+    """The int64 ``integers`` as float64 in their own memory (weights up to 2**53 convert
+    exactly): a million-node grid's draw is 32 MB, and ``astype`` would need 32 more. Chunk by
+    chunk; numpy reads each chunk before it writes it, as it does for any overlapping copy."""
+    floats = integers.view(np.float64)
+    source, target = integers.reshape(-1), floats.reshape(-1)
+    for start in range(0, source.size, CONVERSION_CHUNK):
+        chunk = slice(start, start + CONVERSION_CHUNK)
+        target[chunk] = source[chunk]
+    return floats
+
+
 def from_random_nd(
     shape: tuple[int, ...],
     deltas: Mapping[str, tuple[int, ...]],
@@ -395,8 +411,9 @@ def from_random_nd(
         names.append(name)
     directions = move_set(moves)
     rng = np.random.default_rng(seed)
-    draw = rng.integers(low, high, size=(len(directions), len(names), *shape),
-                        endpoint=True).astype(np.float64)
+    draw = _as_floats_in_place(
+        rng.integers(low, high, size=(len(directions), len(names), *shape), endpoint=True)
+    )
     costs: Costs = {}
     for d, direction in enumerate(directions):
         costs[direction] = draw[d]
