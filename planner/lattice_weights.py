@@ -80,10 +80,11 @@ class WeightedLattice:
 
     def _checked_costs(self, direction: str, value: ArrayLike,
                        shape: tuple[int, ...]) -> np.ndarray:
-        """A read-only-to-be float64 copy of ``edge_costs[direction]``, checked as a whole: its
+        """``edge_costs[direction]`` as a read-only-to-be float64 array, checked as a whole: its
         shape, absence (NaN) in every objective or none, weights finite and >= 0, and no edge
-        that leaves the lattice."""
-        array = np.array(value, dtype=np.float64)
+        that leaves the lattice. A copy, unless nothing can write the array given (the weight
+        forms of :mod:`planner.weights` hand over theirs so: a million-node grid is 32 MB)."""
+        array = value if weights.is_frozen(value) else np.array(value, dtype=np.float64)
         where = f"edge_costs.{direction}"
         if array.shape != shape:
             raise GridError(
@@ -168,7 +169,13 @@ class WeightedLattice:
         if len(nonzero) == 1 and listed[nonzero[0]] == 1.0:
             out = costs[(nonzero[0], *at)].copy()
         elif listed.count(1.0) == len(listed):  # combined: plain sums, no multiplications
-            out = costs[(_ALL, *at)].sum(axis=0)
+            # sum(axis=0)'s bits in a pass fewer: sum starts from 0.0 and adds the objectives in
+            # order; adding them in the same order and 0.0 last differs only where that start
+            # mattered, an edge whose every weight is -0.0 (sum's +0.0, not -0.0).
+            out = np.add(costs[(0, *at)], costs[(1, *at)])
+            for k in range(2, len(listed)):
+                out += costs[(k, *at)]
+            out += 0.0
         else:
             out = np.tensordot(weights, costs[(_ALL, *at)], axes=1)
         np.copyto(out, np.inf, where=self._closed[direction][at])

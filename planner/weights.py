@@ -41,6 +41,32 @@ Edges = (Iterable[tuple[int, int, Mapping[str, float]]]
 Weights = tuple[tuple[str, ...], Costs]
 
 
+def frozen(weights: Weights) -> Weights:
+    """``weights`` with every array made read-only, down to the memory it views: what a form
+    made is handed to the grid as it is (:func:`is_frozen`), not copied."""
+    for array in weights[1].values():
+        view: object = array
+        while isinstance(view, np.ndarray):
+            view.flags.writeable = False
+            view = view.base
+    return weights
+
+
+def is_frozen(value: object) -> bool:
+    """True for a float64 array that nothing can write: it and every array it views are
+    read-only, down to one that owns its memory (:func:`frozen` makes them so)."""
+    if not isinstance(value, np.ndarray) or value.dtype != np.float64:
+        return False
+    view: object = value
+    while isinstance(view, np.ndarray):
+        if view.flags.writeable:
+            return False
+        if view.base is None:
+            return True
+        view = view.base
+    return False  # the memory of some other object, which may be writable
+
+
 def _is_mapping(value: object) -> bool:
     """A mapping of any kind; a plain ``dict`` (every edge's cost, usually) recognised by its
     type, without the slower look-up of the abstract :class:`~collections.abc.Mapping`."""
@@ -159,7 +185,7 @@ def from_edges_nd(shape: tuple[int, ...], deltas: Mapping[str, tuple[int, ...]],
         for direction, (positions, values) in slots.items():
             costs[direction] = np.full((len(objectives), *shape), np.nan)
             costs[direction].put(positions, values)
-    return objectives, costs
+    return frozen((objectives, costs))
 
 
 def _edge_items(edges: Any) -> list[tuple[Any, Any, Any]]:
@@ -294,7 +320,7 @@ def from_arrays_nd(shape: tuple[int, ...], deltas: Mapping[str, tuple[int, ...]]
             if direction not in costs:
                 costs[direction] = np.full((len(objectives), *shape), np.nan)
             costs[direction][k] = values
-    return objectives, costs
+    return frozen((objectives, costs))
 
 
 def _axes(shape: tuple[int, ...]) -> str:
@@ -419,4 +445,4 @@ def from_random_nd(
         costs[direction] = draw[d]
         for strip in off_lattice(costs[direction], deltas[direction]):
             strip[...] = np.nan
-    return tuple(names), costs
+    return frozen((tuple(names), costs))

@@ -53,6 +53,17 @@ def test_grid_arrays_are_read_only_copies() -> None:
         grid.edge_costs["N"][0, 0, 0] = 5.0
 
 
+def test_a_read_only_view_of_writable_memory_is_copied_too() -> None:
+    made = Grid.random(2, 2)
+    writable = {direction: costs.copy() for direction, costs in made.edge_costs.items()}
+    views = {direction: costs.view() for direction, costs in writable.items()}
+    for view in views.values():
+        view.flags.writeable = False
+    grid = Grid(2, 2, made.objectives, views, made.blocked, made.cell_size_m)
+    writable["N"][0, 0, 0] = 99.0
+    assert grid.edge_costs["N"][0, 0, 0] == made.edge_costs["N"][0, 0, 0]  # exact: untouched
+
+
 
 # ----------------------------------------------------------------------------- grid fields
 
