@@ -6,9 +6,10 @@ Nothing here handles a request; each router (``service.routes``) owns one resour
 
 from __future__ import annotations
 
+import gc
 import json
-from collections.abc import AsyncIterator
-from contextlib import AsyncExitStack, ExitStack, asynccontextmanager
+from collections.abc import AsyncIterator, Iterator
+from contextlib import AsyncExitStack, ExitStack, asynccontextmanager, contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -57,6 +58,27 @@ def start_embedded_autopilot(settings: Settings) -> MockAutopilot:
     return MockAutopilot(settings.autopilot_address, signing_key=settings.signing_secret()).start()
 
 
+@contextmanager
+def startup_objects_frozen() -> Iterator[None]:
+    """Keep what exists once the service has started out of the garbage collector's full
+    collections while it serves, and hand it back after.
+
+    The imports and the started app are some 190,000 objects that live as long as the service;
+    a full collection walks every one, and requests in flight (their documents survive the
+    younger collections) set one off every couple of seconds under load: 80 to 130 ms with the
+    event loop stopped, the worst of POST /plan's latencies. Frozen (:func:`gc.freeze`, which
+    moves lists and walks nothing), they are no longer walked. Unfrozen at the end, so that an
+    app started and stopped in a longer-lived process (a test) leaves the collector as it found
+    it, and what garbage was frozen with them is collected then. (No collection before: it
+    would cost each start as much as one of those pauses, for the little garbage of a start.)
+    """
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
+
+
 @asynccontextmanager
 async def _lifespan(app: FastAPI) -> AsyncIterator[None]:
     settings: Settings = app.state.settings
@@ -94,7 +116,8 @@ async def _lifespan(app: FastAPI) -> AsyncIterator[None]:
             app.state.batches = await background.enter_async_context(
                 Batches(planner, app.state.store, settings.max_batches_in_flight).running()
             )
-            yield
+            with startup_objects_frozen():
+                yield
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
