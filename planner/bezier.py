@@ -33,6 +33,7 @@ from functools import cache, cached_property, lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy import sparse
 
 from planner.checks import as_parameters, as_points
 from planner.curvebase import CurveMethods
@@ -61,6 +62,12 @@ NEGLIGIBLE_LOG = 50.0
 BASIS_MEMO_ENTRIES = 1 << 13
 #: How many such bases are kept (at most 64 kB each, 4 MB in all).
 BASIS_MEMO_SIZE = 64
+#: Above :data:`DIRECT_MAX_DEGREE` the bands (:func:`_band_matrix`) of a chunk of parameters
+#: are remembered alike, this many (at most 6 MB each: a chunk's :data:`BASIS_CHUNK_ENTRIES`
+#: values and their columns; 36 MB in all): at degree 600 and beyond, the bands at the
+#: parameters the tied paths' analyses share are most of their curves' work, and the first
+#: round of chunks of a degree up to 2000 (three chunks) fits, with a profile's.
+BAND_MEMO_SIZE = 6
 #: Log-basis values below this are set to exactly 0 (e^-700 ~ 1e-304, never visible in a sum
 #: whose terms add up to 1), which also keeps exp() away from slow subnormal results.
 LOG_UNDERFLOW = -700.0
@@ -137,6 +144,36 @@ def _memoised_direct_basis(degree: int, parameters: bytes) -> np.ndarray:
     basis = _bernstein_direct(degree, np.frombuffer(parameters, dtype=np.float64))
     basis.flags.writeable = False
     return basis
+
+
+def _band_matrix(degree: int, t: np.ndarray) -> sparse.csr_array:
+    """The basis at ``t`` as a sparse ``(m, degree + 1)`` matrix of its bands
+    (:func:`_bernstein_band`), remembered and read-only when it is a chunk of at most
+    :data:`BASIS_CHUNK_ENTRIES` entries, as :func:`_direct_basis` remembers a basis."""
+    width = min(degree + 1, 2 * _band_half_width(degree, t) + 2)
+    if t.size * width <= BASIS_CHUNK_ENTRIES:
+        return _memoised_band_matrix(degree, t.tobytes())
+    return _as_band_matrix(degree, *_bernstein_band(degree, t))
+
+
+@lru_cache(maxsize=BAND_MEMO_SIZE)
+def _memoised_band_matrix(degree: int, parameters: bytes) -> sparse.csr_array:
+    """The band matrix at the float64 parameters whose bytes are ``parameters``, read-only."""
+    t = np.frombuffer(parameters, dtype=np.float64)
+    matrix = _as_band_matrix(degree, *_bernstein_band(degree, t))
+    for array in (matrix.data, matrix.indices, matrix.indptr):
+        array.flags.writeable = False
+    return matrix
+
+
+def _as_band_matrix(degree: int, first: np.ndarray, band: np.ndarray) -> sparse.csr_array:
+    """Row ``j`` holds ``band[j]`` from column ``first[j]`` on: a product with the nodes then
+    reads each row's window of nodes where it lies, with no copy of the windows."""
+    rows, width = band.shape
+    # 32-bit indices: a degree and a chunk's entries are far below 2**31; half the memory.
+    columns = (first[:, None] + np.arange(width)).reshape(-1).astype(np.int32)
+    starts = np.arange(0, rows * width + 1, width, dtype=np.int32)
+    return sparse.csr_array((band.reshape(-1), columns, starts), shape=(rows, degree + 1))
 
 
 @cache
@@ -226,20 +263,24 @@ def derivative_nodes(nodes: np.ndarray, order: int = 2) -> tuple[np.ndarray, ...
 def evaluate_stacked(nodes: np.ndarray, t: np.ndarray) -> np.ndarray:
     r""":math:`\sum_i N_i B_i^n(t)` for stacked nodes ``(n + 1, k)``: ``(m, k)``.
 
-    Each row multiplies its band of the basis with the matching window of nodes, in chunks so
-    the work arrays stay small (a few MB) at any degree and any number of parameters.
+    Each row multiplies its band of the basis with the matching window of nodes (a sparse
+    product), in chunks so the work arrays stay small (a few MB) at any degree and any number of
+    parameters.
     """
     degree = nodes.shape[0] - 1
     out = np.empty((t.size, nodes.shape[1]))
-    chunk = max(1, BASIS_CHUNK_ENTRIES // (degree + 1))
+    if degree <= DIRECT_MAX_DEGREE:
+        chunk = max(1, BASIS_CHUNK_ENTRIES // (degree + 1))
+        for start in range(0, t.size, chunk):
+            rows = slice(start, start + chunk)
+            out[rows] = _direct_basis(degree, t[rows]) @ nodes
+        return out
+    # Chunks of the bands' entries: the widest band, at t = 1/2, bounds every chunk's.
+    widest = min(degree + 1, 2 * _band_half_width(degree, np.array([0.5])) + 2)
+    chunk = max(1, BASIS_CHUNK_ENTRIES // widest)
     for start in range(0, t.size, chunk):
         rows = slice(start, start + chunk)
-        if degree <= DIRECT_MAX_DEGREE:
-            out[rows] = _direct_basis(degree, t[rows]) @ nodes
-            continue
-        first, band = _bernstein_band(degree, t[rows])
-        windows = np.lib.stride_tricks.sliding_window_view(nodes, band.shape[1], axis=0)
-        out[rows] = np.einsum("mw,mkw->mk", band, windows[first])
+        out[rows] = _band_matrix(degree, t[rows]) @ nodes
     return out
 
 
