@@ -41,6 +41,8 @@ class PolylineDistance:
     NEIGHBOURS = 8
     #: Up to this many (point, segment) pairs every pair is measured: no tree to build.
     BRUTE_FORCE_PAIRS = 1 << 16
+    #: Points asked of the tree at a time.
+    QUERY_CHUNK = 1 << 11
 
     def __init__(self, polyline: np.ndarray) -> None:
         self._starts, self._ends = polyline[:-1], polyline[1:]
@@ -110,6 +112,15 @@ class PolylineDistance:
         """Distance ``(m,)`` from each of ``points`` ``(m, d)`` to the polyline."""
         if len(points) * len(self._starts) <= self.BRUTE_FORCE_PAIRS:
             return self._to_every_segment(points)
+        # A chunk at a time: the work arrays of a query hold NEIGHBOURS pieces a point, some
+        # 1 kB; a long path's ten thousand samples at once would hold 10 MB.
+        return np.concatenate([
+            self._to_nearest_pieces(points[start:start + self.QUERY_CHUNK])
+            for start in range(0, len(points), self.QUERY_CHUNK)
+        ])
+
+    def _to_nearest_pieces(self, points: np.ndarray) -> np.ndarray:
+        """:meth:`__call__` by the tree of pieces."""
         a, b, half, tree = self._pieces
         k = min(self.NEIGHBOURS, tree.n)
         mid_dist, pieces = tree.query(points, k=k)
