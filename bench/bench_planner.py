@@ -117,6 +117,10 @@ def bench_monotone(table: Table) -> dict[str, float]:
     north = grid.scalar_costs("N", COMBINED, slice(0, side - 1))
     west = grid.scalar_costs("W", COMBINED, slice(None), slice(0, side - 1))
     dp, _ = best_of(5, lambda: lattice.monotone_costs(north, west))
+    # The memory-bandwidth floor of the cost table: its inputs read once (a sum), and read and
+    # written once (a copy, as the table itself must be written).
+    read, _ = best_of(5, lambda: north.sum() + west.sum())
+    copied, _ = best_of(5, lambda: (north.copy(), west.copy()))
     dp_path, _ = best_of(5, lambda: lattice.optimum(north, west, 1))
     full, solution = best_of(3, lambda: planner.solve(grid, "combined"))
     matrix = monotone_csr(grid)
@@ -126,6 +130,9 @@ def bench_monotone(table: Table) -> dict[str, float]:
     table.add("NW DP 1000x1000: costs of all nodes", ms(dp),
               f"csgraph.dijkstra same DAG {ms(dijkstra)}", f"{dijkstra / dp:.1f}x",
               "<= 25 ms, >= 8x")
+    table.add("NW DP 1000x1000: costs vs reading the weights once", ms(dp),
+              f"north.sum()+west.sum() {ms(read)}, copies {ms(copied)}",
+              f"{dp / read:.1f}x / {dp / copied:.1f}x slower")
     table.add("NW DP 1000x1000: + exact tie count + 1st path", ms(dp_path),
               f"csgraph.dijkstra + predecessors {ms(dijkstra_path)}",
               f"{dijkstra_path / dp_path:.1f}x")

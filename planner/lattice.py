@@ -67,6 +67,9 @@ _TAIL = slice(None, -1)  # the nodes an edge along an axis leaves: all but the l
 _HEAD = slice(1, None)  # the nodes it enters: all but the first
 _EXACT_FLOAT = 2.0**52  # row sums of counts below this are exact in float64 (with a margin)
 _EXACT_UINT64 = 2.0**62  # float estimates of counts below this are surely below 2**64
+#: Nodes per block of rows in monotone_costs' sweep: a block's rows of its arrays (256 KiB
+#: each) stay in a core's L2 cache from one pass over the block to the next.
+_SWEEP_BLOCK = 2**15
 
 
 def monotone_costs(north: np.ndarray, west: np.ndarray,
@@ -85,46 +88,64 @@ def monotone_costs(north: np.ndarray, west: np.ndarray,
     The sweep carries :math:`Q_r = F_r - P_r`, so that a row costs two numpy calls:
     :math:`Q_{r,c} = \\min_{j \\le c} (Q_{r-1,j} + D_{r-1,j})` with the precomputed
     :math:`D_{r-1} = P_{r-1} + n_{r-1} - P_r`; a source adds one, the minimum with
-    :math:`S_r - P_r` before the scan.
+    :math:`S_r - P_r` before the scan. The rows go a block at a time (:data:`_SWEEP_BLOCK`
+    nodes): the block's :math:`P`, :math:`D`, scans and :math:`F = Q + P` then visit rows that
+    stay in cache, and :math:`P` is never held for the whole window.
     """
     rows, cols = west.shape[0], north.shape[1]
-    prefix = np.zeros((rows, cols))
-    np.cumsum(west, axis=1, out=prefix[:, 1:])
-    cuts: dict[int, list[tuple[int, int]]] = {}  # per row, its segments between missing W edges
-    if not np.isfinite(prefix[:, -1]).all():  # a missing W edge makes the rest of its row inf
-        finite_west = np.isfinite(west)
-        np.cumsum(np.where(finite_west, west, 0.0), axis=1, out=prefix[:, 1:])
-        cut_rows, cut_cols = np.nonzero(~finite_west)
-        starts: dict[int, list[int]] = {}
-        for r, c in zip(cut_rows.tolist(), cut_cols.tolist(), strict=True):
-            starts.setdefault(r, [0]).append(c + 1)
-        cuts = {r: list(itertools.pairwise([*s, cols])) for r, s in starts.items()}
-    offset = np.empty((rows, cols))  # Q; rows 1.. hold D until the sweep reaches them
-    np.add(prefix[:-1], north, out=offset[1:])
-    offset[1:] -= prefix[1:]
-    entry = None if source is None else source - prefix  # S - P, inf where nothing enters
-    if entry is None:
-        offset[0].fill(np.inf)
-        offset[0, 0] = 0.0
-    else:
-        offset[0] = entry[0]
+    block = max(1, _SWEEP_BLOCK // cols)
+    # P of the block's rows after that of the row before the block: prefix[k] is P_{lo - 1 + k}.
+    prefix = np.empty((min(block, rows) + 1, cols))
+    prefix[:, 0] = 0.0
+    offset = np.empty((rows, cols))  # Q, then F once no later row reads Q; D before the sweep
     # With every P finite no NaN can arise (D and S - P are finite or +inf, Q never -inf nor
     # -0.0), and then fmin, which does not look for NaN to propagate, gives minimum's bits. Sums
-    # that overflow to inf (weights near 1e308) can make NaN, which minimum propagates.
-    scan = (np.fmin if np.isfinite(prefix[:, -1]).all() else np.minimum).accumulate
-    below = itertools.chain([None], offset[:-1])  # the row before; none for the start's row
-    for r, (row, before) in enumerate(zip(offset, below, strict=True)):
-        if before is not None:
-            np.add(before, row, out=row)  # Q_{r-1} + D_{r-1}
-            if entry is not None:
-                np.minimum(row, entry[r], out=row)  # propagates a NaN, as the scan may
-        segments = cuts.get(r)
-        if segments is None:
-            scan(row, out=row)
-        else:
-            for lo, hi in segments:
-                scan(row[lo:hi], out=row[lo:hi])
-    offset += prefix
+    # that overflow to inf (weights near 1e308) can make NaN, which minimum propagates: from the
+    # first block with such a row on. The rows before that block have no NaN, so there the two
+    # scans give the same bits, as if minimum had swept every row.
+    scan = np.fmin.accumulate
+    for lo in range(0, rows, block):
+        hi = min(lo + block, rows)
+        window = prefix[:hi - lo + 1]
+        sums = window[1:]  # P of the block's rows
+        np.cumsum(west[lo:hi], axis=1, out=sums[:, 1:])
+        cuts: dict[int, list[tuple[int, int]]] = {}  # per row, its segments between missing W
+        if not np.isfinite(sums[:, -1]).all():  # a missing W edge makes the rest of its row inf
+            finite_west = np.isfinite(west[lo:hi])
+            np.cumsum(np.where(finite_west, west[lo:hi], 0.0), axis=1, out=sums[:, 1:])
+            cut_rows, cut_cols = np.nonzero(~finite_west)
+            starts: dict[int, list[int]] = {}
+            for r, c in zip((cut_rows + lo).tolist(), cut_cols.tolist(), strict=True):
+                starts.setdefault(r, [0]).append(c + 1)
+            cuts = {r: list(itertools.pairwise([*s, cols])) for r, s in starts.items()}
+            if not np.isfinite(sums[:, -1]).all():
+                scan = np.minimum.accumulate
+        entry = None if source is None else source[lo:hi] - sums  # S - P, inf where none enters
+        if lo == 0:  # the start's row: no row before it, so no D
+            if entry is None:
+                offset[0].fill(np.inf)
+                offset[0, 0] = 0.0
+            else:
+                offset[0] = entry[0]
+        first = max(lo, 1)
+        np.add(window[first - lo:-1], north[first - 1:hi - 1], out=offset[first:hi])
+        offset[first:hi] -= window[first - lo + 1:]
+        below = offset[lo - 1:hi - 1] if lo else itertools.chain([None], offset[:hi - 1])
+        for r, (row, before) in enumerate(zip(offset[lo:hi], below, strict=True), lo):
+            if before is not None:
+                np.add(before, row, out=row)  # Q_{r-1} + D_{r-1}
+                if entry is not None:
+                    np.minimum(row, entry[r - lo], out=row)  # propagates a NaN, as the scan may
+            segments = cuts.get(r)
+            if segments is None:
+                scan(row, out=row)
+            else:
+                for start, stop in segments:
+                    scan(row[start:stop], out=row[start:stop])
+        done = max(lo - 1, 0)  # the rows from here to the block's last but one: no row reads Q
+        offset[done:hi - 1] += window[done - lo + 1:-1]
+        prefix[0] = window[-1]
+    offset[-1] += prefix[0]
     return offset
 
 
@@ -225,12 +246,14 @@ def count_on_band(cost: np.ndarray, north: np.ndarray, west: np.ndarray, max_nod
     shape = cost.shape
     # memoryview items are Python floats, the same IEEE doubles: the walk below is plain Python.
     f = memoryview(np.ascontiguousarray(cost).reshape(-1))
-    steps = []  # per move: stride, axis size, block, cut, flag, edge costs (see below)
+    steps = []  # per move: block, stride, cut, flag, edge costs (see below)
     for k, (edges, axis) in enumerate(zip(_moves(north, west, up), _AXES, strict=False)):
         stride = math.prod(shape[axis:][1:])
-        # An edge array one shorter along its axis holds node i at i - (i // block) * cut.
+        # A block is one step along the axis of everything after it: node i is on the first
+        # plane of the axis when i % block < stride. An edge array one shorter along its axis
+        # holds node i at i - (i // block) * cut.
         cut = 0 if edges.shape[axis] == shape[axis] else stride
-        steps.append((stride, shape[axis], stride * shape[axis], cut, 1 << k,
+        steps.append((stride * shape[axis], stride, cut, 1 << k,
                       memoryview(np.ascontiguousarray(edges).reshape(-1))))
     goal = cost.size - 1
     slack = TIE_RTOL * f[goal]
@@ -241,12 +264,17 @@ def count_on_band(cost: np.ndarray, north: np.ndarray, west: np.ndarray, max_nod
         below: dict[int, int] = {}
         for v, paths in level.items():
             limit = f[v] + slack
-            for stride, size, block, cut, flag, edges in steps:
-                if v // stride % size:  # v is not on the lattice's first plane of this axis
+            for block, stride, cut, flag, edges in steps:
+                if v % block >= stride:  # v is not on the lattice's first plane of this axis
                     u = v - stride
                     if f[u] + edges[u - u // block * cut] <= limit:
-                        below[u] = below.get(u, 0) + paths
-                        moves[u] = moves.get(u, 0) | flag
+                        # Each move out of u ends on this anti-diagonal: u is in moves iff in below.
+                        if u in below:
+                            below[u] += paths
+                            moves[u] |= flag
+                        else:
+                            below[u] = paths
+                            moves[u] = flag
         visited += len(below)
         if visited > max_nodes:
             return None

@@ -45,6 +45,10 @@ TIE_RTOL = 1e-9
 #: long path would cost more than those calls. Both give the same Path (see test_paths.py).
 SHORT_PATH = 40
 
+#: Sums of whole float64 numbers below this are exact (see :func:`_exact_totals`).
+_EXACT_WHOLE = 2.0**53
+
+
 class Lattice(Protocol):
     """What the solvers read of a lattice (module docstring): planner.Grid or SpaceGrid."""
 
@@ -146,29 +150,46 @@ def make_path(grid: Lattice, start: Sequence[int], codes: Sequence[int],
     if len(codes) <= SHORT_PATH:
         return _make_short_path(grid, start, codes, weights)
     walk = _walk(type(grid), grid.shape)
-    code_array = np.fromiter(codes, dtype=np.uint8, count=len(codes))
+    # A list of codes becomes bytes twice as fast through a bytearray as by np.fromiter.
+    code_array = (codes.astype(np.uint8) if isinstance(codes, np.ndarray)
+                  else np.frombuffer(bytearray(codes), dtype=np.uint8))
     steps = np.empty(len(code_array) + 1, dtype=np.int64)
     steps[0] = sum(map(operator.mul, start, walk.strides)) + 1
     np.take(walk.id_step_array, code_array, out=steps[1:])
     ids = np.cumsum(steps)
     sources = ids[:-1] - 1  # flat index of the node each move leaves
     n_objectives = len(grid.objectives)
-    values = np.empty((n_objectives, len(code_array)))
+    # math.fsum is exactly rounded, so a total does not depend on the order of its terms: the
+    # weights are taken direction by direction, each in one block, not put back in path order.
     used = np.flatnonzero(np.bincount(code_array, minlength=len(walk.names))).tolist()
-    for code in used:
-        costs = grid.edge_costs[walk.names[code]].reshape(n_objectives, -1)
-        if code == used[0]:  # every move takes the first direction's weight, then the moves
-            costs.take(sources, axis=1, out=values)  # of each other direction take theirs
-        else:
-            step = np.flatnonzero(code_array == code)
-            values[:, step] = costs.take(sources[step], axis=1)
-    totals = [math.fsum(row) for row in values.tolist()]
+    blocks = [grid.edge_costs[walk.names[code]].reshape(n_objectives, -1).take(
+        sources if len(used) == 1 else sources[code_array == code], axis=1) for code in used]
+    values = blocks[0] if len(blocks) == 1 else np.concatenate(blocks, axis=1)
+    totals = _exact_totals(values)
     return Path(
         nodes=tuple(ids.tolist()),
         moves=code_array.tobytes().decode("ascii").translate(walk.spelling),
         costs=dict(zip(grid.objectives, totals, strict=True)),
         scalar=math.fsum(w * total for w, total in zip(weights.tolist(), totals, strict=True)),
     )
+
+
+def _exact_totals(values: np.ndarray) -> list[float]:
+    """The exactly rounded sum (:func:`math.fsum`'s) of each row of ``values``, float64
+    ``(n_objectives, n_moves)`` weights of a path's edges (finite and >= 0).
+
+    Whole numbers (the paper's integer weights) take numpy's sum, seven times faster and then
+    exact: every partial sum of non-negative whole numbers is a whole number no greater than the
+    total, so while the total stays below 2**53 no addition rounds; and a sum that reaches 2**53
+    anywhere stays at or above it, so a computed total below 2**53 was never rounded. The
+    ``+ 0.0`` gives fsum's +0.0 for a total of -0.0 weights. Other weights take fsum, over a
+    memoryview, whose items are Python floats made one by one as fsum reads them: no list.
+    """
+    if np.array_equal(values, np.floor(values)):
+        sums = values.sum(axis=1)
+        if sums.max() < _EXACT_WHOLE:
+            return (sums + 0.0).tolist()
+    return [math.fsum(memoryview(row)) for row in values]
 
 
 def _make_short_path(grid: Lattice, start: Sequence[int], codes: Sequence[int],

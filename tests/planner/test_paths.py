@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -63,3 +64,27 @@ def test_codes_may_come_as_an_array() -> None:
         assert walked(grid, (0, 0), np.array(codes), np.ones(2), short_path) == as_list
     assert as_list.moves == "NWWNNW"
     assert as_list.nodes == (1, 5, 6, 7, 11, 15, 16)
+
+
+@pytest.mark.parametrize("scale", [1.0, 0.1, 2.0**47, -0.0])
+def test_long_paths_total_whole_fractional_huge_and_negative_zero_weights_as_fsum(
+        scale: float) -> None:
+    """A long path's totals are summed by numpy when its weights are whole numbers (exact below
+    2**53) and by fsum otherwise: either way fsum's bits, also for whole weights whose total
+    passes 2**53 (2**47 times some 400 weights of up to 9) and for -0.0 weights (+0.0, not
+    -0.0)."""
+    side = 101
+    grid = Grid.random(side, side, moves="NW", seed=3)
+    arrays = {name: {d: np.nan_to_num(grid.edge_costs[d][k]) * scale for d in grid.edge_costs}
+              for k, name in enumerate(grid.objectives)}
+    grid = Grid.from_arrays(side, side, arrays)
+    codes = np.random.default_rng(3).permutation([0] * (side - 1) + [1] * (side - 1)).tolist()
+    path = paths.make_path(grid, (0, 0), codes, np.ones(2))
+    edges = [grid.edge_cost(a, b) for a, b in zip(path.nodes, path.nodes[1:], strict=False)]
+    for name in grid.objectives:
+        total = math.fsum(edge[name] for edge in edges)
+        # Exact, and the sign of a zero too: make_path promises fsum's bits.
+        assert (path.costs[name], math.copysign(1.0, path.costs[name])) == (
+            total, math.copysign(1.0, total))
+    if scale == 2.0**47:
+        assert min(path.costs.values()) > 2**53
