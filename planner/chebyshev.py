@@ -175,22 +175,16 @@ def approximate(
     component and the noise its samples carry (splitting cannot resolve noise), all pieces of
     a round sampled in one vectorised call.
 
-    ``shapes`` ``(s,)`` labels the intervals: intervals of one label hold the same function of
-    their local coordinate (a curve's translated copies of one segment). Only the first of
-    each label is sampled; its pieces are laid along the others. Without labels every interval
-    is its own.
+    ``shapes`` ``(s,)`` labels the intervals, numbered from 0 in the order they first occur
+    along ``[0, 1]`` (a piecewise curve's :attr:`~planner.smoothing.PiecewiseCurve.shapes`):
+    intervals of one label hold the same function of their local coordinate (a curve's
+    translated copies of one segment). Only the first of each label is sampled; its pieces are
+    laid along the others. Without labels every interval is its own.
     """
     breaks = np.asarray(breaks, float)
-    count = breaks.size - 1
-    if shapes is None:
-        first, shape_of = np.arange(count), np.arange(count)
-    else:
-        _, first, label = np.unique(shapes, return_index=True, return_inverse=True)
-        # Number the shapes in the order they first occur along [0, 1].
-        order = np.argsort(first)
-        rank = np.empty_like(order)
-        rank[order] = np.arange(order.size)
-        first, shape_of = first[order], rank[label.ravel()]
+    shape_of = np.arange(breaks.size - 1) if shapes is None else np.asarray(shapes)
+    # Numbered as they first occur, the labels so far reach a new high at each one's first.
+    first = np.flatnonzero(np.diff(np.maximum.accumulate(shape_of), prepend=-1) > 0)
     lo, hi, *rows = _resolve(function, breaks[first], breaks[first + 1], rtol)
     return _laid_along(breaks, first, shape_of, lo, hi, rows)
 
@@ -202,6 +196,12 @@ def _laid_along(
     """The pieces of every interval between ``breaks``: interval ``i`` takes the pieces
     ``lo, hi`` (in order, with their ``rows`` of arrays) resolved on the first interval of
     its shape, ``first[shape_of[i]]``, scaled into its own span."""
+    coefficients, values, errors, tolerance, resolved = rows
+    if lo.size == first.size == shape_of.size:  # no copies, no split: the intervals it is
+        return ChebyshevPieces(
+            breaks=breaks, rows=np.arange(lo.size), coefficients=coefficients, values=values,
+            errors=errors, tolerance=tolerance, resolved=resolved,
+        )
     shape_lo, shape_hi = breaks[first], breaks[first + 1]
     owner = shape_lo.searchsorted(lo, side="right") - 1  # the shape each row was resolved on
     per_shape = np.bincount(owner, minlength=first.size)
@@ -214,7 +214,6 @@ def _laid_along(
     fraction = (lo - shape_lo[owner]) / (shape_hi - shape_lo)[owner]
     span = breaks[1:] - breaks[:-1]
     starts = breaks[:-1][interval] + fraction[piece_rows] * span[interval]
-    coefficients, values, errors, tolerance, resolved = rows
     return ChebyshevPieces(
         breaks=np.concatenate([starts, breaks[-1:]]), rows=piece_rows,
         coefficients=coefficients, values=values, errors=errors, tolerance=tolerance,

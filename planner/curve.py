@@ -72,8 +72,9 @@ class Curve(Protocol):
     kind: str
     #: Speeds at or below this (m per unit ``t``) count as stopped: the curvature is NaN there.
     stationary_speed: float
-    #: A label per interval between :attr:`breakpoints`; intervals of one label are translated
-    #: copies of one another, analysed once. None: no interval is a copy of another.
+    #: A label per interval between :attr:`breakpoints`, numbered from 0 in the order they
+    #: first occur; intervals of one label are translated copies of one another, analysed once.
+    #: None: no interval is a copy of another.
     shapes: np.ndarray | None
 
     @property

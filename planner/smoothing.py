@@ -112,17 +112,23 @@ def _largest_norms(nodes: np.ndarray) -> np.ndarray:
     return np.sqrt(np.einsum("sjd,sjd->sj", nodes, nodes).max(axis=1))
 
 
-def _shape_labels(local: np.ndarray) -> np.ndarray:
-    """A label per segment ``(s,)`` from its shape ``(s, 4, d)``, equal for equal shapes: a
-    lexicographic sort, then a new label wherever a row differs from the one before."""
+def _shape_labels(local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A label per segment ``(s,)`` from its shape ``(s, 4, d)``, equal for equal shapes and
+    numbered from 0 in the order the shapes first occur, and each shape's first segment.
+
+    A stable lexicographic sort puts equal shapes together, each group in path order; a new
+    shape starts wherever a row differs from the one before."""
     keys = local.reshape(len(local), -1) + 0.0  # -0.0 becomes 0.0: the same point
     order = np.lexsort(keys.T[::-1])
     ordered = keys[order]
     new = np.ones(len(keys), dtype=bool)
     np.any(ordered[1:] != ordered[:-1], axis=1, out=new[1:])
+    firsts = order[new]  # by sorted shape
+    numbering = np.empty(len(firsts), dtype=np.intp)
+    numbering[np.argsort(firsts)] = np.arange(len(firsts))  # sorted shape -> path order
     labels = np.empty(len(keys), dtype=np.intp)
-    labels[order] = np.cumsum(new) - 1
-    return labels
+    labels[order] = numbering[np.cumsum(new) - 1]
+    return labels, np.sort(firsts)
 
 
 class PiecewiseCurve(CurveMethods):
@@ -161,8 +167,7 @@ class PiecewiseCurve(CurveMethods):
         as_points(local.reshape(-1, array.shape[2]), "shapes")
         # One set of derivative nodes, one length and one bound per shape, taken from its
         # first segment and shared by its copies.
-        self.shapes = _shape_labels(local)
-        _, representatives = np.unique(self.shapes, return_index=True)
+        self.shapes, representatives = _shape_labels(local)
         self._shape_points = local[representatives]
         first, second = derivative_nodes(self._shape_points)
         self._shape_derivatives = np.concatenate([first, second], axis=2)  # (shapes, 4, 2 d)

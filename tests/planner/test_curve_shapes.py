@@ -133,6 +133,26 @@ def test_pieces_laid_along_copies_are_the_function_on_each_copy() -> None:
                        rtol=1e-13, atol=0)
 
 
+@pytest.mark.parametrize("intervals", [2, 3, 8])
+def test_a_shape_split_into_pieces_is_laid_along_every_copy(intervals: int) -> None:
+    # Sharp once a period, where the Chebyshev pieces must split to resolve it.
+    def function(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        values = (1.0 / (1.02 - np.cos(2 * np.pi * intervals * t)))[:, None]
+        return values, np.full_like(values, 1e-13)
+
+    breaks = np.linspace(0.0, 1.0, intervals + 1)
+    shared = approximate(function, breaks, np.zeros(intervals, dtype=int))
+    pieces_of_one = len(shared.coefficients)
+    assert pieces_of_one > 2
+    assert len(shared.rows) == intervals * pieces_of_one
+    t = np.random.default_rng(2).random(2000)
+    exact = function(t)[0][:, 0]
+    assert np.allclose(shared.evaluate(t, 0), exact, rtol=1e-11, atol=0)
+    # What the plan reads of the pieces: their integrals, over the whole of [0, 1].
+    integral = 2 * np.pi / np.sqrt(1.02**2 - 1)  # of 1 / (a - cos) over a period, times periods
+    assert shared.integrals().sum() * 2 * np.pi == pytest.approx(integral, rel=1e-11)
+
+
 def test_shapes_name_every_segment() -> None:
     segments = PiecewiseCurve.through(nodes_of("NNW", 1.0, STEPS_4), cell_size_m=1.0)
     with pytest.raises(ValueError, match="expected the shape of the segments"):
