@@ -64,10 +64,10 @@ BASIS_MEMO_ENTRIES = 1 << 13
 BASIS_MEMO_SIZE = 64
 #: Above :data:`DIRECT_MAX_DEGREE` the bands (:func:`_band_matrix`) of a chunk of parameters
 #: are remembered alike, this many (at most 6 MB each: a chunk's :data:`BASIS_CHUNK_ENTRIES`
-#: values and their columns; 36 MB in all): at degree 600 and beyond, the bands at the
+#: values and their columns; 24 MB in all): at degree 600 and beyond, the bands at the
 #: parameters the tied paths' analyses share are most of their curves' work, and the first
-#: round of chunks of a degree up to 2000 (three chunks) fits, with a profile's.
-BAND_MEMO_SIZE = 6
+#: round of chunks of a degree up to 2000 (three chunks) fits.
+BAND_MEMO_SIZE = 4
 #: Log-basis values below this are set to exactly 0 (e^-700 ~ 1e-304, never visible in a sum
 #: whose terms add up to 1), which also keeps exp() away from slow subnormal results.
 LOG_UNDERFLOW = -700.0

@@ -3,9 +3,8 @@
 Planning is CPU-bound Python. In the server's own process it holds the interpreter lock that
 the event loop needs to read requests, answer them and report uploads in flight, so the server
 would use one core however many the machine has. Worker processes plan in parallel with the
-event loop and with each other; a request crosses the process boundary by pickle, and its plan
-document back as the JSON text the store writes (:meth:`PlanWorkers.plan_encoded`, some 27 kB
-for the paper's 4x4 plan), which the server stores and answers without decoding it.
+event loop and with each other; a request and its plan document cross the process boundary by
+pickle (well under a millisecond for the paper's 4x4 plan, whose document is some 28 kB).
 
 ``workers=0`` plans in a thread of the server process instead, one plan at a time: what a test
 wants (no process to start), and what a machine with one core wants.
@@ -23,7 +22,6 @@ request, so no request waits for a process to start or for its imports. If a wor
 from __future__ import annotations
 
 import asyncio
-import functools
 import logging
 import multiprocessing
 import os
@@ -39,7 +37,6 @@ import anyio
 
 from service.pipeline import Limits, make_plan
 from service.schemas import PlanRequest, paper_example
-from service.store.base import EncodedPlan, encode_plan
 
 logger = logging.getLogger(__name__)
 
@@ -90,18 +87,6 @@ def _only_the_plan_request(request: PlanRequest) -> PlanRequest:
         return request
     fields = {name: getattr(request, name) for name in PlanRequest.model_fields}
     return PlanRequest.model_construct(request.model_fields_set & fields.keys(), **fields)
-
-
-def plan_encoded(
-    plan: Callable[[PlanRequest, Limits], dict[str, Any]], request: PlanRequest, limits: Limits
-) -> EncodedPlan:
-    """``plan(request, limits)`` encoded as the store writes it, where it was planned.
-
-    A worker that encodes its document sends the server one string: the document as objects
-    (some 16 kB of pickle for the paper's plan) cost the server more to unpickle and encode
-    again than it costs the worker to encode.
-    """
-    return encode_plan(request, plan(request, limits))
 
 
 class PlanWorkers:
@@ -178,26 +163,16 @@ class PlanWorkers:
         a new pool. If that one dies too (the request itself may be what kills it, by running
         out of memory), :class:`PlanningUnavailableError`.
         """
-        return await self._run(self._plan, request)
-
-    async def plan_encoded(self, request: PlanRequest) -> EncodedPlan:
-        """:meth:`plan`, the document encoded for the store where it was planned
-        (:func:`plan_encoded`)."""
-        return await self._run(functools.partial(plan_encoded, self._plan), request)
-
-    async def _run(
-        self, function: Callable[[PlanRequest, Limits], Any], request: PlanRequest
-    ) -> Any:
-        """``function(request, self.limits)`` in a worker, or in a thread without workers."""
         async with self._slots:
             if self._executor is None:
-                return await anyio.to_thread.run_sync(function, request, self.limits)
+                return await anyio.to_thread.run_sync(self._plan, request, self.limits)
             request = _only_the_plan_request(request)
             for _ in range(2):
                 executor = self._executor
                 try:
-                    future = executor.submit(function, request, self.limits)
-                    return await asyncio.wrap_future(future)
+                    return await asyncio.wrap_future(
+                        executor.submit(self._plan, request, self.limits)
+                    )
                 except BrokenProcessPool:
                     self._replace(executor)
             raise PlanningUnavailableError(

@@ -82,24 +82,21 @@ async def create_plan(
         if body.origin is None:
             raise invalid_input("origin", "an upload needs a mission, and a mission an origin")
         vehicle = targets.vehicle(body.upload.target, "upload.target")
-    # Encoded where it was planned: the document reaches this process as its JSON text.
-    planned = await workers.plan_encoded(body)
-    stored = await anyio.to_thread.run_sync(store.insert, body, planned)
-    plan_id = stored.id
+    document = await workers.plan(body)
+    stored = await anyio.to_thread.run_sync(store.insert, body, document)
+    plan_id = stored.document["id"]
     # Spelt out: the router's url_path_for tries every route in turn, a tenth of this
     # handler's own time. The id is a UUID, nothing to escape.
     headers = {"Location": f"/plans/{plan_id}"}
     if body.upload is None:
         # The text the store wrote is the answer: a plan document is not encoded twice.
         return Response(stored.json, 201, headers, media_type="application/json")
-    # An upload reads the document's missions: decoded here, as GET /plans/{id} gives it.
-    document = stored.document()
     # A failed upload is recorded as the upload's outcome and shown in `upload`: the plan
     # itself was made and stored, so the answer is still 201.
-    missions = missions_of(document, plan_id, 409)
+    missions = missions_of(stored.document, plan_id, 409)
     with contextlib.suppress(ProblemError):
         await upload_in_pool(pool, plan_id, missions, vehicle, body.upload, links, uploads)
-    answer = document | {"upload": uploads.latest(plan_id)}
+    answer = stored.document | {"upload": uploads.latest(plan_id)}
     return JSONResponse(answer, status_code=201, headers=headers)
 
 

@@ -9,14 +9,12 @@ both backends behave alike, down to ids, ``created_at`` and listing cursors
 
 from service.store.base import (
     BUSY_TIMEOUT_S,
-    EncodedPlan,
     PlanPage,
     PlanStore,
     StoredPlan,
     StoreError,
     StoreUnavailableError,
     encode_json,
-    encode_plan,
     iso_utc,
     new_plan_id,
     summarise,
@@ -28,7 +26,6 @@ from service.store.migrations import SCHEMA_VERSION
 __all__ = [
     "BUSY_TIMEOUT_S",
     "SCHEMA_VERSION",
-    "EncodedPlan",
     "PlanPage",
     "PlanStore",
     "PostgresDatabase",
@@ -38,7 +35,6 @@ __all__ = [
     "StoreUnavailableError",
     "StoredPlan",
     "encode_json",
-    "encode_plan",
     "iso_utc",
     "new_plan_id",
     "parse_location",

@@ -63,26 +63,11 @@ class PlanPage:
 
 
 @dataclass(frozen=True)
-class EncodedPlan:
-    """A plan document encoded as the store writes it: its JSON text and its listing summary's
-    (:func:`encode_plan`), before the store gives it an id."""
-
-    document: str
-    summary: str
-
-
-@dataclass(frozen=True)
 class StoredPlan:
-    """A plan as stored: its id, creation time and JSON text (the document with ``id`` and
-    ``created_at`` first)."""
+    """A plan as stored: the document (``id`` and ``created_at`` first) and its JSON text."""
 
-    id: str
-    created_at: str
+    document: dict[str, Any]
     json: str
-
-    def document(self) -> dict[str, Any]:
-        """The stored document, decoded from :attr:`json`."""
-        return json.loads(self.json)
 
 
 @dataclass(frozen=True)
@@ -148,24 +133,6 @@ def encode_json(value: object) -> str:
     return text
 
 
-def encode_plan(request: PlanRequest, document: Mapping[str, Any]) -> EncodedPlan:
-    """``document``, planned from ``request``, encoded as :meth:`PlanStore.insert` stores it.
-
-    Apart from the store, so that a planning worker can encode the document it planned and hand
-    the server one string rather than some thousands of objects to unpickle and encode again.
-    """
-    return EncodedPlan(encode_json(document), encode_json(summarise(request, document)))
-
-
-def with_id(plan_id: str, created_at: str, document_json: str) -> str:
-    """The JSON text of ``{"id": plan_id, "created_at": created_at, **document}`` from the
-    document's text, which is not decoded: the two members go in front of its own."""
-    head = encode_json({"id": plan_id, "created_at": created_at})
-    if document_json == "{}":
-        return head
-    return f"{head[:-1]},{document_json[1:]}"
-
-
 def encode_cursor(seq: int) -> str:
     """The cursor after the plan at ``seq``: opaque to clients (the API only promises digits)."""
     return str(seq)
@@ -217,21 +184,21 @@ class PlanStore(ABC):
     def add(self, request: PlanRequest, document: Mapping[str, Any]) -> dict[str, Any]:
         """Store ``document`` planned from ``request``; return it with its new ``id`` and
         ``created_at`` in front."""
-        stored = self.insert(request, encode_plan(request, document))
-        return {"id": stored.id, "created_at": stored.created_at, **document}
+        return self.insert(request, document).document
 
-    def insert(self, request: PlanRequest, plan: EncodedPlan) -> StoredPlan:
-        """Store ``plan`` (:func:`encode_plan`) planned from ``request``, under a new ``id``;
-        the answer holds the stored JSON text, which an answer need not encode again."""
+    def insert(self, request: PlanRequest, document: Mapping[str, Any]) -> StoredPlan:
+        """:meth:`add`, also giving the stored JSON text (an answer need not encode it again)."""
         plan_id = self._new_id()
         created = self._clock()
         created_at = iso_utc(created)
-        text = with_id(plan_id, created_at, plan.document)
+        stored = {"id": plan_id, "created_at": created_at, **document}
+        text = encode_json(stored)
         # Only the plan request's own fields: a subclass (the API's PlanCreate) may carry
         # instructions for this one call, such as an upload, that are not part of the plan.
         request_json = request.model_dump_json(by_alias=True, include=_REQUEST_FIELDS)
-        self._insert(NewPlan(plan_id, created, created_at, plan.summary, text, request_json))
-        return StoredPlan(plan_id, created_at, text)
+        summary = encode_json(summarise(request, document))
+        self._insert(NewPlan(plan_id, created, created_at, summary, text, request_json))
+        return StoredPlan(stored, text)
 
     def get(self, plan_id: str) -> dict[str, Any] | None:
         """The stored document (with ``id`` and ``created_at``), or ``None`` for an unknown id."""

@@ -20,17 +20,9 @@ import psycopg
 import pytest
 
 from service.schemas import PlanRequest, paper_example
-from service.store import (
-    SCHEMA_VERSION,
-    PlanStore,
-    StoreError,
-    StoreUnavailableError,
-    encode_json,
-    encode_plan,
-)
+from service.store import SCHEMA_VERSION, PlanStore, StoreError, StoreUnavailableError
 from service.store import postgres as postgres_backend
 from service.store import sqlite as sqlite_backend
-from service.store.base import with_id
 from service.store.batch_records import BatchLine
 from service.store.migrations import MIGRATIONS
 from tests.postgres_server import free_port
@@ -538,25 +530,13 @@ def test_the_word_nan_inside_a_string_is_stored_as_it_is(store):
 
 
 def test_the_stored_json_text_is_the_stored_document(store):
-    planned = document(4) | {"label": "näive ✓ \u0000"}
-    inserted = store.insert(request(), encode_plan(request(), planned))
-    whole = {"id": inserted.id, "created_at": inserted.created_at, **planned}
-    # The id put in front of the encoded document's text: the text of the whole, to the byte.
-    assert inserted.json == encode_json(whole)
-    assert inserted.document() == whole
-    assert store.get(inserted.id) == whole
-    assert store.get_json(inserted.id) == inserted.json
-    request_text = store.get_request_json(inserted.id)
-    assert json.loads(request_text) == store.get_request(inserted.id)
+    inserted = store.insert(request(), document(4) | {"label": "näive ✓ \u0000"})
+    assert json.loads(inserted.json) == inserted.document
+    assert store.get_json(inserted.document["id"]) == inserted.json
+    request_text = store.get_request_json(inserted.document["id"])
+    assert json.loads(request_text) == store.get_request(inserted.document["id"])
     assert store.get_json("nope") is None
     assert store.get_request_json("nope") is None
-
-
-def test_an_id_goes_in_front_of_an_encoded_document_even_an_empty_one():
-    assert with_id("a", "t", "{}") == encode_json({"id": "a", "created_at": "t"})
-    assert with_id("a", "t", '{"x":[1,{}]}') == encode_json(
-        {"id": "a", "created_at": "t", "x": [1, {}]}
-    )
 
 
 def test_a_closed_store_fails_as_the_service_answers_with_a_503(database):
