@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike
 from planner import weights
 from planner.checks import check_cell_size, check_integer
 from planner.errors import GridError
-from planner.lattice_weights import WeightedLattice
+from planner.lattice_weights import ScalarCosts, WeightedLattice
 from planner.moves import DELTA_TO_DIRECTION, DIRECTIONS, check_moves, node_rc
 
 #: The service reads the directions from here, beside the grid they index.
@@ -204,6 +204,12 @@ class Grid(WeightedLattice):
         is copied, not multiplied, so its sums stay exactly those of the user's numbers.
         """
         return self._scalar_costs(direction, weights, (rows, cols))
+
+    def lazy_scalar_costs(self, direction: str, weights: np.ndarray, rows: slice = slice(None),
+                          cols: slice = slice(None)) -> ScalarCosts:
+        """:meth:`scalar_costs`, made as they are read (:class:`ScalarCosts`): what the DP
+        sweeps a block of rows at a time, with no window-sized array."""
+        return self._lazy_scalar_costs(direction, weights, (rows, cols))
 
     def is_blocked(self, node_id: int) -> bool:
         row, col = self.node_rc(node_id)

@@ -56,6 +56,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
+from planner.lattice_weights import ScalarCosts
 from planner.paths import TIE_RTOL, Optimum
 
 _CODE_N = 0  # index of "N" in DIRECTION_ORDER
@@ -70,15 +71,18 @@ _EXACT_UINT64 = 2.0**62  # float estimates of counts below this are surely below
 #: Nodes per block of rows in monotone_costs' sweep: a block's rows of its arrays (256 KiB
 #: each) stay in a core's L2 cache from one pass over the block to the next.
 _SWEEP_BLOCK = 2**15
+#: Edge costs as the solvers read them: an array, or the scalar costs of a window of the
+#: lattice's weights, made block by block as the sweep reads them (no window-sized array).
+Edges = np.ndarray | ScalarCosts
 
 
-def monotone_costs(north: np.ndarray, west: np.ndarray,
-                   source: np.ndarray | None = None) -> np.ndarray:
+def monotone_costs(north: Edges, west: Edges, source: np.ndarray | None = None) -> np.ndarray:
     """Float64 ``(R, C)``: the cheapest cost from ``(0, 0)`` to every node of the window.
 
     ``north`` is ``(R-1, C)``, the cost of the ``N`` edge leaving ``(r, c)``; ``west`` is
     ``(R, C-1)``, the cost of the ``W`` edge leaving ``(r, c)``; ``inf`` marks an edge that cannot
-    be travelled. Unreachable nodes get ``inf``. The inputs are not modified.
+    be travelled. Unreachable nodes get ``inf``. The inputs are not modified; each is read a
+    block of rows at a time (``north[lo:hi]``), so :class:`ScalarCosts` serve as well as arrays.
 
     ``source`` (float64 ``(R, C)``), if given, is the cost of entering each node from outside the
     plane (in a stack, from the layer below), and the recurrence becomes
@@ -108,11 +112,12 @@ def monotone_costs(north: np.ndarray, west: np.ndarray,
         hi = min(lo + block, rows)
         window = prefix[:hi - lo + 1]
         sums = window[1:]  # P of the block's rows
-        np.cumsum(west[lo:hi], axis=1, out=sums[:, 1:])
+        west_rows = west[lo:hi]
+        np.cumsum(west_rows, axis=1, out=sums[:, 1:])
         cuts: dict[int, list[tuple[int, int]]] = {}  # per row, its segments between missing W
         if not np.isfinite(sums[:, -1]).all():  # a missing W edge makes the rest of its row inf
-            finite_west = np.isfinite(west[lo:hi])
-            np.cumsum(np.where(finite_west, west[lo:hi], 0.0), axis=1, out=sums[:, 1:])
+            finite_west = np.isfinite(west_rows)
+            np.cumsum(np.where(finite_west, west_rows, 0.0), axis=1, out=sums[:, 1:])
             cut_rows, cut_cols = np.nonzero(~finite_west)
             starts: dict[int, list[int]] = {}
             for r, c in zip((cut_rows + lo).tolist(), cut_cols.tolist(), strict=True):
@@ -222,7 +227,7 @@ def count_to_goal(tight_north: np.ndarray, tight_west: np.ndarray, dtype: type =
     return count, largest_row
 
 
-def count_on_band(cost: np.ndarray, north: np.ndarray, west: np.ndarray, max_nodes: int,
+def count_on_band(cost: np.ndarray, north: Edges, west: Edges, max_nodes: int,
                   up: np.ndarray | None = None) -> tuple[int, dict[int, int]] | None:
     """The exact number of tight start-to-goal paths and the tight moves of the nodes they cross,
     visiting only those nodes; ``None`` once they number more than ``max_nodes``.
@@ -253,8 +258,7 @@ def count_on_band(cost: np.ndarray, north: np.ndarray, west: np.ndarray, max_nod
         # plane of the axis when i % block < stride. An edge array one shorter along its axis
         # holds node i at i - (i // block) * cut.
         cut = 0 if edges.shape[axis] == shape[axis] else stride
-        steps.append((stride * shape[axis], stride, cut, 1 << k,
-                      memoryview(np.ascontiguousarray(edges).reshape(-1))))
+        steps.append((stride * shape[axis], stride, cut, 1 << k, _edge_cost(edges)))
     goal = cost.size - 1
     slack = TIE_RTOL * f[goal]
     moves: dict[int, int] = {}
@@ -267,7 +271,7 @@ def count_on_band(cost: np.ndarray, north: np.ndarray, west: np.ndarray, max_nod
             for block, stride, cut, flag, edges in steps:
                 if v % block >= stride:  # v is not on the lattice's first plane of this axis
                     u = v - stride
-                    if f[u] + edges[u - u // block * cut] <= limit:
+                    if f[u] + edges(u - u // block * cut) <= limit:
                         # Each move out of u ends on this anti-diagonal: u is in moves iff in below.
                         if u in below:
                             below[u] += paths
@@ -280,6 +284,13 @@ def count_on_band(cost: np.ndarray, north: np.ndarray, west: np.ndarray, max_nod
             return None
         level = below
     return level.get(0, 0), moves
+
+
+def _edge_cost(edges: Edges) -> Callable[[int], float]:
+    """The cost of an edge by its flat index into ``edges``, a Python float (the same double)."""
+    if isinstance(edges, ScalarCosts):
+        return edges.cost_at
+    return memoryview(np.ascontiguousarray(edges).reshape(-1)).__getitem__
 
 
 def exact_count(count_paths: Callable[[type], tuple[np.ndarray, object]]) -> np.ndarray:
@@ -356,7 +367,7 @@ def lexicographic_paths(moves: Mapping[int, int] | Sequence[int], cols: int, goa
         node += 1
 
 
-def optimum(north: np.ndarray, west: np.ndarray, tie_cap: int) -> Optimum:
+def optimum(north: Edges, west: Edges, tie_cap: int) -> Optimum:
     """The optimal cost, the exact number of optimal paths and the first ``tie_cap`` of them.
 
     ``north`` (``(R-1, C)``) and ``west`` (``(R, C-1)``) as in :func:`monotone_costs`. Codes are
@@ -369,9 +380,15 @@ def optimum(north: np.ndarray, west: np.ndarray, tie_cap: int) -> Optimum:
     if not np.isfinite(best):
         return Optimum(best, [], 0, None, edges)
     counted = count_on_band(cost, north, west, band_budget(rows, cols))
-    count, moves = counted if counted is not None else count_on_lattice(cost, north, west)
+    if counted is None:  # the sweeps of the whole lattice read whole arrays
+        counted = count_on_lattice(cost, *(_whole(edges) for edges in (north, west)))
+    count, moves = counted
     first = lexicographic_paths(moves, cols, rows * cols - 1, tie_cap) if count else []
     return Optimum(best, first, count, None, edges)
+
+
+def _whole(edges: Edges) -> np.ndarray:
+    return edges.whole() if isinstance(edges, ScalarCosts) else edges
 
 
 def band_budget(*sizes: int) -> int:

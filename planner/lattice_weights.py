@@ -10,7 +10,9 @@ says how its messages name it (:attr:`WeightedLattice.noun`, "grid" or "lattice"
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import math
+import operator
+from collections.abc import Callable, Mapping
 from functools import cached_property
 from types import MappingProxyType
 from typing import ClassVar
@@ -23,6 +25,9 @@ from planner.errors import GridError
 from planner.moves import off_lattice, shifted_nd
 
 _ALL = slice(None)  # every objective
+#: Nodes per block of rows that ScalarCosts sums at a time: its arrays (256 KiB each) stay in a
+#: core's L2 cache from one term to the next.
+_SUM_BLOCK = 2**15
 
 
 class WeightedLattice:
@@ -158,28 +163,18 @@ class WeightedLattice:
                       at: tuple[slice, ...]) -> np.ndarray:
         """Float64 ``window``: :math:`\\sum_k w_k c_k` of the edges leaving each node of the
         window ``at`` in ``direction``; ``inf`` where the edge cannot be travelled. A fresh
-        array. A single objective with weight 1 is copied, not multiplied, and all weights 1
-        are plain sums, so the user's numbers add up exactly."""
-        try:
-            costs = self.edge_costs[direction]
-        except KeyError:
-            return np.full(self._window_shape(at), np.inf)
-        listed = weights.tolist()
-        nonzero = [k for k, weight in enumerate(listed) if weight]
-        if len(nonzero) == 1 and listed[nonzero[0]] == 1.0:
-            out = costs[(nonzero[0], *at)].copy()
-        elif listed.count(1.0) == len(listed):  # combined: plain sums, no multiplications
-            # sum(axis=0)'s bits in a pass fewer: sum starts from 0.0 and adds the objectives in
-            # order; adding them in the same order and 0.0 last differs only where that start
-            # mattered, an edge whose every weight is -0.0 (sum's +0.0, not -0.0).
-            out = np.add(costs[(0, *at)], costs[(1, *at)])
-            for k in range(2, len(listed)):
-                out += costs[(k, *at)]
-            out += 0.0
-        else:
-            out = np.tensordot(weights, costs[(_ALL, *at)], axes=1)
-        np.copyto(out, np.inf, where=self._closed[direction][at])
-        return out
+        array: the whole of :meth:`_lazy_scalar_costs`."""
+        return self._lazy_scalar_costs(direction, weights, at).whole()
+
+    def _lazy_scalar_costs(self, direction: str, weights: np.ndarray,
+                           at: tuple[slice, ...]) -> ScalarCosts:
+        """The :class:`ScalarCosts` of ``direction`` over the window ``at``: made as read."""
+        terms = [(k, weight) for k, weight in enumerate(weights.tolist()) if weight]
+        if direction in self.edge_costs:
+            return ScalarCosts(self.edge_costs[direction], terms, self._closed[direction], at)
+        window = self._window_shape(at)  # no edges: every one closed, whatever the weights
+        return ScalarCosts(np.zeros((1, *window)), [], np.ones(window, dtype=bool),
+                           tuple(slice(None) for _ in window))
 
     def _window_shape(self, at: tuple[slice, ...]) -> tuple[int, ...]:
         return tuple(len(range(*s.indices(size))) for s, size in zip(at, self.shape, strict=True))
@@ -187,3 +182,97 @@ class WeightedLattice:
     @property
     def _size(self) -> str:
         return " x ".join(map(str, self.shape))
+
+
+class ScalarCosts:
+    """:math:`\\sum_k w_k c_k` of one direction's edges over a window of a lattice, made as it
+    is read, so that no window-sized array need exist: a block of rows along the first axis
+    (``costs[lo:hi]``, what :func:`planner.lattice.monotone_costs` sweeps), one edge
+    (:meth:`cost_at`, what :func:`planner.lattice.count_on_band` tests), or the whole window
+    (:meth:`whole`). ``inf`` where the edge cannot be travelled.
+
+    ``costs`` is the lattice's ``(n_objectives, *shape)`` weights of the direction, ``closed``
+    its bool ``shape``, ``at`` the window (a slice per axis, step 1), ``terms`` the ``(k, w_k)``
+    of the nonzero weights. The sum is taken term by term in order, then ``+ 0.0``: numpy over a
+    block and Python over one edge do the same IEEE operations, so every read gives the same
+    bits. A weight of 1 is not multiplied (a product by 1.0 is exact anyway), so a single
+    objective gives its user's numbers, and the ``combined`` objective, all weights 1, adds them
+    as ``sum(axis=0)`` does (the ``+ 0.0`` makes an edge of -0.0 weights sum's +0.0).
+    """
+
+    def __init__(self, costs: np.ndarray, terms: list[tuple[int, float]], closed: np.ndarray,
+                 at: tuple[slice, ...]) -> None:
+        self._costs, self._terms, self._closed_all, self._at = costs, terms, closed, at
+        self._objectives, self._closed = costs[(_ALL, *at)], closed[at]
+        self.shape: tuple[int, ...] = self._closed.shape
+        self._buffers: tuple[np.ndarray, np.ndarray] | None = None  # a block's sum, a product
+
+    def __getitem__(self, rows: slice) -> np.ndarray:
+        """The costs of the window's rows ``rows`` (a slice of the first axis), in a buffer
+        that the next block read overwrites: a sweep reads a block, uses it, reads the next."""
+        lo, hi, _ = rows.indices(self.shape[0])
+        count = max(hi - lo, 0)
+        if self._buffers is None or len(self._buffers[0]) < count:
+            block = (count, *self.shape[1:])
+            self._buffers = np.empty(block), np.empty(block)
+        out, product = (buffer[:count] for buffer in self._buffers)
+        return self._sum(slice(lo, hi), out, product)
+
+    def whole(self) -> np.ndarray:
+        """The costs of the whole window, a fresh array, summed a block of rows at a time: the
+        block's terms and products stay in cache, and the sum is written once."""
+        out = np.empty(self.shape)
+        step = max(1, _SUM_BLOCK // max(1, math.prod(self.shape[1:])))
+        product = np.empty((min(step, self.shape[0]), *self.shape[1:]))
+        for lo in range(0, self.shape[0], step):
+            rows = slice(lo, lo + step)
+            self._sum(rows, out[rows], product[:len(out[rows])])
+        return out
+
+    def _sum(self, rows: slice, out: np.ndarray, product: np.ndarray) -> np.ndarray:
+        objectives = self._objectives[:, rows]
+        total = None  # the sum so far; a view of the weights while it is one term of weight 1
+        for k, weight in self._terms:
+            term = objectives[k] if weight == 1.0 else np.multiply(
+                objectives[k], weight, out=out if total is None else product)
+            total = term if total is None else np.add(total, term, out=out)
+        if total is None:
+            out.fill(0.0)
+        else:
+            np.add(total, 0.0, out=out)
+        np.copyto(out, np.inf, where=self._closed[rows])
+        return out
+
+    @cached_property
+    def cost_at(self) -> Callable[[int], float]:
+        """The cost of the edge at flat index ``j`` of the window as a Python float, the double
+        :meth:`whole` holds there: a closure over flat memoryviews of the lattice's arrays, for
+        walks that read a few thousand edges of a million.
+
+        The window's ``j`` is the lattice's ``base + j + sum((j // span) * gap)``, a gap for
+        each axis but the last whose window is narrower than the lattice (none for the whole).
+        """
+        shape, window = self._closed_all.shape, self.shape
+        starts = [part.indices(size)[0] for part, size in zip(self._at, shape, strict=True)]
+        strides = [math.prod(shape[axis + 1:]) for axis in range(len(shape))]
+        base = sum(map(operator.mul, starts, strides))
+        skips = [(math.prod(window[axis:]), strides[axis - 1] - window[axis] * strides[axis])
+                 for axis in range(1, len(shape)) if window[axis] != shape[axis]]
+        closed = memoryview(self._closed_all.reshape(-1))
+        views = [memoryview(objective.reshape(-1)) for objective in self._costs]
+        (first_weight, first), *rest = ([(weight, views[k]) for k, weight in self._terms]
+                                        or [(0.0, views[0])])
+        inf = math.inf
+
+        def cost_at(j: int) -> float:
+            g = base + j
+            for span, gap in skips:
+                g += j // span * gap
+            if closed[g]:
+                return inf
+            total = first_weight * first[g]
+            for weight, view in rest:
+                total += weight * view[g]
+            return total + 0.0
+
+        return cost_at

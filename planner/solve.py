@@ -197,8 +197,8 @@ def run_plane(method: str, grid: Grid, weights: np.ndarray, start_rc: tuple[int,
          max_permutation_paths: int) -> Optimum:
     (r0, c0), (r1, c1) = start_rc, goal_rc
     if method == "dp":
-        north = grid.scalar_costs("N", weights, slice(r0, r1), slice(c0, c1 + 1))
-        west = grid.scalar_costs("W", weights, slice(r0, r1 + 1), slice(c0, c1))
+        north = grid.lazy_scalar_costs("N", weights, slice(r0, r1), slice(c0, c1 + 1))
+        west = grid.lazy_scalar_costs("W", weights, slice(r0, r1 + 1), slice(c0, c1))
         return lattice.optimum(north, west, tie_cap)
     if method == "permutation":
         window = slice(r0, r1 + 1), slice(c0, c1 + 1)
