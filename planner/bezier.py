@@ -29,6 +29,9 @@ matrix then gives position and derivatives in a single matrix product.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from functools import cache, cached_property, lru_cache
 
 import numpy as np
@@ -62,12 +65,14 @@ NEGLIGIBLE_LOG = 50.0
 BASIS_MEMO_ENTRIES = 1 << 13
 #: How many such bases are kept (at most 64 kB each, 4 MB in all).
 BASIS_MEMO_SIZE = 64
-#: Above :data:`DIRECT_MAX_DEGREE` the bands (:func:`_band_matrix`) of a chunk of parameters
-#: are remembered alike, this many (at most 6 MB each: a chunk's :data:`BASIS_CHUNK_ENTRIES`
-#: values and their columns; 24 MB in all): at degree 600 and beyond, the bands at the
-#: parameters the tied paths' analyses share are most of their curves' work, and the first
-#: round of chunks of a degree up to 2000 (three chunks) fits.
-BAND_MEMO_SIZE = 4
+#: Above :data:`DIRECT_MAX_DEGREE`, while :func:`shared_bands` is in effect (a tie-break of
+#: several candidates), the bands (:func:`_band_matrix`) of each chunk of parameters are kept
+#: until they hold this many bytes: the tied paths' curves share a degree and their analyses
+#: start at the same parameters, and from degree 600 on those bands are most of the curves'
+#: work. The first chunks are kept and later ones not (a least-recently-used memo would lose
+#: every one when the candidates read more chunks, in the same order, than it holds). 16 MB
+#: holds what 16 candidates share at degree 1000 and 2000: more is no faster (bench_scale).
+BAND_MEMO_BYTES = 16 << 20
 #: Log-basis values below this are set to exactly 0 (e^-700 ~ 1e-304, never visible in a sum
 #: whose terms add up to 1), which also keeps exp() away from slow subnormal results.
 LOG_UNDERFLOW = -700.0
@@ -101,25 +106,29 @@ def _band_half_width(degree: int, t: np.ndarray) -> int:
 
 
 def _bernstein_band(degree: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The band of basis entries that matter at each parameter: ``first`` ``(m,)`` is the
-    index of each row's first entry, ``band`` ``(m, w)`` the entries ``first .. first + w - 1``.
+    """The band of basis entries that matter at each parameter: ``columns`` int32 ``(m, w)``,
+    the index of each entry (row ``j`` the run from its first, ``first[j] .. first[j] + w - 1``),
+    and ``band`` float64 ``(m, w)`` the entries. Computed in two arrays of the band's size, in
+    place: fresh memory is slow to touch the first time.
     """
     width = min(degree + 1, 2 * _band_half_width(degree, t) + 2)
     first = np.clip(np.rint(degree * t).astype(np.int64) - width // 2, 0, degree + 1 - width)
-    index = first[:, None] + np.arange(width)
+    # 32-bit indices: a degree is far below 2**31; half the memory of the CSR matrix's columns.
+    columns = (first[:, None] + np.arange(width)).astype(np.int32)
+    log_band = _log_binomials(degree)[columns]
+    term = np.empty_like(log_band)
     with np.errstate(divide="ignore", invalid="ignore"):
-        log_band = (
-            _log_binomials(degree)[index]
-            + np.log(t)[:, None] * index
-            + np.log1p(-t)[:, None] * (degree - index)
-        )
+        # log C(n, i) + i log t + (n - i) log(1 - t), added in that order.
+        log_band += np.multiply(np.log(t)[:, None], columns, out=term)
+        np.subtract(degree, columns, out=term)
+        log_band += np.multiply(np.log1p(-t)[:, None], term, out=term)
     # What cannot matter is exactly 0 (see LOG_UNDERFLOW), never a subnormal exp().
-    log_band[~(log_band >= LOG_UNDERFLOW)] = -np.inf
-    band = np.exp(log_band)
+    np.copyto(log_band, -np.inf, where=~(log_band >= LOG_UNDERFLOW))
+    band = np.exp(log_band, out=log_band)
     # log(0) * 0 is NaN: the end rows are the unit vectors, exactly.
     band[t == 0.0] = np.eye(1, width, 0)
     band[t == 1.0] = np.eye(1, width, width - 1)
-    return first, band
+    return columns, band
 
 
 def _bernstein_direct(degree: int, t: np.ndarray) -> np.ndarray:
@@ -148,32 +157,59 @@ def _memoised_direct_basis(degree: int, parameters: bytes) -> np.ndarray:
 
 def _band_matrix(degree: int, t: np.ndarray) -> sparse.csr_array:
     """The basis at ``t`` as a sparse ``(m, degree + 1)`` matrix of its bands
-    (:func:`_bernstein_band`), remembered and read-only when it is a chunk of at most
-    :data:`BASIS_CHUNK_ENTRIES` entries, as :func:`_direct_basis` remembers a basis."""
-    width = min(degree + 1, 2 * _band_half_width(degree, t) + 2)
-    if t.size * width <= BASIS_CHUNK_ENTRIES:
-        return _memoised_band_matrix(degree, t.tobytes())
-    return _as_band_matrix(degree, *_bernstein_band(degree, t))
+    (:func:`_bernstein_band`), from the bands :func:`shared_bands` keeps, if it is in effect."""
+    shared = _SHARED_BANDS.get()
+    return _as_band_matrix(degree, t) if shared is None else shared.band_matrix(degree, t)
 
 
-@lru_cache(maxsize=BAND_MEMO_SIZE)
-def _memoised_band_matrix(degree: int, parameters: bytes) -> sparse.csr_array:
-    """The band matrix at the float64 parameters whose bytes are ``parameters``, read-only."""
-    t = np.frombuffer(parameters, dtype=np.float64)
-    matrix = _as_band_matrix(degree, *_bernstein_band(degree, t))
-    for array in (matrix.data, matrix.indices, matrix.indptr):
-        array.flags.writeable = False
-    return matrix
+class _SharedBands:
+    """The band matrices of the chunks of parameters of one tie-break, read-only, keyed by
+    degree and the parameters' bytes, kept until they hold :data:`BAND_MEMO_BYTES`."""
+
+    def __init__(self) -> None:
+        self._kept: dict[tuple[int, bytes], sparse.csr_array] = {}
+        self._room = BAND_MEMO_BYTES
+
+    def band_matrix(self, degree: int, t: np.ndarray) -> sparse.csr_array:
+        key = (degree, t.tobytes())
+        matrix = self._kept.get(key)
+        if matrix is None:
+            matrix = _as_band_matrix(degree, t)
+            arrays = (matrix.data, matrix.indices, matrix.indptr)
+            size = sum(array.nbytes for array in arrays)
+            if size <= self._room:
+                for array in arrays:
+                    array.flags.writeable = False
+                self._kept[key] = matrix
+                self._room -= size
+        return matrix
 
 
-def _as_band_matrix(degree: int, first: np.ndarray, band: np.ndarray) -> sparse.csr_array:
-    """Row ``j`` holds ``band[j]`` from column ``first[j]`` on: a product with the nodes then
-    reads each row's window of nodes where it lies, with no copy of the windows."""
+_SHARED_BANDS: ContextVar[_SharedBands | None] = ContextVar("shared_bands", default=None)
+
+
+@contextmanager
+def shared_bands() -> Iterator[None]:
+    """Within this context (of one thread or task), Bézier curves above
+    :data:`DIRECT_MAX_DEGREE` evaluated at the same chunk of parameters share its basis bands,
+    computed once: for the candidates of one tie-break. Leaving it drops them."""
+    token = _SHARED_BANDS.set(_SharedBands())
+    try:
+        yield
+    finally:
+        _SHARED_BANDS.reset(token)
+
+
+def _as_band_matrix(degree: int, t: np.ndarray) -> sparse.csr_array:
+    """The bands of :func:`_bernstein_band` at ``t`` as a CSR matrix: row ``j`` holds its band
+    from its first column on, so a product with the nodes reads each row's window of nodes where
+    it lies, with no copy of the windows."""
+    columns, band = _bernstein_band(degree, t)
     rows, width = band.shape
-    # 32-bit indices: a degree and a chunk's entries are far below 2**31; half the memory.
-    columns = (first[:, None] + np.arange(width)).reshape(-1).astype(np.int32)
+    # 32-bit row starts: a chunk's entries are far below 2**31.
     starts = np.arange(0, rows * width + 1, width, dtype=np.int32)
-    return sparse.csr_array((band.reshape(-1), columns, starts), shape=(rows, degree + 1))
+    return sparse.csr_array((band.reshape(-1), columns.reshape(-1), starts),
+                            shape=(rows, degree + 1))
 
 
 @cache
@@ -198,9 +234,9 @@ def bernstein_basis(degree: int, t: ArrayLike) -> np.ndarray:
     t = np.atleast_1d(np.asarray(t, dtype=np.float64))
     if degree <= DIRECT_MAX_DEGREE:
         return _bernstein_direct(degree, t)
-    first, band = _bernstein_band(degree, t)
+    columns, band = _bernstein_band(degree, t)
     basis = np.zeros((t.size, degree + 1))
-    np.put_along_axis(basis, first[:, None] + np.arange(band.shape[1]), band, axis=1)
+    np.put_along_axis(basis, columns, band, axis=1)
     return basis
 
 
@@ -269,18 +305,14 @@ def evaluate_stacked(nodes: np.ndarray, t: np.ndarray) -> np.ndarray:
     """
     degree = nodes.shape[0] - 1
     out = np.empty((t.size, nodes.shape[1]))
-    if degree <= DIRECT_MAX_DEGREE:
-        chunk = max(1, BASIS_CHUNK_ENTRIES // (degree + 1))
-        for start in range(0, t.size, chunk):
-            rows = slice(start, start + chunk)
-            out[rows] = _direct_basis(degree, t[rows]) @ nodes
-        return out
-    # Chunks of the bands' entries: the widest band, at t = 1/2, bounds every chunk's.
-    widest = min(degree + 1, 2 * _band_half_width(degree, np.array([0.5])) + 2)
-    chunk = max(1, BASIS_CHUNK_ENTRIES // widest)
+    basis = _direct_basis if degree <= DIRECT_MAX_DEGREE else _band_matrix
+    # Chunks of degree + 1 entries a row even for a narrower band: each chunk's band is as wide
+    # as its widest row needs, and short chunks keep the bands near the ends (narrow there)
+    # narrow, which saves more than the calls that longer chunks would save.
+    chunk = max(1, BASIS_CHUNK_ENTRIES // (degree + 1))
     for start in range(0, t.size, chunk):
         rows = slice(start, start + chunk)
-        out[rows] = _band_matrix(degree, t[rows]) @ nodes
+        out[rows] = basis(degree, t[rows]) @ nodes
     return out
 
 

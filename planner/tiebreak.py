@@ -36,6 +36,7 @@ from typing import Any
 
 from numpy.typing import ArrayLike
 
+from planner.bezier import shared_bands
 from planner.checks import as_points
 from planner.curvature import (
     DEFAULT_PROFILE_SAMPLES,
@@ -207,10 +208,10 @@ def rank_by_curvature(
         verdict, _ = _first_difference(reports[i].summary, reports[j].summary, level)
         return verdict or (i > j) - (i < j)
 
-    order = tuple(sorted(range(len(reports)), key=functools.cmp_to_key(compare)))
-    if len(order) == 1:
-        decided_by = "single candidate"
-    else:
-        first, second = (reports[k].summary for k in order[:2])
-        decided_by = _first_difference(first, second, level)[1]
+    if len(reports) == 1:
+        return TieBreak(winner=0, order=(0,), reports=reports, decided_by="single candidate")
+    with shared_bands():  # the candidates' curves share a degree and their first parameters
+        order = tuple(sorted(range(len(reports)), key=functools.cmp_to_key(compare)))
+    first, second = (reports[k].summary for k in order[:2])
+    decided_by = _first_difference(first, second, level)[1]
     return TieBreak(winner=order[0], order=order, reports=reports, decided_by=decided_by)

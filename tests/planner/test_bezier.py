@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import threading
+
 import mpmath
 import numpy as np
 import pytest
@@ -9,6 +11,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
+from planner import bezier
 from planner.bezier import BezierCurve, bernstein_basis, elevate
 from planner.curve import CurveError
 
@@ -251,6 +254,53 @@ def test_remembered_bases_give_what_the_basis_gives_bit_for_bit() -> None:
         np.testing.assert_array_equal(BezierCurve(points).evaluate(t.copy()), basis @ points)
         expected = np.array([de_casteljau(points, u) for u in t])
         np.testing.assert_allclose(BezierCurve(points).evaluate(t), expected, atol=1e-12)
+
+
+def test_shared_bands_are_computed_once_a_tie_break_and_dropped_after_it(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """Tied paths' curves (degree 300, above the direct product's degrees) evaluated at the
+    same parameters: within shared_bands the bands are computed once and give the same bits;
+    outside it, or in another thread, nothing is kept."""
+    computed: list[int] = []
+    band = bezier._bernstein_band
+    monkeypatch.setattr(bezier, "_bernstein_band",
+                        lambda degree, t: computed.append(t.size) or band(degree, t))
+    t = np.linspace(0.0, 1.0, 2 * bezier.BASIS_CHUNK_ENTRIES // 301 + 7)  # three chunks
+    tied = [BezierCurve(monotone_path(300, seed)) for seed in range(3)]
+    alone = [curve.evaluate(t) for curve in tied]
+    assert len(computed) == 3 * 3  # each curve, each chunk
+    computed.clear()
+    with bezier.shared_bands():
+        for curve, expected in zip(tied, alone, strict=True):
+            np.testing.assert_array_equal(curve.evaluate(t), expected)  # exact: same bands
+        assert len(computed) == 3
+        elsewhere = threading.Thread(target=tied[0].evaluate, args=(t,))
+        elsewhere.start()
+        elsewhere.join()
+        assert len(computed) == 6  # another thread's curves do not read this tie-break's
+    tied[0].evaluate(t)
+    assert len(computed) == 9
+
+
+def test_shared_bands_keep_the_first_chunks_when_the_rest_do_not_fit(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """With room for the first chunk's bands alone, that chunk is kept and every later curve
+    reads it, the others are computed for each: a memo that dropped the oldest would hold the
+    last chunk, which no curve reads first."""
+    t = np.linspace(0.0, 1.0, 2 * bezier.BASIS_CHUNK_ENTRIES // 301 + 7)
+    chunk = bezier.BASIS_CHUNK_ENTRIES // 301
+    first = bezier._as_band_matrix(300, t[:chunk])
+    monkeypatch.setattr(bezier, "BAND_MEMO_BYTES", sum(
+        array.nbytes for array in (first.data, first.indices, first.indptr)))
+    computed: list[float] = []  # the first parameter of each chunk whose bands are computed
+    band = bezier._bernstein_band
+    monkeypatch.setattr(bezier, "_bernstein_band",
+                        lambda degree, u: computed.append(float(u[0])) or band(degree, u))
+    with bezier.shared_bands():
+        for seed in range(3):
+            BezierCurve(monotone_path(300, seed)).evaluate(t)
+    starts = [float(t[0]), float(t[chunk]), float(t[2 * chunk])]
+    assert computed == starts + starts[1:] * 2
 
 
 def test_points_handed_out_are_the_callers_to_change() -> None:
