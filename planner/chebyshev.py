@@ -183,8 +183,8 @@ def approximate(
     """
     breaks = np.asarray(breaks, float)
     shape_of = np.arange(breaks.size - 1) if shapes is None else np.asarray(shapes)
-    # Numbered as they first occur, the labels so far reach a new high at each one's first.
-    first = np.flatnonzero(np.diff(np.maximum.accumulate(shape_of), prepend=-1) > 0)
+    # Each label's first interval; numbered as they first occur, the labels keep path order.
+    first = np.unique(shape_of, return_index=True)[1]
     lo, hi, *rows = _resolve(function, breaks[first], breaks[first + 1], rtol)
     return _laid_along(breaks, first, shape_of, lo, hi, rows)
 

@@ -261,23 +261,25 @@ class PiecewiseCurve(CurveMethods):
     def _locate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         t = as_parameters(t)
         segment = self._knots[1:-1].searchsorted(t, side="right")  # inner knots at or before t
-        u = ((t - self._knots[segment]) / self._spans[segment]).clip(0.0, 1.0)
+        # take(), not a fancy index: the same gather, at a third of the cost on short arrays
+        # (a short path's curve is analysed in a few hundred parameters at a time).
+        u = ((t - self._knots.take(segment)) / self._spans.take(segment)).clip(0.0, 1.0)
         return segment, u
 
     def evaluate(self, t: ArrayLike) -> np.ndarray:
         """Points ``(m, d)`` at parameters ``t`` ``(m,)``."""
         segment, u = self._locate(t)
-        return np.einsum("mj,mjd->md", bernstein_basis(3, u), self._segments[segment])
+        return np.einsum("mj,mjd->md", bernstein_basis(3, u), self._segments.take(segment, 0))
 
     def derivatives(self, t: ArrayLike, order: int = 2) -> tuple[np.ndarray, ...]:
         """Position and the first ``order`` (2 or 3) derivatives with respect to the global
         ``t``, ``(m, d)`` each."""
         segment, u = self._locate(t)
         basis = bernstein_basis(3, u)
-        position = np.einsum("mj,mjd->md", basis, self._segments[segment])
+        position = np.einsum("mj,mjd->md", basis, self._segments.take(segment, 0))
         rows = self._shape_derivatives if order == 2 else self._with_third[0]
-        values = np.einsum("mj,mjk->mk", basis, rows[self.shapes[segment]])
-        d, scale = self.dimension, 1.0 / self._spans[segment][:, None]
+        values = np.einsum("mj,mjk->mk", basis, rows.take(self.shapes.take(segment), 0))
+        d, scale = self.dimension, 1.0 / self._spans.take(segment)[:, None]
         derivatives = [position]
         for k in range(order):  # the k + 1-th derivative: its columns, scaled to the global t
             derivatives.append(values[:, k * d: (k + 1) * d] * scale ** (k + 1))
@@ -287,8 +289,8 @@ class PiecewiseCurve(CurveMethods):
         r"""Bounds ``(m,)`` on the size of the first ``order`` (2 or 3) derivatives on the
         segment of each ``t``."""
         segment, _ = self._locate(t)
-        bounds = self._bounds[0][segment], self._bounds[1][segment]
-        return bounds if order == 2 else (*bounds, self._with_third[1][segment])
+        bounds = self._bounds[0].take(segment), self._bounds[1].take(segment)
+        return bounds if order == 2 else (*bounds, self._with_third[1].take(segment))
 
     def __repr__(self) -> str:
         return f"PiecewiseCurve(segments={len(self._segments)}, dimension={self.dimension})"
