@@ -223,13 +223,17 @@ class ScalarCosts:
         block's terms and products stay in cache, and the sum is written once."""
         out = np.empty(self.shape)
         step = max(1, _SUM_BLOCK // max(1, math.prod(self.shape[1:])))
-        product = np.empty((min(step, self.shape[0]), *self.shape[1:]))
-        for lo in range(0, self.shape[0], step):
+        if step >= len(out):  # a single block: no buffer for the products, no loop
+            return self._sum(slice(None), out, None)
+        product = np.empty((step, *self.shape[1:]))
+        for lo in range(0, len(out), step):
             rows = slice(lo, lo + step)
             self._sum(rows, out[rows], product[:len(out[rows])])
         return out
 
-    def _sum(self, rows: slice, out: np.ndarray, product: np.ndarray) -> np.ndarray:
+    def _sum(self, rows: slice, out: np.ndarray, product: np.ndarray | None) -> np.ndarray:
+        """The costs of ``rows`` into ``out``; the products of weights other than 1 into
+        ``product`` (fresh arrays if ``None``)."""
         objectives = self._objectives[:, rows]
         total = None  # the sum so far; a view of the weights while it is one term of weight 1
         for k, weight in self._terms:

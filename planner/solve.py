@@ -46,6 +46,9 @@ PARETO_METHOD = "pareto-labels"
 #: most ~1.8e308) are finite, and so are their sums over any path: a grid whose optimum is
 #: infinite becomes finite under this scale exactly when only overflow made it infinite.
 OVERFLOW_SCALE = math.ldexp(1.0, -1074)
+#: The dp method makes the scalar costs of a window of up to this many nodes whole, and those of
+#: a larger one as its sweep reads them (see run_plane): 256 KiB of them, a core's L2 cache.
+WHOLE_WINDOW_NODES = 2**15
 
 
 @dataclass(frozen=True)
@@ -197,8 +200,13 @@ def run_plane(method: str, grid: Grid, weights: np.ndarray, start_rc: tuple[int,
          max_permutation_paths: int) -> Optimum:
     (r0, c0), (r1, c1) = start_rc, goal_rc
     if method == "dp":
-        north = grid.lazy_scalar_costs("N", weights, slice(r0, r1), slice(c0, c1 + 1))
-        west = grid.lazy_scalar_costs("W", weights, slice(r0, r1 + 1), slice(c0, c1))
+        # A large window's scalar costs are made as the sweep reads them, with no arrays of
+        # the window's size; a small one's whole: it is in cache either way, and the band walk
+        # reads an array's edges faster than ScalarCosts makes them one by one.
+        large = (r1 - r0 + 1) * (c1 - c0 + 1) > WHOLE_WINDOW_NODES
+        scalar_costs = grid.lazy_scalar_costs if large else grid.scalar_costs
+        north = scalar_costs("N", weights, slice(r0, r1), slice(c0, c1 + 1))
+        west = scalar_costs("W", weights, slice(r0, r1 + 1), slice(c0, c1))
         return lattice.optimum(north, west, tie_cap)
     if method == "permutation":
         window = slice(r0, r1 + 1), slice(c0, c1 + 1)

@@ -8,7 +8,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from planner import Grid, lattice
+from planner import Grid, lattice, solve
+from planner.solve import WHOLE_WINDOW_NODES
 from planner.space.grid import SpaceGrid
 
 #: Weights that stress the sum: zeros of both signs, whole numbers, fractions whose sums round,
@@ -106,3 +107,21 @@ def test_the_dp_finds_from_costs_made_as_read_what_it_finds_from_arrays(
     arrays = (grid.scalar_costs("N", w, slice(0, rows - 1)),
               grid.scalar_costs("W", w, slice(None), slice(0, cols - 1)))
     assert lattice.optimum(*lazy, 8) == lattice.optimum(*arrays, 8)
+
+
+def test_a_window_too_large_to_make_whole_solves_as_dijkstra_does() -> None:
+    """Above solve's WHOLE_WINDOW_NODES the dp method reads costs made as swept: between inner
+    nodes of a 230 x 230 grid with blocked nodes and a weighted objective, the optimum, its
+    ties and the first of them are Dijkstra's."""
+    side = 230
+    blocked = np.random.default_rng(3).choice(side * side, 400, replace=False) + 1
+    grid = Grid.random(side, side, seed=4, low=1, high=3, blocked=[
+        node for node in blocked.tolist() if node not in (side + 2, side * (side - 2) - 1)])
+    start, goal = side + 2, side * (side - 2) - 1  # (1, 1) and (227, 228): a window inside
+    assert WHOLE_WINDOW_NODES < 227 * 228
+    objective = {"distance": 0.25, "time": 1.5}
+    by_dp = solve(grid, objective, start=start, goal=goal, method="dp")
+    by_dijkstra = solve(grid, objective, start=start, goal=goal, method="dijkstra")
+    assert by_dp.path.scalar == by_dijkstra.path.scalar
+    assert by_dp.tie_count == by_dijkstra.tie_count > 1
+    assert [p.nodes for p in by_dp.ties] == [p.nodes for p in by_dijkstra.ties]
