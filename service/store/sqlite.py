@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import sqlite3
 import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from datetime import datetime
@@ -41,6 +42,7 @@ from service.store.batch_records import BatchLine, BatchRecord, BatchState
 from service.store.location import SqliteFile, parse_location
 from service.store.migrations import MIGRATIONS, SCHEMA_VERSION, to_apply
 
+_WAL_RETRY_S = 0.01  # between tries to put a file another connection is converting in WAL mode
 _SCHEMA_VERSION_TABLE = """CREATE TABLE IF NOT EXISTS schema_version (
     version INTEGER PRIMARY KEY,
     description TEXT NOT NULL,
@@ -83,7 +85,7 @@ class SqliteStore(PlanStore):
 
     def _prepare(self) -> None:
         connection = self._connection
-        connection.execute("PRAGMA journal_mode = WAL")
+        self._use_wal()
         connection.execute("PRAGMA synchronous = NORMAL")
         connection.execute("PRAGMA foreign_keys = ON")
         # BEGIN IMMEDIATE takes the file's write lock: two processes opening one new file
@@ -109,6 +111,23 @@ class SqliteStore(PlanStore):
                 )
             if legacy != SCHEMA_VERSION:
                 c.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+
+    def _use_wal(self) -> None:
+        """Put the file in WAL mode (a no-op once it is: the mode is kept in the file).
+
+        SQLite does not wait on a journal-mode change: its busy handler is not called where
+        waiting could deadlock, so a replica opening a new file while another converts it gets
+        "database is locked" at once. It tries again, as a busy handler would, for
+        :data:`BUSY_TIMEOUT_S`."""
+        deadline = time.monotonic() + BUSY_TIMEOUT_S
+        while True:
+            try:
+                self._connection.execute("PRAGMA journal_mode = WAL")
+                return
+            except sqlite3.OperationalError as exc:
+                if exc.sqlite_errorcode != sqlite3.SQLITE_BUSY or time.monotonic() > deadline:
+                    raise
+                time.sleep(_WAL_RETRY_S)
 
     @contextmanager
     def _transaction(self) -> Iterator[sqlite3.Connection]:
