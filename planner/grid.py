@@ -201,7 +201,7 @@ class Grid(WeightedLattice):
         window in ``direction``; ``inf`` where the edge cannot be travelled. A fresh array.
 
         ``weights`` is float64 ``(n_objectives,)``, finite, >= 0. A single objective with weight 1
-        is copied, not multiplied, so its sums stay exactly those of the user's numbers.
+        gives the user's numbers, all weights 1 their plain sums (:class:`ScalarCosts`).
         """
         return self._scalar_costs(direction, weights, (rows, cols))
 

@@ -257,8 +257,8 @@ class SpaceGrid(WeightedLattice):
         """Float64 ``w``: :math:`\\sum_k w_k c_k` of the edges leaving each voxel of ``window``
         in ``direction``; ``inf`` where the edge cannot be travelled. A fresh array.
 
-        As :meth:`planner.grid.Grid.scalar_costs`: a single objective of weight 1 is copied and
-        all weights 1 are plain sums, so the user's numbers add up exactly.
+        As :meth:`planner.grid.Grid.scalar_costs`: a single objective of weight 1 gives the
+        user's numbers and all weights 1 their plain sums, so they add up exactly.
         """
         return self._scalar_costs(direction, weights, _window(window))
 
