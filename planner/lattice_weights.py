@@ -254,7 +254,8 @@ class ScalarCosts:
         walks that read a few thousand edges of a million.
 
         The window's ``j`` is the lattice's ``base + j + sum((j // span) * gap)``, a gap for
-        each axis but the last whose window is narrower than the lattice (none for the whole).
+        each axis but the last whose window is narrower than the lattice (none for the whole);
+        the views start at ``base``.
         """
         shape, window = self._closed_all.shape, self.shape
         starts = [part.indices(size)[0] for part, size in zip(self._at, shape, strict=True)]
@@ -262,14 +263,19 @@ class ScalarCosts:
         base = sum(map(operator.mul, starts, strides))
         skips = [(math.prod(window[axis:]), strides[axis - 1] - window[axis] * strides[axis])
                  for axis in range(1, len(shape)) if window[axis] != shape[axis]]
-        closed = memoryview(self._closed_all.reshape(-1))
-        views = [memoryview(objective.reshape(-1)) for objective in self._costs]
-        (first_weight, first), *rest = ([(weight, views[k]) for k, weight in self._terms]
-                                        or [(0.0, views[0])])
+        closed = memoryview(self._closed_all.reshape(-1))[base:]
+        views = [memoryview(objective.reshape(-1))[base:] for objective in self._costs]
+        terms = [(weight, views[k]) for k, weight in self._terms] or [(0.0, views[0])]
         inf = math.inf
+        if not skips and [weight for weight, _ in terms] == [1.0, 1.0]:
+            # The combined objective of two over whole rows, the band walk's usual case: the
+            # same sum, without the general case's loops (a third of the walk's time).
+            (_, first), (_, second) = terms
+            return lambda j: inf if closed[j] else first[j] + second[j] + 0.0
+        (first_weight, first), *rest = terms
 
         def cost_at(j: int) -> float:
-            g = base + j
+            g = j
             for span, gap in skips:
                 g += j // span * gap
             if closed[g]:

@@ -5,6 +5,7 @@ it finds from whole arrays."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -73,6 +74,26 @@ def test_blocks_edges_and_the_whole_window_give_the_same_bits(
     closed = grid._closed.get(direction, np.ones(grid.shape, dtype=bool))[window]
     assert np.isinf(whole[closed]).all()
     np.testing.assert_allclose(whole[~closed], expected[~closed], rtol=8 * np.finfo(float).eps)
+
+
+@pytest.mark.parametrize("weights", [(1.0, 1.0), (1.0, 0.0, 1.0)])
+@pytest.mark.parametrize("rows", [slice(None), slice(2, 7)])
+def test_the_combined_objective_over_whole_rows_reads_its_edges_as_the_sweep_does(
+        weights: tuple[float, ...], rows: slice) -> None:
+    """Two weights of 1 over windows as wide as the grid (the band walk's usual case, read
+    without the general case's loops): every edge's bits are the whole window's, the +0.0 of
+    an edge of -0.0 weights and the inf of a blocked node's edges included."""
+    rng = np.random.default_rng(len(weights))
+    arrays = random_arrays(rng, len(weights), (8, 6), ("N", "W"))
+    for name in arrays:
+        arrays[name]["W"][3, 2] = -0.0
+    grid = Grid.from_arrays(8, 6, arrays, blocked=[20, 33])
+    for direction in ("N", "W"):
+        costs = grid.lazy_scalar_costs(direction, np.array(weights), rows)
+        whole = costs.whole()
+        each = np.array([costs.cost_at(j) for j in range(whole.size)]).reshape(whole.shape)
+        np.testing.assert_array_equal(bits(each), bits(whole))
+        assert np.isinf(whole).any()
 
 
 def test_an_edge_of_a_stack_is_found_through_every_narrowed_axis() -> None:
