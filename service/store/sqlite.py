@@ -142,6 +142,16 @@ class SqliteStore(PlanStore):
                     self._connection.execute("ROLLBACK")
                 raise
 
+    @contextmanager
+    def _snapshot(self) -> Iterator[sqlite3.Connection]:
+        """One read transaction: every read in it sees the same moment of the file."""
+        with self._lock:
+            self._connection.execute("BEGIN")
+            try:
+                yield self._connection
+            finally:
+                self._connection.execute("COMMIT")
+
     def _read(self, sql: str, parameters: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
         with self._lock:
             return self._connection.execute(sql, parameters).fetchall()
@@ -185,18 +195,13 @@ class SqliteStore(PlanStore):
         return self._read("SELECT count(*) FROM plans")[0][0]
 
     def _page(self, before: int | None, limit: int) -> tuple[list[SummaryRow], int]:
-        with self._lock:
-            # One read transaction, so the page and the total describe the same moment.
-            self._connection.execute("BEGIN")
-            try:
-                rows = self._connection.execute(
-                    "SELECT seq, id, created_at, summary FROM plans "
-                    "WHERE ?1 IS NULL OR seq < ?1 ORDER BY seq DESC LIMIT ?2",
-                    (before, limit),
-                ).fetchall()
-                total = self._connection.execute("SELECT count(*) FROM plans").fetchone()[0]
-            finally:
-                self._connection.execute("COMMIT")
+        with self._snapshot() as connection:  # the page and the total of one moment
+            rows = connection.execute(
+                "SELECT seq, id, created_at, summary FROM plans "
+                "WHERE ?1 IS NULL OR seq < ?1 ORDER BY seq DESC LIMIT ?2",
+                (before, limit),
+            ).fetchall()
+            total = connection.execute("SELECT count(*) FROM plans").fetchone()[0]
         return [SummaryRow(*row) for row in rows], total
 
     def _insert_batch(self, record: BatchRecord) -> None:
@@ -237,22 +242,17 @@ class SqliteStore(PlanStore):
             ).rowcount
 
     def _read_batch(self, batch_id: str) -> BatchRecord | None:
-        with self._lock:
-            # One read transaction: the lines are those of the row's moment.
-            self._connection.execute("BEGIN")
-            try:
-                row = self._connection.execute(
-                    "SELECT id, created_at, updated_at, total, state, owner FROM batches "
-                    "WHERE id = ?",
-                    (batch_id,),
-                ).fetchone()
-                lines = self._connection.execute(
-                    "SELECT line, plan_id, field, reason FROM batch_lines WHERE batch_id = ? "
-                    "ORDER BY line",
-                    (batch_id,),
-                ).fetchall()
-            finally:
-                self._connection.execute("COMMIT")
+        with self._snapshot() as connection:  # the lines of the row's moment
+            row = connection.execute(
+                "SELECT id, created_at, updated_at, total, state, owner FROM batches "
+                "WHERE id = ?",
+                (batch_id,),
+            ).fetchone()
+            lines = connection.execute(
+                "SELECT line, plan_id, field, reason FROM batch_lines WHERE batch_id = ? "
+                "ORDER BY line",
+                (batch_id,),
+            ).fetchall()
         if row is None:
             return None
         return BatchRecord(*row, lines=tuple(BatchLine(*line) for line in lines))
